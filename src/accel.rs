@@ -1,6 +1,12 @@
 //! Acceleration: axis-aligned bounding boxes and a bounding-volume hierarchy over a scene's
 //! objects, built once per render, so that a ray is tested only against the objects whose boxes
-//! it crosses.
+//! it crosses; and, for rays that share an origin (the eye, a light), grids of candidate
+//! objects over their directions.
+
+pub mod footprint;
+pub mod grid;
+pub mod light_buffer;
+pub mod screen;
 
 use crate::math::{Ray, Real, Vec3};
 use std::ops::Range;
@@ -45,6 +51,17 @@ impl Aabb {
             min: self.min - pad,
             max: self.max + pad,
         }
+    }
+
+    /// The eight corners.
+    pub fn corners(&self) -> [Vec3; 8] {
+        std::array::from_fn(|i| {
+            Vec3::new(
+                if i & 1 == 0 { self.min.x } else { self.max.x },
+                if i & 2 == 0 { self.min.y } else { self.max.y },
+                if i & 4 == 0 { self.min.z } else { self.max.z },
+            )
+        })
     }
 
     fn centroid(&self) -> Vec3 {

@@ -15,7 +15,7 @@
 //! count; rows are rendered in bands of [`BAND`] so that the corner rows are shared, and handed
 //! on row by row, top to bottom.
 
-use crate::camera::Projection;
+use crate::accel::screen::ScreenTiles;
 use crate::math::{Color, Real};
 use crate::trace::{FirstHit, Tracer};
 use std::sync::atomic::{AtomicBool, Ordering};
@@ -40,9 +40,10 @@ struct Sample {
     first: FirstHit,
 }
 
-fn sample(projection: &Projection, tracer: &mut Tracer<'_>, x: Real, y: Real) -> Sample {
+fn sample(tiles: &ScreenTiles, tracer: &mut Tracer<'_>, x: Real, y: Real) -> Sample {
+    let (ray, candidates) = tiles.sample(x, y);
     let color = tracer
-        .primary(&projection.ray(x, y))
+        .primary_among(&ray, candidates)
         .clamp(Color::ZERO, Color::ONE);
     Sample {
         color,
@@ -89,7 +90,7 @@ impl Buffers {
 #[allow(clippy::too_many_arguments)]
 pub(crate) fn render_band(
     adaptive: &Adaptive,
-    projection: &Projection,
+    tiles: &ScreenTiles,
     tracer: &mut Tracer<'_>,
     (width, height): (u32, u32),
     y0: u32,
@@ -106,7 +107,7 @@ pub(crate) fn render_band(
         }
         for x in 0..=width {
             buffers.corners[r as usize * stride + x as usize] =
-                sample(projection, tracer, x as Real, (y0 + r) as Real);
+                sample(tiles, tracer, x as Real, (y0 + r) as Real);
         }
     }
     let n = adaptive.finest.max(1);
@@ -120,7 +121,7 @@ pub(crate) fn render_band(
             let at =
                 |dr: u32, dx: u32| buffers.corners[(r + dr) as usize * stride + (x + dx) as usize];
             let corners = [at(0, 0), at(0, 1), at(1, 0), at(1, 1)];
-            let centre = sample(projection, tracer, x as Real + 0.5, y as Real + 0.5);
+            let centre = sample(tiles, tracer, x as Real + 0.5, y as Real + 0.5);
             let five = [corners[0], corners[1], corners[2], corners[3], centre];
             let flat = |c: &[Sample; 4], m: Sample| {
                 let mean_corners = (c[0].color + c[1].color + c[2].color + c[3].color) / 4.0;
@@ -142,7 +143,7 @@ pub(crate) fn render_band(
                 let mut get = |i: u32, j: u32| {
                     *lattice[j as usize * side + i as usize].get_or_insert_with(|| {
                         let (fx, fy) = (i as Real / n as Real, j as Real / n as Real);
-                        sample(projection, tracer, x as Real + fx, y as Real + fy)
+                        sample(tiles, tracer, x as Real + fx, y as Real + fy)
                     })
                 };
                 if n.is_power_of_two() {

@@ -61,6 +61,13 @@ impl Light {
         }
     }
 
+    /// Where the light is.
+    pub fn position(&self) -> Vec3 {
+        match self {
+            Self::Point { position, .. } | Self::Spot { position, .. } => *position,
+        }
+    }
+
     /// The light's contribution at `p`, or `None` where it does not shine (outside a spotlight's
     /// cone, or at the light itself).
     #[inline]

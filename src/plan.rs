@@ -1,15 +1,22 @@
 //! The scene-time plan: what rendering a scene needs, decided once before the first ray, so that
 //! the per-ray code takes the cheap path wherever the scene allows.
 //!
-//! - A bounding-volume hierarchy over the objects of larger scenes: a ray is tested only
-//!   against the objects whose boxes it crosses. Small scenes are searched object by object.
+//! - A light buffer per light ([`crate::accel::light_buffer`]): a shadow ray is tested only
+//!   against the objects seen from the light in its direction, not farther from the light than
+//!   its origin, and never against the convex surface it leaves.
+//! - Primary rays come with the candidates of their screen tile
+//!   ([`crate::accel::screen`]), built per view by the renderer.
+//! - A bounding-volume hierarchy over the objects of larger scenes, for the other rays and for
+//!   crowded cells: a ray is tested only against the objects whose boxes it crosses. Small
+//!   scenes are searched object by object.
 //! - With no transparent or refractive object, a shadow ray stops at its first hit (any-hit);
 //!   otherwise it collects the tint of every transmitting object on the way (report 3.3).
 //! - A bound on the radiance any ray can carry back, so that recursion stops once its weight can
 //!   no longer move an 8-bit pixel.
 
+use crate::accel::light_buffer::LightBuffer;
 use crate::accel::{Aabb, Bvh};
-use crate::math::{spawn_offset, Color, Ray, Real};
+use crate::math::{spawn_offset, Color, Ray, Real, Vec3};
 use crate::scene::{Hit, Scene};
 use crate::trace::RayCounts;
 
@@ -28,6 +35,18 @@ pub struct Plan {
     any_transmissive: bool,
     /// An upper bound on the colour any ray can bring back, per unit of weight.
     max_radiance: Real,
+    /// One per light, in the scene's order.
+    light_buffers: Vec<LightBuffer>,
+}
+
+/// The surface a shadow ray leaves, and whether the ray can meet it again.
+#[derive(Clone, Copy, Debug)]
+pub struct Receiver {
+    /// Index of the object.
+    pub index: usize,
+    /// Whether the shadow ray must still be tested against it (see
+    /// [`crate::shape::Shape::may_reenter`]).
+    pub test: bool,
 }
 
 /// Half an 8-bit step: a contribution below it cannot change a pixel by a full step.
@@ -76,7 +95,19 @@ impl Plan {
                 .as_ref()
                 .map_or(0.0, |fog| fog.color.max_element()),
         );
+        // The farthest any shadow ray's origin is lifted off its surface: the spawn offset at the
+        // scene's largest coordinate.
+        let extent = boxes.iter().fold(0.0 as Real, |m, b| {
+            m.max(b.min.abs().max_element())
+                .max(b.max.abs().max_element())
+        });
+        let spawn_slack = spawn_offset(Vec3::splat(extent));
         Self {
+            light_buffers: scene
+                .lights
+                .iter()
+                .map(|l| LightBuffer::new(l.position(), &scene.objects, spawn_slack))
+                .collect(),
             bvh: (scene.objects.len() > LINEAR_SEARCH_MAX).then(|| Bvh::new(&boxes)),
             any_transmissive: scene.objects.iter().any(|o| o.material.transmits()),
             max_radiance: local.max(misses),
@@ -116,6 +147,36 @@ impl Plan {
         }
     }
 
+    /// The light buffer of light `index`.
+    pub fn light_buffer(&self, index: usize) -> &LightBuffer {
+        &self.light_buffers[index]
+    }
+
+    /// The nearest object `ray` hits among `candidates` (object indices in order), which must
+    /// hold every object the ray can hit, as a screen tile's list does.
+    #[inline]
+    pub fn nearest_among<'s>(
+        &self,
+        scene: &'s Scene,
+        ray: &Ray,
+        candidates: &[u32],
+        counts: &mut RayCounts,
+    ) -> Option<Hit<'s>> {
+        if candidates.len() > LINEAR_SEARCH_MAX && self.bvh.is_some() {
+            return self.nearest_hit(scene, ray, counts);
+        }
+        let mut nearest = None;
+        let mut t_max = Real::INFINITY;
+        for &i in candidates {
+            counts.intersection_tests += 1;
+            if let Some(t) = scene.objects[i as usize].shape.intersect(ray, 0.0..t_max) {
+                t_max = t;
+                nearest = Some((t, i as usize));
+            }
+        }
+        nearest.map(|(t, i)| scene.hit(ray, t, i))
+    }
+
     /// The nearest object `ray` hits.
     #[inline]
     pub fn nearest_hit<'s>(
@@ -153,18 +214,67 @@ impl Plan {
         let t_max = distance - spawn_offset(ray.at(distance));
         let mut filter = Color::ONE;
         self.candidates(scene, ray, t_max, |i, t| {
-            counts.intersection_tests += 1;
-            let object = &scene.objects[i];
-            if !object.shape.occludes(ray, t_max) {
-                return Some(t);
-            }
-            if !self.any_transmissive || !object.material.transmits() {
-                filter = Color::ZERO;
-                return None; // any-hit: one opaque blocker settles it
-            }
-            filter *= object.material.shadow_filter();
-            (filter != Color::ZERO).then_some(t)
+            self.pass(scene, i, ray, t_max, &mut filter, counts)
+                .then_some(t)
         });
         filter
+    }
+
+    /// [`Self::transmittance`] of the shadow ray `ray` towards light `light` at `distance`,
+    /// leaving `receiver`: only the light buffer's candidates in the ray's direction are tested.
+    #[inline]
+    pub fn light_transmittance(
+        &self,
+        scene: &Scene,
+        light: usize,
+        ray: &Ray,
+        distance: Real,
+        receiver: Receiver,
+        counts: &mut RayCounts,
+    ) -> Color {
+        let buffer = &self.light_buffers[light];
+        let candidates = buffer.candidates(-ray.dir);
+        if candidates.len() > LINEAR_SEARCH_MAX && self.bvh.is_some() {
+            return self.transmittance(scene, ray, distance, counts);
+        }
+        let t_max = distance - spawn_offset(ray.at(distance));
+        // An object wholly farther from the light than the ray's origin cannot be in the way.
+        let reach = distance + 2.0 * spawn_offset(ray.origin);
+        let mut filter = Color::ONE;
+        for &i in candidates {
+            let i = i as usize;
+            if (i == receiver.index && !receiver.test) || buffer.min_distance(i) > reach {
+                continue;
+            }
+            if !self.pass(scene, i, ray, t_max, &mut filter, counts) {
+                break;
+            }
+        }
+        filter
+    }
+
+    /// Tests object `i` against the shadow ray and folds its tint into `filter`; `false` once
+    /// nothing can get through any more.
+    #[inline]
+    fn pass(
+        &self,
+        scene: &Scene,
+        i: usize,
+        ray: &Ray,
+        t_max: Real,
+        filter: &mut Color,
+        counts: &mut RayCounts,
+    ) -> bool {
+        counts.intersection_tests += 1;
+        let object = &scene.objects[i];
+        if !object.shape.occludes(ray, t_max) {
+            return true;
+        }
+        if !self.any_transmissive || !object.material.transmits() {
+            *filter = Color::ZERO;
+            return false; // any-hit: one opaque blocker settles it
+        }
+        *filter *= object.material.shadow_filter();
+        *filter != Color::ZERO
     }
 }

@@ -5,8 +5,9 @@
 //! The output is deterministic: every pixel is computed from its own fixed sample grid by a pure
 //! function of the scene, so any thread count and any run give the same bytes.
 
+use crate::accel::screen::ScreenTiles;
 use crate::adaptive::{self, Adaptive};
-use crate::camera::{Camera, Projection};
+use crate::camera::Camera;
 use crate::math::{Color, Real};
 use crate::plan::Plan;
 use crate::scene::Scene;
@@ -93,7 +94,8 @@ pub enum RenderError {
 /// A scene prepared for rendering at one size and sampling rate.
 pub struct Renderer<'a> {
     scene: &'a Scene,
-    projection: Projection,
+    /// The camera's projection for this image size, with the candidates of each screen tile.
+    tiles: ScreenTiles,
     settings: RenderSettings,
     /// Adaptive sampling with `settings.samples` as the finest grid, instead of uniform N×N.
     adaptive: Option<Adaptive>,
@@ -121,7 +123,11 @@ impl<'a> Renderer<'a> {
         }
         Ok(Self {
             scene,
-            projection: camera.projection(settings.width, settings.height),
+            tiles: ScreenTiles::new(
+                &scene.objects,
+                camera.projection(settings.width, settings.height),
+                (settings.width, settings.height),
+            ),
             settings,
             adaptive: None,
         })
@@ -159,8 +165,10 @@ impl<'a> Renderer<'a> {
             let sy = y as Real + (j as Real + 0.5) * step;
             for i in 0..n {
                 let sx = x as Real + (i as Real + 0.5) * step;
-                let ray = self.projection.ray(sx, sy);
-                sum += tracer.primary(&ray).clamp(Color::ZERO, Color::ONE);
+                let (ray, candidates) = self.tiles.sample(sx, sy);
+                sum += tracer
+                    .primary_among(&ray, candidates)
+                    .clamp(Color::ZERO, Color::ONE);
             }
         }
         let mean = sum / (n * n) as Real;
@@ -218,10 +226,10 @@ impl<'a> Renderer<'a> {
                         break;
                     }
                     let size = (width, height);
-                    let (projection, tracer) = (&self.projection, &mut tracer);
+                    let (tiles, tracer) = (&self.tiles, &mut tracer);
                     if !adaptive::render_band(
                         adaptive,
-                        projection,
+                        tiles,
                         tracer,
                         size,
                         y0,

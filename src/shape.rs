@@ -46,6 +46,22 @@ pub trait Shape: Send + Sync + Debug {
         true
     }
 
+    /// Points such that every line from `viewpoint` through the surface passes through their
+    /// convex hull: where the surface can appear as seen from there (the candidate grids of
+    /// [`crate::accel`] are built from it). The corners of the bounds always qualify; shapes
+    /// offer tighter sets.
+    fn hull(&self, _viewpoint: Vec3) -> Vec<Vec3> {
+        self.bounds().padded().corners().to_vec()
+    }
+
+    /// Whether a ray leaving the surface, with `outward_dot_dir` the cosine between its
+    /// direction and the outward normal there, can meet the surface again. Convex solids
+    /// answer no for rays that leave outwards, flat sheets always no; the default claims
+    /// nothing. Shadow rays skip the surface they start from when this says no.
+    fn may_reenter(&self, _outward_dot_dir: Real) -> bool {
+        true
+    }
+
     /// Whether the surface blocks `ray` anywhere in `(0, t_max)`: the shadow-ray query.
     fn occludes(&self, ray: &Ray, t_max: Real) -> bool {
         self.intersect(ray, 0.0..t_max).is_some()

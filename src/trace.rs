@@ -2,7 +2,7 @@
 //! reflection, transparency, Snell refraction through objects, and fog with the vignette.
 
 use crate::math::{reflect, refract, spawn_ray, Color, Ray, Real, Vec3};
-use crate::plan::Plan;
+use crate::plan::{Plan, Receiver};
 use crate::scene::{Hit, Scene};
 use std::borrow::Cow;
 
@@ -98,6 +98,17 @@ impl<'a> Tracer<'a> {
         self.trace(ray, 0)
     }
 
+    /// [`Self::primary`] for a ray from the eye that can only hit objects among `candidates`
+    /// (in object order): the list of its screen tile ([`crate::accel::screen`]).
+    pub fn primary_among(&mut self, ray: &Ray, candidates: &[u32]) -> Color {
+        self.counts.primary += 1;
+        self.first_hit = FirstHit::default();
+        let hit = self
+            .plan
+            .nearest_among(self.scene, ray, candidates, &mut self.counts);
+        self.follow(ray, hit, 0, 0.0, 1.0)
+    }
+
     /// The colour seen along `ray` at recursion `depth` (0 for primary rays), as if it started
     /// at the eye.
     pub fn trace(&mut self, ray: &Ray, depth: u32) -> Color {
@@ -112,8 +123,21 @@ impl<'a> Tracer<'a> {
     /// path that reaches it, so an object seen through clear glass or in a mirror is fogged by
     /// how far the light really travelled, and an index-1 sphere is invisible.
     fn trace_path(&mut self, ray: &Ray, depth: u32, travelled: Real, weight: Real) -> Color {
+        let hit = self.plan.nearest_hit(self.scene, ray, &mut self.counts);
+        self.follow(ray, hit, depth, travelled, weight)
+    }
+
+    /// The colour along `ray`, which meets `hit` first.
+    fn follow(
+        &mut self,
+        ray: &Ray,
+        hit: Option<Hit<'a>>,
+        depth: u32,
+        travelled: Real,
+        weight: Real,
+    ) -> Color {
         let scene = self.scene;
-        let Some(hit) = self.plan.nearest_hit(scene, ray, &mut self.counts) else {
+        let Some(hit) = hit else {
             // A miss is infinitely far: behind the fog, if there is one.
             return scene.fog.as_ref().map_or(scene.background, |fog| fog.color);
         };
@@ -205,9 +229,21 @@ impl<'a> Tracer<'a> {
             }
             self.counts.shadow += 1;
             let shadow_ray = hit.spawn_ray(sample.to_light);
-            let filter =
-                self.plan
-                    .transmittance(self.scene, &shadow_ray, sample.distance, &mut self.counts);
+            let receiver = Receiver {
+                index: hit.index,
+                test: hit
+                    .object
+                    .shape
+                    .may_reenter(hit.normal.dot(sample.to_light)),
+            };
+            let filter = self.plan.light_transmittance(
+                self.scene,
+                i,
+                &shadow_ray,
+                sample.distance,
+                receiver,
+                &mut self.counts,
+            );
             if filter == Color::ZERO {
                 continue;
             }

@@ -1,9 +1,12 @@
 //! The scene-time plan answers exactly as the plain object-by-object queries do: same nearest
-//! hit, same shadow filter, with and without the bounding-volume hierarchy.
+//! hit, same shadow filter, with and without the bounding-volume hierarchy, and with the
+//! candidates of the screen tiles and the light buffers.
 
 use std::path::Path;
+use whitted::accel::screen::ScreenTiles;
+use whitted::light::Light;
 use whitted::math::{Ray, Real, Vec3};
-use whitted::plan::Plan;
+use whitted::plan::{Plan, Receiver};
 use whitted::scene::{default_scene, load_file, Scene};
 use whitted::trace::RayCounts;
 
@@ -89,4 +92,118 @@ fn linear_plan_matches_the_reference_on_the_default_scene() {
 fn hierarchy_matches_the_reference_on_many_spheres() {
     let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("assets/scenes/many-spheres.ron");
     check(&load_file(&path).unwrap(), true);
+}
+
+/// Scenes for the candidate grids: every example file, and the default scene seen from inside
+/// the glass, from among the objects (some behind the eye), and lit from inside a sphere and
+/// from right beside the floor.
+fn grid_scenes() -> Vec<(String, Scene)> {
+    let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("assets/scenes");
+    let mut scenes: Vec<(String, Scene)> = std::fs::read_dir(&dir)
+        .unwrap()
+        .map(|e| e.unwrap().path())
+        .filter(|p| p.extension().is_some_and(|e| e == "ron"))
+        .map(|p| (p.display().to_string(), load_file(&p).unwrap()))
+        .collect();
+    scenes.sort_by(|a, b| a.0.cmp(&b.0));
+    let mut inside = default_scene();
+    inside.camera.eye = Vec3::new(8.0, -9.0, -85.0);
+    inside.camera.look_at = Vec3::new(0.0, -5.0, -200.0);
+    scenes.push(("eye inside the glass".into(), inside));
+    let mut among = default_scene();
+    among.camera.eye = Vec3::new(2.0, -4.0, -110.0);
+    among.camera.look_at = Vec3::new(-30.0, -10.0, -60.0);
+    among.camera.fov_y_deg = 120.0;
+    scenes.push(("eye among the objects".into(), among));
+    let mut lit = default_scene();
+    lit.lights
+        .push(Light::point(Vec3::new(16.0, -10.0, -105.0), Vec3::ONE));
+    lit.lights
+        .push(Light::point(Vec3::new(0.0, -15.0 + 1e-7, -60.0), Vec3::ONE));
+    lit.lights.push(Light::spot(
+        Vec3::new(-6.0, 2.0, -117.5),
+        Vec3::Z,
+        60.0,
+        Vec3::ONE,
+    ));
+    scenes.push(("lights inside and beside objects".into(), lit));
+    scenes
+}
+
+#[test]
+fn screen_tiles_hold_every_object_a_primary_ray_hits() {
+    for (name, scene) in grid_scenes() {
+        let plan = Plan::new(&scene);
+        let mut counts = RayCounts::default();
+        let (width, height) = (97, 61);
+        let tiles = ScreenTiles::new(
+            &scene.objects,
+            scene.camera.projection(width, height),
+            (width, height),
+        );
+        // A fine grid of sample positions, tile borders and the image's far edges included.
+        let steps = 4;
+        for j in 0..=height * steps {
+            for i in 0..=width * steps {
+                let (x, y) = (i as Real / steps as Real, j as Real / steps as Real);
+                let (ray, candidates) = tiles.sample(x, y);
+                let reference = scene.nearest_hit(&ray).map(|h| (h.t, h.index));
+                let planned = plan
+                    .nearest_among(&scene, &ray, candidates, &mut counts)
+                    .map(|h| (h.t, h.index));
+                assert_eq!(reference, planned, "{name}: sample ({x}, {y})");
+            }
+        }
+        println!(
+            "{name}: {:.2} candidates per tile, {} objects",
+            tiles.mean_candidates(),
+            scene.objects.len()
+        );
+    }
+}
+
+#[test]
+fn light_buffers_hold_every_occluder() {
+    let mut shadowed = 0;
+    for (name, scene) in grid_scenes() {
+        let plan = Plan::new(&scene);
+        let mut counts = RayCounts::default();
+        let mut tested = 0;
+        for ray in rays(&scene, 6_000) {
+            let Some(hit) = scene.nearest_hit(&ray) else {
+                continue;
+            };
+            for (l, light) in scene.lights.iter().enumerate() {
+                let offset = light.position() - hit.point;
+                let (distance, dir) = (offset.length(), offset.normalize());
+                let shadow = whitted::math::spawn_ray(hit.point, hit.normal, dir);
+                let receiver = Receiver {
+                    index: hit.index,
+                    test: hit.object.shape.may_reenter(hit.normal.dot(dir)),
+                };
+                let reference = scene.transmittance(&shadow, distance);
+                let planned =
+                    plan.light_transmittance(&scene, l, &shadow, distance, receiver, &mut counts);
+                assert_eq!(
+                    reference, planned,
+                    "{name}: light {l}, hit at {}",
+                    hit.point
+                );
+                tested += 1;
+                shadowed += usize::from(reference != Vec3::ONE);
+            }
+        }
+        assert!(tested > 200, "{name}: only {tested} shadow rays");
+        let mean: Real = (0..scene.lights.len())
+            .map(|l| plan.light_buffer(l).mean_candidates())
+            .sum::<Real>()
+            / scene.lights.len().max(1) as Real;
+        println!(
+            "{name}: {tested} shadow rays, {:.2} candidates per light-buffer cell",
+            mean
+        );
+    }
+    // The comparison means something only if many of the rays are blocked or tinted.
+    assert!(shadowed > 5_000, "only {shadowed} shadow rays were blocked");
+    println!("{shadowed} shadow rays blocked or tinted");
 }

@@ -54,6 +54,25 @@ impl Shape for Cone {
         })
     }
 
+    /// The apex and a 16-gon circumscribing the base circle.
+    fn hull(&self, _viewpoint: Vec3) -> Vec<Vec3> {
+        let sides = 16;
+        let reach = self.radius / (crate::math::consts::PI / sides as Real).cos() * (1.0 + 1e-9);
+        let mut points: Vec<Vec3> = (0..sides)
+            .map(|k| {
+                let angle = 2.0 * crate::math::consts::PI * k as Real / sides as Real;
+                self.base + reach * Vec3::new(angle.cos(), 0.0, angle.sin())
+            })
+            .collect();
+        points.push(self.base + Vec3::new(0.0, self.height, 0.0));
+        points
+    }
+
+    /// The solid cone is convex: a ray leaving its surface outwards does not come back.
+    fn may_reenter(&self, outward_dot_dir: Real) -> bool {
+        outward_dot_dir <= 0.0
+    }
+
     fn bounds(&self) -> Aabb {
         let r = self.radius;
         Aabb {

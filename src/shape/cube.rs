@@ -69,15 +69,26 @@ impl Shape for Cube {
     }
 
     fn bounds(&self) -> Aabb {
+        Aabb::from_points(self.hull(self.center))
+    }
+
+    /// The eight corners.
+    fn hull(&self, _viewpoint: Vec3) -> Vec<Vec3> {
         let h = self.half;
-        Aabb::from_points((0..8).map(|i| {
-            let corner = Vec3::new(
-                if i & 1 == 0 { -h.x } else { h.x },
-                if i & 2 == 0 { -h.y } else { h.y },
-                if i & 4 == 0 { -h.z } else { h.z },
-            );
-            self.center + self.to_world(corner)
-        }))
+        (0..8)
+            .map(|i| {
+                let corner = Vec3::new(
+                    if i & 1 == 0 { -h.x } else { h.x },
+                    if i & 2 == 0 { -h.y } else { h.y },
+                    if i & 4 == 0 { -h.z } else { h.z },
+                );
+                self.center + self.to_world(corner)
+            })
+            .collect()
+    }
+
+    fn may_reenter(&self, outward_dot_dir: Real) -> bool {
+        outward_dot_dir <= 0.0
     }
 
     fn normal(&self, p: Vec3) -> Vec3 {

@@ -96,6 +96,14 @@ impl Shape for JuliaPlane {
         self.plane.bounds()
     }
 
+    fn hull(&self, viewpoint: Vec3) -> Vec<Vec3> {
+        self.plane.hull(viewpoint)
+    }
+
+    fn may_reenter(&self, outward_dot_dir: Real) -> bool {
+        self.plane.may_reenter(outward_dot_dir)
+    }
+
     fn color(&self, p: Vec3, _base: Color) -> Color {
         let (s, t) = self.plane.st(p);
         let (re, im) = ((2.0 * s - 1.0) * self.r, (2.0 * t - 1.0) * self.r);

@@ -100,6 +100,15 @@ impl Shape for Plane {
         Aabb::from_points(self.corners)
     }
 
+    fn hull(&self, _viewpoint: Vec3) -> Vec<Vec3> {
+        self.corners.to_vec()
+    }
+
+    /// A flat sheet: a ray leaving it never meets it again.
+    fn may_reenter(&self, _outward_dot_dir: Real) -> bool {
+        false
+    }
+
     fn color(&self, p: Vec3, base: Color) -> Color {
         let Some(checker) = &self.checker else {
             return base;

@@ -45,6 +45,34 @@ impl Shape for Sphere {
         (p - self.center) / self.radius
     }
 
+    /// A 16-gon circumscribing the circle where the sphere's tangent lines from `viewpoint`
+    /// touch it: every line from the viewpoint through the sphere crosses that disc.
+    fn hull(&self, viewpoint: Vec3) -> Vec<Vec3> {
+        let w = self.center - viewpoint;
+        let d = w.length();
+        if d <= self.radius * (1.0 + 1e-6) {
+            return self.bounds().padded().corners().to_vec(); // seen from inside
+        }
+        let axis = w / d;
+        let r2 = self.radius * self.radius;
+        let centre = viewpoint + axis * (d - r2 / d);
+        let rho = self.radius * (d * d - r2).sqrt() / d;
+        let sides = 16;
+        let reach = rho / (crate::math::consts::PI / sides as Real).cos() * (1.0 + 1e-9)
+            + 1e-9 * self.radius;
+        let (a, b) = axis.any_orthonormal_pair();
+        (0..sides)
+            .map(|k| {
+                let angle = 2.0 * crate::math::consts::PI * k as Real / sides as Real;
+                centre + reach * (angle.cos() * a + angle.sin() * b)
+            })
+            .collect()
+    }
+
+    fn may_reenter(&self, outward_dot_dir: Real) -> bool {
+        outward_dot_dir <= 0.0
+    }
+
     fn bounds(&self) -> Aabb {
         let r = Vec3::splat(self.radius);
         Aabb {
@@ -103,6 +131,23 @@ mod tests {
         let ray = Ray::new(Vec3::new(0.3, 0.2, 1e7), -Vec3::Z);
         let p = ray.at(s.intersect(&ray, ALL).unwrap());
         assert!((p.length() - 1.0).abs() < 1e-8, "|p| = {}", p.length());
+    }
+
+    #[test]
+    fn hull_outline_holds_the_silhouette_tightly() {
+        let s = unit();
+        let eye = Vec3::new(1.0, 0.5, 0.0);
+        let hull = s.hull(eye);
+        // Every point of the hull lies just outside the tangent cone, and not far outside.
+        let axis = (s.center - eye).normalize();
+        let half_angle = (s.radius / (s.center - eye).length()).asin();
+        for p in &hull {
+            let angle = (*p - eye).normalize().dot(axis).clamp(-1.0, 1.0).acos();
+            assert!(
+                angle >= half_angle && angle <= half_angle * 1.03,
+                "{angle} {half_angle}"
+            );
+        }
     }
 
     #[test]

@@ -1,0 +1,267 @@
+//! Where an object can appear as seen from one point: the conservative outline of its hull on a
+//! view window (the camera's image, or one face of a light's cube of directions). The candidate
+//! grids ([`super::grid`]) are built from these outlines.
+//!
+//! A view looks from `origin` along its third axis `c`; a point with view coordinates
+//! (a, b, c) appears at (a/c, b/c), and the window is |a/c| ≤ A, |b/c| ≤ B. Perspective maps a
+//! convex polytope in front of the origin to the convex hull of its projected vertices, so an
+//! object's outline is the 2D hull of its projected hull points, once the hull is clipped to
+//! the part in front of the view.
+
+use crate::math::{Real, Vec3};
+
+/// A perspective view from a point.
+#[derive(Clone, Debug)]
+pub struct View {
+    /// The centre of projection.
+    pub origin: Vec3,
+    /// The a, b and c (depth) axes, not necessarily of unit length: a point at offset d from
+    /// the origin has view coordinates (d·a, d·b, d·c).
+    pub axes: [Vec3; 3],
+    /// Half sizes (A, B) of the window in projected units.
+    pub window: (Real, Real),
+}
+
+/// Where an object may appear in a view.
+#[derive(Clone, Debug)]
+pub enum Footprint {
+    /// Anywhere: the view's origin is inside or at the object's bounds.
+    Everywhere,
+    /// Only inside this polygon (in projected units); an empty polygon means nowhere.
+    Polygon(ConvexPolygon),
+}
+
+impl View {
+    /// The footprint of an object whose every visible point lies on a line from the origin
+    /// through the convex hull of `hull` (see [`crate::shape::Shape::hull`]).
+    ///
+    /// Clipping: every point of the window's pyramid has depth c equal to its L∞ distance in
+    /// window-scaled coordinates, max(|a|/A, |b|/B, c). If the hull's box is at scaled L∞
+    /// distance δ > 0 from the origin, no visible point of it has c < δ, so the hull can be cut
+    /// at c = δ without losing anything and every remaining point projects to a finite place.
+    pub fn footprint(&self, hull: &[Vec3]) -> Footprint {
+        let (wa, wb) = self.window;
+        let local: Vec<Vec3> = hull
+            .iter()
+            .map(|&p| {
+                let d = p - self.origin;
+                Vec3::new(
+                    d.dot(self.axes[0]),
+                    d.dot(self.axes[1]),
+                    d.dot(self.axes[2]),
+                )
+            })
+            .collect();
+        let scale = Vec3::new(1.0 / wa, 1.0 / wb, 1.0);
+        let (lo, hi) = local.iter().fold(
+            (Vec3::splat(Real::INFINITY), Vec3::splat(Real::NEG_INFINITY)),
+            |(lo, hi), &p| (lo.min(p * scale), hi.max(p * scale)),
+        );
+        let gap = lo.max(-hi).max(Vec3::ZERO).max_element();
+        // NaN comes from non-finite input: nothing can be said then either.
+        if gap.is_nan() || gap <= 0.0 || local.is_empty() {
+            return Footprint::Everywhere;
+        }
+        if hi.z < gap {
+            return Footprint::Polygon(ConvexPolygon::default());
+        }
+        // Cut a hair in front of δ: keeping a sliver more is harmless, losing one is not.
+        let cut = gap * (1.0 - 1e-6);
+        let mut kept: Vec<Vec3> = local.iter().copied().filter(|p| p.z >= cut).collect();
+        // The cut face: where the segments between kept and dropped points cross c = cut
+        // (the hull of all such crossings holds the face, since the hull's edges are among
+        // those segments).
+        for p in local.iter().filter(|p| p.z >= cut) {
+            for q in local.iter().filter(|q| q.z < cut) {
+                let s = (cut - q.z) / (p.z - q.z);
+                kept.push(*q + s * (*p - *q));
+            }
+        }
+        let projected: Vec<[Real; 2]> = kept.iter().map(|p| [p.x / p.z, p.y / p.z]).collect();
+        Footprint::Polygon(ConvexPolygon::hull(&projected))
+    }
+}
+
+/// A convex polygon, vertices counter-clockwise (x right, y up); it may degenerate to a
+/// segment, a point, or nothing.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct ConvexPolygon {
+    points: Vec<[Real; 2]>,
+}
+
+fn cross(o: [Real; 2], a: [Real; 2], b: [Real; 2]) -> Real {
+    (a[0] - o[0]) * (b[1] - o[1]) - (a[1] - o[1]) * (b[0] - o[0])
+}
+
+impl ConvexPolygon {
+    /// The convex hull of `points` (Andrew's monotone chain, 1979).
+    pub fn hull(points: &[[Real; 2]]) -> Self {
+        let mut p: Vec<[Real; 2]> = points
+            .iter()
+            .copied()
+            .filter(|q| q[0].is_finite() && q[1].is_finite())
+            .collect();
+        p.sort_by(|a, b| a[0].total_cmp(&b[0]).then(a[1].total_cmp(&b[1])));
+        p.dedup();
+        if p.len() <= 2 {
+            return Self { points: p };
+        }
+        let mut hull: Vec<[Real; 2]> = Vec::with_capacity(2 * p.len());
+        for pass in 0..2 {
+            let start = hull.len();
+            let order: Box<dyn Iterator<Item = &[Real; 2]>> = if pass == 0 {
+                Box::new(p.iter())
+            } else {
+                Box::new(p.iter().rev())
+            };
+            for &q in order {
+                while hull.len() >= start + 2
+                    && cross(hull[hull.len() - 2], hull[hull.len() - 1], q) <= 0.0
+                {
+                    hull.pop();
+                }
+                hull.push(q);
+            }
+            hull.pop(); // the last point starts the other chain
+        }
+        Self { points: hull }
+    }
+
+    /// The vertices, counter-clockwise.
+    pub fn points(&self) -> &[[Real; 2]] {
+        &self.points
+    }
+
+    /// The polygon's bounding box (min, max), or `None` if it is empty.
+    pub fn bounds(&self) -> Option<([Real; 2], [Real; 2])> {
+        let first = *self.points.first()?;
+        Some(self.points.iter().fold((first, first), |(lo, hi), q| {
+            (
+                [lo[0].min(q[0]), lo[1].min(q[1])],
+                [hi[0].max(q[0]), hi[1].max(q[1])],
+            )
+        }))
+    }
+
+    /// Whether the polygon comes within `margin` of the rectangle [x0, x1] × [y0, y1]
+    /// (separating-axis test: the rectangle's axes, then the polygon's edge normals).
+    pub fn overlaps(&self, (x0, x1): (Real, Real), (y0, y1): (Real, Real), margin: Real) -> bool {
+        let (x0, x1, y0, y1) = (x0 - margin, x1 + margin, y0 - margin, y1 + margin);
+        let p = &self.points;
+        let Some((lo, hi)) = self.bounds() else {
+            return false;
+        };
+        if hi[0] < x0 || lo[0] > x1 || hi[1] < y0 || lo[1] > y1 {
+            return false;
+        }
+        let corners = [[x0, y0], [x1, y0], [x0, y1], [x1, y1]];
+        let outside = |a: [Real; 2], b: [Real; 2]| corners.iter().all(|&c| cross(a, b, c) < 0.0);
+        match p.len() {
+            1 => true,
+            2 => !outside(p[0], p[1]) && !outside(p[1], p[0]),
+            n => (0..n).all(|i| !outside(p[i], p[(i + 1) % n])),
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn square() -> ConvexPolygon {
+        ConvexPolygon::hull(&[[0.0, 0.0], [1.0, 0.0], [1.0, 1.0], [0.0, 1.0], [0.5, 0.5]])
+    }
+
+    #[test]
+    fn hull_drops_inner_points_and_runs_counter_clockwise() {
+        let s = square();
+        assert_eq!(s.points().len(), 4);
+        let p = s.points();
+        let area: Real = (0..4)
+            .map(|i| cross([0.0, 0.0], p[i], p[(i + 1) % 4]))
+            .sum();
+        assert!((area - 2.0).abs() < 1e-12, "twice the area: {area}");
+    }
+
+    #[test]
+    fn rectangle_overlap_is_exact_for_a_triangle() {
+        let t = ConvexPolygon::hull(&[[0.0, 0.0], [4.0, 0.0], [0.0, 4.0]]);
+        assert!(t.overlaps((1.0, 1.5), (1.0, 1.5), 0.0));
+        // Inside the bounding box but beyond the hypotenuse x + y = 4.
+        assert!(!t.overlaps((2.5, 3.0), (2.5, 3.0), 0.0));
+        assert!(t.overlaps((2.5, 3.0), (2.5, 3.0), 0.8)); // within the margin
+        assert!(!t.overlaps((5.0, 6.0), (0.0, 1.0), 0.0));
+    }
+
+    #[test]
+    fn segments_and_points_overlap_what_they_touch() {
+        let seg = ConvexPolygon::hull(&[[0.0, 0.0], [2.0, 2.0]]);
+        assert!(seg.overlaps((0.9, 1.1), (0.9, 1.1), 0.0));
+        assert!(!seg.overlaps((1.5, 2.0), (0.0, 0.4), 0.0));
+        let point = ConvexPolygon::hull(&[[1.0, 1.0], [1.0, 1.0]]);
+        assert!(point.overlaps((0.0, 1.0), (1.0, 2.0), 0.0));
+        assert!(!ConvexPolygon::default().overlaps((0.0, 1.0), (0.0, 1.0), 1.0));
+    }
+
+    fn forward_view() -> View {
+        View {
+            origin: Vec3::ZERO,
+            axes: [Vec3::X, Vec3::Y, -Vec3::Z],
+            window: (1.0, 1.0),
+        }
+    }
+
+    #[test]
+    fn a_box_in_front_projects_to_its_perspective_outline() {
+        let corners: Vec<Vec3> = (0..8)
+            .map(|i| {
+                Vec3::new(
+                    if i & 1 == 0 { 1.0 } else { 2.0 },
+                    if i & 2 == 0 { -1.0 } else { 1.0 },
+                    if i & 4 == 0 { -2.0 } else { -4.0 },
+                )
+            })
+            .collect();
+        let Footprint::Polygon(p) = forward_view().footprint(&corners) else {
+            panic!("expected a polygon");
+        };
+        let xs: Vec<Real> = p.points().iter().map(|q| q[0]).collect();
+        let lo = xs.iter().copied().fold(Real::INFINITY, Real::min);
+        let hi = xs.iter().copied().fold(Real::NEG_INFINITY, Real::max);
+        assert!(
+            (lo - 0.25).abs() < 1e-12 && (hi - 1.0).abs() < 1e-12,
+            "{lo} {hi}"
+        );
+    }
+
+    #[test]
+    fn a_box_around_the_origin_is_everywhere_and_one_behind_is_nowhere() {
+        let around = [Vec3::splat(-1.0), Vec3::splat(1.0)];
+        assert!(matches!(
+            forward_view().footprint(&around),
+            Footprint::Everywhere
+        ));
+        let behind = [Vec3::new(-1.0, -1.0, 2.0), Vec3::new(1.0, 1.0, 3.0)];
+        match forward_view().footprint(&behind) {
+            Footprint::Polygon(p) => assert!(p.points().is_empty()),
+            f => panic!("{f:?}"),
+        }
+    }
+
+    #[test]
+    fn a_box_beside_the_origin_is_cut_not_lost() {
+        // Spans from beside the eye (z = +1) to far in front (z = −9), off to the right: the
+        // visible part must still reach the window's right edge and beyond.
+        let slab = [Vec3::new(3.0, -0.5, 1.0), Vec3::new(4.0, 0.5, -9.0)];
+        let hull: Vec<Vec3> = (0..8)
+            .map(|i| Vec3::new(slab[i & 1].x, slab[(i >> 1) & 1].y, slab[(i >> 2) & 1].z))
+            .collect();
+        let Footprint::Polygon(p) = forward_view().footprint(&hull) else {
+            panic!("expected a polygon");
+        };
+        // The far end appears at x = 3/9; the part 3 units off at depth 3 at x = 1.
+        assert!(p.overlaps((0.34, 0.4), (-0.01, 0.01), 0.0));
+        assert!(p.overlaps((0.99, 1.0), (-0.01, 0.01), 0.0));
+        assert!(!p.overlaps((-1.0, 0.3), (-1.0, 1.0), 0.0));
+    }
+}

@@ -1,0 +1,122 @@
+//! A grid of cells over a view window, each listing the objects whose footprint touches it: the
+//! candidates a ray through that cell must be tested against. Lists keep object order, so a
+//! nearest-hit search over one returns exactly what a search over all objects would.
+
+use super::footprint::Footprint;
+use crate::math::Real;
+
+/// Cells over the rectangle from `origin`, `cols` × `rows` of size `cell`.
+#[derive(Clone, Debug)]
+pub struct CandidateGrid {
+    origin: [Real; 2],
+    /// 1 / cell size, so that a lookup multiplies instead of dividing.
+    per_unit: [Real; 2],
+    /// The last column and row, as reals for clamping before the conversion.
+    last: [Real; 2],
+    cols: u32,
+    rows: u32,
+    /// Cell k lists `objects[offsets[k]..offsets[k + 1]]`.
+    offsets: Vec<u32>,
+    objects: Vec<u32>,
+}
+
+impl CandidateGrid {
+    /// Lists, for every cell, the objects whose footprint comes within its margin of the cell.
+    /// `footprints` holds (object index, footprint, margin) in object order.
+    pub fn new(
+        origin: [Real; 2],
+        cell: [Real; 2],
+        (cols, rows): (u32, u32),
+        footprints: &[(u32, Footprint, Real)],
+    ) -> Self {
+        let cells = (cols * rows) as usize;
+        let mut lists: Vec<Vec<u32>> = vec![Vec::new(); cells];
+        for (object, footprint, margin) in footprints {
+            match footprint {
+                Footprint::Everywhere => lists.iter_mut().for_each(|l| l.push(*object)),
+                Footprint::Polygon(polygon) => {
+                    let Some((lo, hi)) = polygon.bounds() else {
+                        continue;
+                    };
+                    // The cells the polygon's box touches, then the exact test for each.
+                    let range = |axis: usize, n: u32| {
+                        let first = ((lo[axis] - margin - origin[axis]) / cell[axis]).floor();
+                        let last = ((hi[axis] + margin - origin[axis]) / cell[axis]).floor();
+                        let clamp = |v: Real| v.clamp(0.0, n as Real - 1.0) as u32;
+                        (first < n as Real && last >= 0.0).then(|| clamp(first)..=clamp(last))
+                    };
+                    let (Some(xs), Some(ys)) = (range(0, cols), range(1, rows)) else {
+                        continue;
+                    };
+                    for j in ys {
+                        let y0 = origin[1] + j as Real * cell[1];
+                        for i in xs.clone() {
+                            let x0 = origin[0] + i as Real * cell[0];
+                            if polygon.overlaps((x0, x0 + cell[0]), (y0, y0 + cell[1]), *margin) {
+                                lists[(j * cols + i) as usize].push(*object);
+                            }
+                        }
+                    }
+                }
+            }
+        }
+        let mut offsets = Vec::with_capacity(cells + 1);
+        let mut objects = Vec::new();
+        offsets.push(0);
+        for list in lists {
+            objects.extend(list);
+            offsets.push(objects.len() as u32);
+        }
+        Self {
+            origin,
+            per_unit: [1.0 / cell[0], 1.0 / cell[1]],
+            last: [(cols - 1) as Real, (rows - 1) as Real],
+            cols,
+            rows,
+            offsets,
+            objects,
+        }
+    }
+
+    /// The candidates for a ray through window point (`x`, `y`); points outside the grid count
+    /// as in its nearest edge cell.
+    #[inline]
+    pub fn at(&self, x: Real, y: Real) -> &[u32] {
+        // `as` maps NaN to 0 and the clamp keeps the rest in range.
+        let i = ((x - self.origin[0]) * self.per_unit[0]).clamp(0.0, self.last[0]) as usize;
+        let j = ((y - self.origin[1]) * self.per_unit[1]).clamp(0.0, self.last[1]) as usize;
+        let k = j * self.cols as usize + i;
+        &self.objects[self.offsets[k] as usize..self.offsets[k + 1] as usize]
+    }
+
+    /// The mean list length over all cells.
+    pub fn mean_candidates(&self) -> Real {
+        self.objects.len() as Real / (self.cols * self.rows) as Real
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::super::footprint::ConvexPolygon;
+    use super::*;
+
+    #[test]
+    fn cells_list_the_objects_that_touch_them_in_order() {
+        let tri = ConvexPolygon::hull(&[[0.0, 0.0], [4.0, 0.0], [0.0, 4.0]]);
+        let grid = CandidateGrid::new(
+            [0.0, 0.0],
+            [1.0, 1.0],
+            (4, 4),
+            &[
+                (0, Footprint::Everywhere, 0.0),
+                (3, Footprint::Polygon(tri), 1e-9),
+                (5, Footprint::Polygon(ConvexPolygon::default()), 0.0),
+            ],
+        );
+        assert_eq!(grid.at(0.5, 0.5), &[0, 3]);
+        assert_eq!(grid.at(3.5, 3.5), &[0]); // beyond the hypotenuse
+        assert_eq!(grid.at(2.5, 1.5), &[0, 3]); // the cell touches x + y = 4 at a corner
+        assert_eq!(grid.at(-7.0, 0.2), &[0, 3]); // clamped into the edge cell
+        assert_eq!(grid.at(Real::NAN, 9.0), &[0, 3]); // NaN counts as column 0
+    }
+}

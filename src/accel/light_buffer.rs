@@ -1,0 +1,157 @@
+//! The light buffer (Haines and Greenberg, "The Light Buffer: A Shadow-Testing Accelerator",
+//! IEEE CG&A 6(9), 1986): a cube of directions around a light, each face a grid of cells that
+//! list the objects seen from the light through the cell. A shadow ray only has to be tested
+//! against the objects of the cell its direction falls in, and not against those farther from
+//! the light than the point it starts from.
+
+use super::footprint::{Footprint, View};
+use super::grid::CandidateGrid;
+use crate::math::{Real, Vec3};
+use crate::scene::Object;
+
+/// Cells along each side of a cube face.
+const RESOLUTION: u32 = 32;
+
+/// The shadow candidates around one light.
+#[derive(Clone, Debug)]
+pub struct LightBuffer {
+    /// Faces +x, −x, +y, −y, +z, −z.
+    faces: Vec<CandidateGrid>,
+    /// Per object, its least distance from the light (0 if the light is inside its box).
+    min_distance: Vec<Real>,
+}
+
+/// The cube face a direction falls on: index into the faces, and the depth axis.
+#[inline]
+fn face_of(d: Vec3) -> (usize, usize) {
+    let a = d.abs();
+    let axis = if a.x >= a.y && a.x >= a.z {
+        0
+    } else if a.y >= a.z {
+        1
+    } else {
+        2
+    };
+    (2 * axis + usize::from(d[axis] < 0.0), axis)
+}
+
+impl LightBuffer {
+    /// Builds the buffer of a light at `position` over `objects`. `spawn_slack` bounds how far
+    /// a shadow ray's origin is lifted off its surface (the largest
+    /// [`crate::math::spawn_offset`] in the scene): a shadow ray passes the light at most that
+    /// far off, and the cells are widened for it.
+    pub fn new(position: Vec3, objects: &[Object], spawn_slack: Real) -> Self {
+        let min_distance: Vec<Real> = objects
+            .iter()
+            .map(|o| {
+                let b = o.shape.bounds().padded();
+                (b.min - position)
+                    .max(position - b.max)
+                    .max(Vec3::ZERO)
+                    .length()
+            })
+            .collect();
+        let hulls: Vec<Vec<Vec3>> = objects.iter().map(|o| o.shape.hull(position)).collect();
+        let e = [Vec3::X, Vec3::Y, Vec3::Z];
+        let faces = (0..6)
+            .map(|face| {
+                let axis = face / 2;
+                let sign = if face % 2 == 0 { 1.0 } else { -1.0 };
+                let view = View {
+                    origin: position,
+                    axes: [e[(axis + 1) % 3], e[(axis + 2) % 3], sign * e[axis]],
+                    window: (1.0, 1.0),
+                };
+                let footprints: Vec<(u32, Footprint, Real)> = hulls
+                    .iter()
+                    .zip(&min_distance)
+                    .enumerate()
+                    .map(|(i, (hull, &distance))| {
+                        if distance <= 0.0 {
+                            return (i as u32, Footprint::Everywhere, 0.0);
+                        }
+                        // A ray origin lifted by `spawn_slack` sees the object at most
+                        // slack / distance radians off the direction from the light; a face
+                        // coordinate moves at most twice as much.
+                        let margin = 1e-9 + 4.0 * spawn_slack / distance;
+                        (i as u32, view.footprint(hull), margin)
+                    })
+                    .collect();
+                let cell = 2.0 / RESOLUTION as Real;
+                CandidateGrid::new(
+                    [-1.0, -1.0],
+                    [cell, cell],
+                    (RESOLUTION, RESOLUTION),
+                    &footprints,
+                )
+            })
+            .collect();
+        Self {
+            faces,
+            min_distance,
+        }
+    }
+
+    /// The objects that may lie along unit direction `from_light` from the light, in object
+    /// order.
+    #[inline]
+    pub fn candidates(&self, from_light: Vec3) -> &[u32] {
+        let (face, axis) = face_of(from_light);
+        let depth = from_light[axis].abs();
+        let u = from_light[(axis + 1) % 3] / depth;
+        let v = from_light[(axis + 2) % 3] / depth;
+        self.faces[face].at(u, v)
+    }
+
+    /// The least distance from the light to object `index`'s bounds.
+    #[inline]
+    pub fn min_distance(&self, index: usize) -> Real {
+        self.min_distance[index]
+    }
+
+    /// The mean number of candidates per cell, over all faces.
+    pub fn mean_candidates(&self) -> Real {
+        self.faces.iter().map(|f| f.mean_candidates()).sum::<Real>() / 6.0
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::material::Material;
+    use crate::shape::Sphere;
+
+    #[test]
+    fn only_the_sphere_in_a_direction_is_listed() {
+        let objects = vec![
+            Object::new(
+                Sphere::new(Vec3::new(0.0, -10.0, 0.0), 1.0),
+                Material::default(),
+            ),
+            Object::new(
+                Sphere::new(Vec3::new(10.0, 0.0, 0.0), 1.0),
+                Material::default(),
+            ),
+        ];
+        let buffer = LightBuffer::new(Vec3::ZERO, &objects, 1e-9);
+        assert_eq!(buffer.candidates(-Vec3::Y), &[0]);
+        assert_eq!(buffer.candidates(Vec3::X), &[1]);
+        assert!(buffer.candidates(Vec3::Z).is_empty());
+        // Towards the rim of the first sphere: its silhouette is at asin(1/10) ≈ 5.74°.
+        let inside = Vec3::new(0.0995, -1.0, 0.0).normalize();
+        assert_eq!(buffer.candidates(inside), &[0]);
+        assert!((buffer.min_distance(0) - 9.0).abs() < 1e-6);
+    }
+
+    #[test]
+    fn a_light_inside_an_object_lists_it_everywhere() {
+        let objects = vec![Object::new(
+            Sphere::new(Vec3::ZERO, 5.0),
+            Material::default(),
+        )];
+        let buffer = LightBuffer::new(Vec3::new(1.0, 0.0, 0.0), &objects, 1e-9);
+        for d in [Vec3::X, -Vec3::X, Vec3::Y, -Vec3::Z] {
+            assert_eq!(buffer.candidates(d), &[0]);
+        }
+    }
+}
