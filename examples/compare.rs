@@ -20,10 +20,25 @@ fn main() -> Result<()> {
     let [image, reference] = args.as_slice() else {
         bail!("usage: compare IMAGE.png REFERENCE.png");
     };
-    let e = whitted::metrics::compare(&read(image)?, &read(reference)?)?;
+    let (image, reference) = (read(image)?, read(reference)?);
+    let e = whitted::metrics::compare(&image, &reference)?;
     println!(
         "rmse {:.6}  psnr {:.2} dB  max {:.4}  p99.9 {:.4}  over 4/255 {:.5}",
         e.rmse, e.psnr_db, e.max_err, e.p999_err, e.frac_over_4
     );
+    // Where the worst pixels are: the first thing to look at when an error is too large.
+    let mut worst: Vec<(u8, usize)> = image
+        .pixels
+        .chunks_exact(3)
+        .zip(reference.pixels.chunks_exact(3))
+        .map(|(a, b)| (0..3).map(|c| a[c].abs_diff(b[c])).max().unwrap_or(0))
+        .enumerate()
+        .map(|(i, d)| (d, i))
+        .collect();
+    worst.sort_unstable_by(|a, b| b.cmp(a));
+    for (d, i) in worst.iter().take(8) {
+        let (x, y) = (i % image.width as usize, i / image.width as usize);
+        println!("  ({x}, {y}) off by {d}/255");
+    }
     Ok(())
 }

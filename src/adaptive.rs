@@ -1,22 +1,33 @@
 //! Adaptive supersampling: sample where the picture changes, not everywhere.
 //!
 //! In the spirit of Whitted (1980) and POV-Ray's `+AM2`: every pixel first gets its four
-//! corners, shared with its neighbours, and its centre. Where those five samples agree, the
-//! pixel is their average (1 + 1 new samples per pixel: the corner lattice costs one sample a
-//! pixel). Where they disagree, the pixel is split into four squares, each judged the same way
-//! by its own corners and centre, down to the finest N×N grid; squares that agree are averaged.
+//! corners, shared with its neighbours (one sample a pixel). Where they agree, the pixel is
+//! their mean. Where they do not, the pixel is split into four squares, each judged the same
+//! way by its own corners, down to the finest N×N grid; squares that agree are averaged.
 //!
-//! "Disagree" is not only colour: two samples that hit different objects, or whose hit points
-//! see different lights, mark an edge or a shadow boundary even where the colours happen to
-//! match. A feature wider than half a pixel always touches a corner or the centre, so it is
-//! never skipped; a thinner one can fall between them (the same limit as POV-Ray's +AM2).
+//! "Agree" is more than colour within the threshold. Two samples that hit different objects,
+//! different cells of a pattern (checker squares, Julia escape counts), or whose hit points see
+//! different lights, mark an edge even where the colours happen to match. And a square is never
+//! taken as flat where a feature could hide between its corners:
+//! - where the outline of some object seen from the eye passes through it (the screen tiles
+//!   keep each object's projected outline, [`crate::accel::screen`]), since a thin part of an
+//!   object, or a sliver between two, need touch no corner;
+//! - where, seen from a light, some object's outline passes between the corners' hit points
+//!   (the light buffers keep those outlines), since a thin shadow need touch no corner either.
+//!
+//! Such squares are split down to the finest cells along the outline, so any part of an object
+//! wider than a finest cell meets a sample: a feature is skipped only if it is thinner than the
+//! finest grid, or if it lies inside one object's outline without being a silhouette, a shadow
+//! or a pattern cell (detail seen in a mirror or through glass, fractal detail inside a Julia
+//! cell).
 //!
 //! Every sample is a pure function of its position, so the image is the same for any thread
 //! count; rows are rendered in bands of [`BAND`] so that the corner rows are shared, and handed
 //! on row by row, top to bottom.
 
 use crate::accel::screen::ScreenTiles;
-use crate::math::{Color, Real};
+use crate::math::{Color, Real, Vec3};
+use crate::plan::Plan;
 use crate::trace::{FirstHit, Tracer};
 use std::sync::atomic::{AtomicBool, Ordering};
 
@@ -38,6 +49,8 @@ pub struct Adaptive {
 struct Sample {
     color: Color,
     first: FirstHit,
+    /// The primary hit point (meaningless for a miss).
+    point: Vec3,
 }
 
 fn sample(tiles: &ScreenTiles, tracer: &mut Tracer<'_>, x: Real, y: Real) -> Sample {
@@ -48,6 +61,7 @@ fn sample(tiles: &ScreenTiles, tracer: &mut Tracer<'_>, x: Real, y: Real) -> Sam
     Sample {
         color,
         first: tracer.first_hit,
+        point: tracer.first_point,
     }
 }
 
@@ -91,6 +105,7 @@ impl Buffers {
 pub(crate) fn render_band(
     adaptive: &Adaptive,
     tiles: &ScreenTiles,
+    plan: &Plan,
     tracer: &mut Tracer<'_>,
     (width, height): (u32, u32),
     y0: u32,
@@ -112,6 +127,7 @@ pub(crate) fn render_band(
     }
     let n = adaptive.finest.max(1);
     let side = n as usize + 1;
+    let view = View { tiles, plan };
     for r in 0..rows {
         let y = y0 + r;
         for x in 0..width {
@@ -121,25 +137,21 @@ pub(crate) fn render_band(
             let at =
                 |dr: u32, dx: u32| buffers.corners[(r + dr) as usize * stride + (x + dx) as usize];
             let corners = [at(0, 0), at(0, 1), at(1, 0), at(1, 1)];
-            let centre = sample(tiles, tracer, x as Real + 0.5, y as Real + 0.5);
-            let five = [corners[0], corners[1], corners[2], corners[3], centre];
-            let flat = |c: &[Sample; 4], m: Sample| {
-                let mean_corners = (c[0].color + c[1].color + c[2].color + c[3].color) / 4.0;
-                0.5 * (mean_corners + m.color)
+            let pixel = Square {
+                x: x as Real,
+                y: y as Real,
+                side: 1.0,
             };
-            let value = if n == 1 || !adaptive.differ(&five) {
-                flat(&corners, centre)
+            let value = if n == 1 || adaptive.flat(&corners, &view, pixel) {
+                mean(&corners)
             } else {
-                // Refine on the pixel's lattice, reusing its corners and (for even N) its centre.
+                // Refine on the pixel's lattice, reusing its corners.
                 let lattice = &mut buffers.lattice;
                 lattice.fill(None);
                 lattice[0] = Some(corners[0]);
                 lattice[n as usize] = Some(corners[1]);
                 lattice[n as usize * side] = Some(corners[2]);
                 lattice[n as usize * side + n as usize] = Some(corners[3]);
-                if n.is_multiple_of(2) {
-                    lattice[(n / 2) as usize * side + (n / 2) as usize] = Some(centre);
-                }
                 let mut get = |i: u32, j: u32| {
                     *lattice[j as usize * side + i as usize].get_or_insert_with(|| {
                         let (fx, fy) = (i as Real / n as Real, j as Real / n as Real);
@@ -147,7 +159,8 @@ pub(crate) fn render_band(
                     })
                 };
                 if n.is_power_of_two() {
-                    subdivide(adaptive, &mut get, 0, 0, n, &flat)
+                    let cells = Cells { pixel, n };
+                    subdivide(adaptive, &view, &mut get, &cells, 0, 0, n)
                 } else {
                     // Grids that do not halve evenly are sampled whole, trapezoidal rule.
                     let weight = |k: u32| if k == 0 || k == n { 0.5 } else { 1.0 };
@@ -168,16 +181,71 @@ pub(crate) fn render_band(
     true
 }
 
+/// What judging a square needs besides its samples.
+struct View<'a> {
+    tiles: &'a ScreenTiles,
+    plan: &'a Plan,
+}
+
+/// A square of the image: top-left corner and side, in pixels.
+#[derive(Clone, Copy, Debug)]
+struct Square {
+    x: Real,
+    y: Real,
+    side: Real,
+}
+
+/// The finest lattice of one pixel: `n` cells a side.
+struct Cells {
+    pixel: Square,
+    n: u32,
+}
+
+impl Cells {
+    /// The square of lattice cells from corner (`i`, `j`) with `size` cells a side.
+    fn square(&self, i: u32, j: u32, size: u32) -> Square {
+        let cell = self.pixel.side / self.n as Real;
+        Square {
+            x: self.pixel.x + i as Real * cell,
+            y: self.pixel.y + j as Real * cell,
+            side: size as Real * cell,
+        }
+    }
+}
+
+fn mean(corners: &[Sample; 4]) -> Color {
+    (corners[0].color + corners[1].color + corners[2].color + corners[3].color) / 4.0
+}
+
+impl Adaptive {
+    /// Whether a square whose corners are `corners` can be taken as their mean: they agree,
+    /// and no object's outline passes through it (where a thin part of an object, or a sliver
+    /// between two, could hide between the corners).
+    fn flat(&self, corners: &[Sample; 4], view: &View<'_>, square: Square) -> bool {
+        !self.differ(corners)
+            && !view.tiles.outline_crosses(
+                (square.x, square.x + square.side),
+                (square.y, square.y + square.side),
+            )
+            && (corners[0].first.object == 0
+                || !view
+                    .plan
+                    .shadow_edge_between(&corners.map(|c: Sample| c.point)))
+    }
+}
+
 /// The mean colour of the lattice square with corner (`i`, `j`) and side `size` (a power of
-/// two), splitting it in four while its corners and centre disagree (Whitted 1980): an edge
-/// costs samples along its length, not over the whole pixel.
+/// two), splitting it in four while it is not flat (Whitted 1980): an edge costs samples along
+/// its length, not over the whole pixel, and a square an outline crosses is split down to the
+/// finest cells, so that any part of an object wider than a finest cell meets a sample.
 fn subdivide(
     adaptive: &Adaptive,
+    view: &View<'_>,
     get: &mut impl FnMut(u32, u32) -> Sample,
+    cells: &Cells,
     i: u32,
     j: u32,
     size: u32,
-    flat: &impl Fn(&[Sample; 4], Sample) -> Color,
 ) -> Color {
     let corners = [
         get(i, j),
@@ -185,18 +253,13 @@ fn subdivide(
         get(i, j + size),
         get(i + size, j + size),
     ];
-    if size == 1 {
-        return (corners[0].color + corners[1].color + corners[2].color + corners[3].color) / 4.0;
+    if size == 1 || adaptive.flat(&corners, view, cells.square(i, j, size)) {
+        return mean(&corners);
     }
     let half = size / 2;
-    let centre = get(i + half, j + half);
-    let five = [corners[0], corners[1], corners[2], corners[3], centre];
-    if !adaptive.differ(&five) {
-        return flat(&corners, centre);
-    }
-    (subdivide(adaptive, get, i, j, half, flat)
-        + subdivide(adaptive, get, i + half, j, half, flat)
-        + subdivide(adaptive, get, i, j + half, half, flat)
-        + subdivide(adaptive, get, i + half, j + half, half, flat))
+    (subdivide(adaptive, view, get, cells, i, j, half)
+        + subdivide(adaptive, view, get, cells, i + half, j, half)
+        + subdivide(adaptive, view, get, cells, i, j + half, half)
+        + subdivide(adaptive, view, get, cells, i + half, j + half, half))
         / 4.0
 }

@@ -147,6 +147,12 @@ impl Plan {
         }
     }
 
+    /// Whether, from some light, an object's outline may pass between the surface points `at`
+    /// (see [`LightBuffer::outline_between`]): where a shadow edge may run between them.
+    pub fn shadow_edge_between(&self, at: &[Vec3; 4]) -> bool {
+        self.light_buffers.iter().any(|b| b.outline_between(at))
+    }
+
     /// The light buffer of light `index`.
     pub fn light_buffer(&self, index: usize) -> &LightBuffer {
         &self.light_buffers[index]

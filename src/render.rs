@@ -230,6 +230,7 @@ impl<'a> Renderer<'a> {
                     if !adaptive::render_band(
                         adaptive,
                         tiles,
+                        &plan,
                         tracer,
                         size,
                         y0,

@@ -36,8 +36,15 @@ pub trait Shape: Send + Sync + Debug {
     fn bounds(&self) -> Aabb;
 
     /// The surface colour at `p`; `base` is the material's colour. Patterns override this.
-    fn color(&self, _p: Vec3, base: Color) -> Color {
-        base
+    fn color(&self, p: Vec3, base: Color) -> Color {
+        self.surface(p, base).0
+    }
+
+    /// The surface colour at `p` and the cell of the pattern it lies in (a checker square, a
+    /// Julia escape count; 0 for a plain surface). Adaptive sampling refines between samples in
+    /// different cells, whatever their colours.
+    fn surface(&self, _p: Vec3, base: Color) -> (Color, u32) {
+        (base, 0)
     }
 
     /// Whether the surface bounds a solid, so that a ray entering it must leave through it

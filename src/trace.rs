@@ -58,6 +58,8 @@ pub struct FirstHit {
     pub object: u32,
     /// Bit i set: light i reached the hit point (lights beyond the 32nd share bit 31).
     pub lit: u32,
+    /// The pattern cell at the hit point ([`crate::shape::Shape::surface`]).
+    pub pattern: u32,
 }
 
 /// Traces rays through one scene, counting them.
@@ -68,6 +70,8 @@ pub struct Tracer<'a> {
     pub counts: RayCounts,
     /// What the last primary ray met first.
     pub first_hit: FirstHit,
+    /// Where the last primary ray met it (unchanged after a miss).
+    pub first_point: Vec3,
 }
 
 impl<'a> Tracer<'a> {
@@ -78,6 +82,7 @@ impl<'a> Tracer<'a> {
             plan: Cow::Owned(Plan::new(scene)),
             counts: RayCounts::default(),
             first_hit: FirstHit::default(),
+            first_point: Vec3::ZERO,
         }
     }
 
@@ -88,6 +93,7 @@ impl<'a> Tracer<'a> {
             plan: Cow::Borrowed(plan),
             counts: RayCounts::default(),
             first_hit: FirstHit::default(),
+            first_point: Vec3::ZERO,
         }
     }
 
@@ -147,6 +153,7 @@ impl<'a> Tracer<'a> {
         };
         if depth == 0 {
             self.first_hit.object = hit.index as u32 + 1;
+            self.first_point = hit.point;
         }
         self.shade(ray, &hit, depth, travelled, weight)
     }
@@ -160,7 +167,10 @@ impl<'a> Tracer<'a> {
         weight: Real,
     ) -> Color {
         let m = &hit.object.material;
-        let base = hit.object.shape.color(hit.point, m.color);
+        let (base, pattern) = hit.object.shape.surface(hit.point, m.color);
+        if depth == 0 {
+            self.first_hit.pattern = pattern;
+        }
         // Light the side the ray sees: the inside of an open cone, the back of a quad.
         let n = if ray.dir.dot(hit.normal) > 0.0 {
             -hit.normal

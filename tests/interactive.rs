@@ -121,9 +121,19 @@ fn dragging_orbits_and_r_refines_back_to_exactly_the_headless_image() {
 
     // Orbit: the image changes, and refines (1x1, then 2x2) until the title says done.
     x.drag(window, 1, None, (60, 75), (100, 80), 8);
-    let moved = wait_screenshot(&conn, window, Duration::from_secs(20), "orbit", |s| {
-        differing(s, &expected) > 0.2 && done(&x11::title(&conn, window))
-    });
+    // Right after the drag the title can still say "done" from the first render while a
+    // preview is on screen, so the refined image is the one that stays.
+    let settle = Instant::now() + Duration::from_secs(20);
+    let moved = loop {
+        let s = wait_screenshot(&conn, window, Duration::from_secs(20), "orbit", |s| {
+            differing(s, &expected) > 0.2 && done(&x11::title(&conn, window))
+        });
+        std::thread::sleep(Duration::from_millis(300));
+        if screenshot(&conn, window) == s && done(&x11::title(&conn, window)) {
+            break s;
+        }
+        assert!(Instant::now() < settle, "the orbit never settled");
+    };
     let (title, _) = wait_title(&conn, window, Duration::from_secs(1), done);
     assert!(
         title.starts_with("whitted: N=2 | done, last frame "),

@@ -124,6 +124,48 @@ fn adaptive_sampling_is_deterministic_across_thread_counts() {
     assert!(one == two, "thread count changed the adaptive image");
 }
 
+/// A lit white bar across a black image, 0.4 pixels high, between y = 40.55 and 40.95 of a
+/// 100x100 image: it touches neither the pixel corners (y = 40, 41) nor the pixel centres
+/// (y = 40.5), only the finest 4x4 lattice (y = 40.75).
+fn thin_bar_scene() -> Scene {
+    let text = "(
+        lights: [Point(position: (0, 0, 0), color: (1, 1, 1))],
+        objects: [(
+            shape: Plane(corners: [(-5, 1.81, -40), (5, 1.81, -40), (5, 1.89, -40), (-5, 1.89, -40)]),
+            material: (color: (1, 1, 1)),
+        )],
+    )";
+    whitted::scene::parse(text, "thin bar").unwrap()
+}
+
+#[test]
+fn adaptive_sampling_finds_a_feature_between_its_first_samples() {
+    // Between the corners and the centres: only the outline test sends samples there.
+    let scene = thin_bar_scene();
+    let image = adaptive_image(&scene, 100, 4, 0.05, 0);
+    let uniform = render_image(&scene, settings(100, 100, 4, 0)).unwrap();
+    let row = |img: &whitted::render::Image, y: usize| -> Vec<u8> {
+        (25..75).map(|x| img.pixels[(y * 100 + x) * 3]).collect()
+    };
+    // Pixels (25..75, 40) are crossed by the bar; uniform 4x4 sees half of each (rows at
+    // 40.625 and 40.875), adaptive a quarter (the finest cells on both sides of y = 40.75).
+    assert!(
+        row(&uniform, 40).iter().all(|&v| v > 100),
+        "{:?}",
+        row(&uniform, 40)
+    );
+    assert!(
+        row(&image, 40).iter().all(|&v| (40..=200).contains(&v)),
+        "the bar is missing from the adaptive image: {:?}",
+        row(&image, 40)
+    );
+    // And nothing appears where the bar is not.
+    assert!(row(&image, 38)
+        .iter()
+        .chain(&row(&image, 42))
+        .all(|&v| v == 0));
+}
+
 #[test]
 fn adaptive_sampling_is_exact_on_a_flat_image_and_refines_where_needed() {
     // Flat: every sample agrees, so no pixel is refined and each is exactly the colour.
@@ -134,8 +176,8 @@ fn adaptive_sampling_is_exact_on_a_flat_image_and_refines_where_needed() {
         .render(|_| {})
         .unwrap();
     assert!(image.pixels.chunks_exact(3).all(|p| p == [64, 128, 191]));
-    // Corners (41 x 41, the band rows shared) and one centre per pixel; nothing refined.
-    let base = 41 * 41 + 40 * 40 + 41 * 9; // 10 bands of 4 rows re-sample their bottom row
+    // Corners only (41 x 41, the band rows shared); nothing refined.
+    let base = 41 * 41 + 41 * 9; // 10 bands of 4 rows re-sample their bottom row
     assert!(
         stats.rays.primary <= base as u64,
         "{} primary rays",

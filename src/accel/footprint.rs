@@ -143,6 +143,29 @@ impl ConvexPolygon {
         }))
     }
 
+    /// Whether the rectangle [x0, x1] × [y0, y1], grown by `margin`, lies wholly inside.
+    pub fn contains(&self, (x0, x1): (Real, Real), (y0, y1): (Real, Real), margin: Real) -> bool {
+        let p = &self.points;
+        let corners = [
+            [x0 - margin, y0 - margin],
+            [x1 + margin, y0 - margin],
+            [x0 - margin, y1 + margin],
+            [x1 + margin, y1 + margin],
+        ];
+        let n = p.len();
+        n >= 3
+            && (0..n).all(|i| {
+                let (a, b) = (p[i], p[(i + 1) % n]);
+                corners.iter().all(|&c| cross(a, b, c) > 0.0)
+            })
+    }
+
+    /// Whether the polygon's boundary passes within `margin` of the rectangle: it overlaps the
+    /// rectangle without holding all of it.
+    pub fn boundary_meets(&self, x: (Real, Real), y: (Real, Real), margin: Real) -> bool {
+        self.overlaps(x, y, margin) && !self.contains(x, y, margin)
+    }
+
     /// Whether the polygon comes within `margin` of the rectangle [x0, x1] × [y0, y1]
     /// (separating-axis test: the rectangle's axes, then the polygon's edge normals).
     pub fn overlaps(&self, (x0, x1): (Real, Real), (y0, y1): (Real, Real), margin: Real) -> bool {
@@ -191,6 +214,18 @@ mod tests {
         assert!(!t.overlaps((2.5, 3.0), (2.5, 3.0), 0.0));
         assert!(t.overlaps((2.5, 3.0), (2.5, 3.0), 0.8)); // within the margin
         assert!(!t.overlaps((5.0, 6.0), (0.0, 1.0), 0.0));
+    }
+
+    #[test]
+    fn containment_and_boundary() {
+        let s = square();
+        assert!(s.contains((0.2, 0.8), (0.2, 0.8), 0.1));
+        assert!(!s.contains((0.2, 0.8), (0.2, 0.8), 0.3));
+        assert!(!s.boundary_meets((0.2, 0.8), (0.2, 0.8), 0.1));
+        assert!(s.boundary_meets((0.9, 1.2), (0.2, 0.8), 0.0));
+        assert!(!s.boundary_meets((1.5, 2.0), (0.2, 0.8), 0.0)); // outside altogether
+        let seg = ConvexPolygon::hull(&[[0.0, 0.0], [2.0, 2.0]]);
+        assert!(!seg.contains((0.9, 1.1), (0.9, 1.1), 0.0));
     }
 
     #[test]

@@ -26,13 +26,35 @@ impl CandidateGrid {
     pub fn new(
         origin: [Real; 2],
         cell: [Real; 2],
+        dims: (u32, u32),
+        footprints: &[(u32, Footprint, Real)],
+    ) -> Self {
+        Self::build(origin, cell, dims, footprints, false)
+    }
+
+    /// Lists, for every cell, the objects whose outline's boundary comes within its margin of
+    /// the cell: where an object's silhouette may pass. Objects seen everywhere have none.
+    pub fn boundaries(
+        origin: [Real; 2],
+        cell: [Real; 2],
+        dims: (u32, u32),
+        footprints: &[(u32, Footprint, Real)],
+    ) -> Self {
+        Self::build(origin, cell, dims, footprints, true)
+    }
+
+    fn build(
+        origin: [Real; 2],
+        cell: [Real; 2],
         (cols, rows): (u32, u32),
         footprints: &[(u32, Footprint, Real)],
+        boundary: bool,
     ) -> Self {
         let cells = (cols * rows) as usize;
         let mut lists: Vec<Vec<u32>> = vec![Vec::new(); cells];
         for (object, footprint, margin) in footprints {
             match footprint {
+                Footprint::Everywhere if boundary => {}
                 Footprint::Everywhere => lists.iter_mut().for_each(|l| l.push(*object)),
                 Footprint::Polygon(polygon) => {
                     let Some((lo, hi)) = polygon.bounds() else {
@@ -52,7 +74,13 @@ impl CandidateGrid {
                         let y0 = origin[1] + j as Real * cell[1];
                         for i in xs.clone() {
                             let x0 = origin[0] + i as Real * cell[0];
-                            if polygon.overlaps((x0, x0 + cell[0]), (y0, y0 + cell[1]), *margin) {
+                            let (x, y) = ((x0, x0 + cell[0]), (y0, y0 + cell[1]));
+                            let listed = if boundary {
+                                polygon.boundary_meets(x, y, *margin)
+                            } else {
+                                polygon.overlaps(x, y, *margin)
+                            };
+                            if listed {
                                 lists[(j * cols + i) as usize].push(*object);
                             }
                         }
@@ -87,6 +115,22 @@ impl CandidateGrid {
         let j = ((y - self.origin[1]) * self.per_unit[1]).clamp(0.0, self.last[1]) as usize;
         let k = j * self.cols as usize + i;
         &self.objects[self.offsets[k] as usize..self.offsets[k + 1] as usize]
+    }
+
+    /// The lists of every cell that the rectangle from `lo` to `hi` touches, concatenated (an
+    /// object may repeat).
+    pub fn in_rect(&self, lo: [Real; 2], hi: [Real; 2]) -> impl Iterator<Item = u32> + '_ {
+        let index = |v: Real, axis: usize| {
+            ((v - self.origin[axis]) * self.per_unit[axis]).clamp(0.0, self.last[axis]) as usize
+        };
+        let (i0, i1) = (index(lo[0], 0), index(hi[0], 0));
+        let (j0, j1) = (index(lo[1], 1), index(hi[1], 1));
+        (j0..=j1).flat_map(move |j| {
+            let row = j * self.cols as usize;
+            let (a, b) = (self.offsets[row + i0], self.offsets[row + i1 + 1]);
+            // Cells of one row are consecutive, so their lists are one run.
+            self.objects[a as usize..b as usize].iter().copied()
+        })
     }
 
     /// The mean list length over all cells.

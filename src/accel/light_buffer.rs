@@ -4,7 +4,7 @@
 //! against the objects of the cell its direction falls in, and not against those farther from
 //! the light than the point it starts from.
 
-use super::footprint::{Footprint, View};
+use super::footprint::{ConvexPolygon, Footprint, View};
 use super::grid::CandidateGrid;
 use crate::math::{Real, Vec3};
 use crate::scene::Object;
@@ -15,8 +15,13 @@ const RESOLUTION: u32 = 32;
 /// The shadow candidates around one light.
 #[derive(Clone, Debug)]
 pub struct LightBuffer {
+    position: Vec3,
     /// Faces +x, −x, +y, −y, +z, −z.
     faces: Vec<CandidateGrid>,
+    /// Per face, the cells that object outlines' boundaries pass through.
+    edges: Vec<CandidateGrid>,
+    /// Per face and object, the outline (`None` where the object is seen everywhere).
+    outlines: Vec<Vec<Option<ConvexPolygon>>>,
     /// Per object, its least distance from the light (0 if the light is inside its box).
     min_distance: Vec<Real>,
 }
@@ -53,6 +58,7 @@ impl LightBuffer {
             .collect();
         let hulls: Vec<Vec<Vec3>> = objects.iter().map(|o| o.shape.hull(position)).collect();
         let e = [Vec3::X, Vec3::Y, Vec3::Z];
+        let (mut edges, mut outlines) = (Vec::new(), Vec::new());
         let faces = (0..6)
             .map(|face| {
                 let axis = face / 2;
@@ -78,16 +84,27 @@ impl LightBuffer {
                     })
                     .collect();
                 let cell = 2.0 / RESOLUTION as Real;
-                CandidateGrid::new(
-                    [-1.0, -1.0],
-                    [cell, cell],
-                    (RESOLUTION, RESOLUTION),
-                    &footprints,
-                )
+                let (origin, size) = ([-1.0, -1.0], [cell, cell]);
+                let dims = (RESOLUTION, RESOLUTION);
+                edges.push(CandidateGrid::boundaries(origin, size, dims, &footprints));
+                let grid = CandidateGrid::new(origin, size, dims, &footprints);
+                outlines.push(
+                    footprints
+                        .into_iter()
+                        .map(|(_, f, _)| match f {
+                            Footprint::Polygon(p) => Some(p),
+                            Footprint::Everywhere => None,
+                        })
+                        .collect(),
+                );
+                grid
             })
             .collect();
         Self {
+            position,
             faces,
+            edges,
+            outlines,
             min_distance,
         }
     }
@@ -101,6 +118,39 @@ impl LightBuffer {
         let u = from_light[(axis + 1) % 3] / depth;
         let v = from_light[(axis + 2) % 3] / depth;
         self.faces[face].at(u, v)
+    }
+
+    /// Whether, seen from the light, some object's outline may pass between the points `at`
+    /// (the hit points of neighbouring samples on one surface): then a shadow edge, however
+    /// thin the shadow, may cross the surface between them. Points seen on different faces of
+    /// the cube count as crossed.
+    pub fn outline_between(&self, at: &[Vec3; 4]) -> bool {
+        let mut face = None;
+        let (mut lo, mut hi) = ([Real::INFINITY; 2], [Real::NEG_INFINITY; 2]);
+        for p in at {
+            let d = *p - self.position;
+            let (f, axis) = face_of(d);
+            if face.is_some_and(|g| g != f) {
+                return true;
+            }
+            face = Some(f);
+            let depth = d[axis].abs();
+            let uv = [d[(axis + 1) % 3] / depth, d[(axis + 2) % 3] / depth];
+            lo = [lo[0].min(uv[0]), lo[1].min(uv[1])];
+            hi = [hi[0].max(uv[0]), hi[1].max(uv[1])];
+        }
+        let Some(face) = face else {
+            return false;
+        };
+        if !(lo[0].is_finite() && lo[1].is_finite() && hi[0].is_finite() && hi[1].is_finite()) {
+            return true;
+        }
+        let outlines = &self.outlines[face];
+        self.edges[face].in_rect(lo, hi).any(|i| {
+            outlines[i as usize]
+                .as_ref()
+                .is_some_and(|p| p.boundary_meets((lo[0], hi[0]), (lo[1], hi[1]), 1e-9))
+        })
     }
 
     /// The least distance from the light to object `index`'s bounds.

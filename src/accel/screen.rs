@@ -3,7 +3,7 @@
 //! speed-up of Weghorst, Hooper and Greenberg, "Improved Computational Methods for Ray
 //! Tracing", ACM TOG 3(1), 1984, with outlines in place of their item buffer).
 
-use super::footprint::Footprint;
+use super::footprint::{ConvexPolygon, Footprint};
 use super::grid::CandidateGrid;
 use crate::camera::Projection;
 use crate::math::{Ray, Real};
@@ -23,6 +23,11 @@ pub struct ScreenTiles {
     /// Half the image size: the grid is centred on the image.
     centre: (Real, Real),
     grid: CandidateGrid,
+    /// Per tile, the objects whose outline's boundary passes through it.
+    edges: CandidateGrid,
+    /// Per object, its outline in image coordinates relative to the centre (`None` if the
+    /// object is seen everywhere).
+    outlines: Vec<Option<ConvexPolygon>>,
 }
 
 impl ScreenTiles {
@@ -35,17 +40,41 @@ impl ScreenTiles {
             .map(|(i, o)| (i as u32, view.footprint(&o.shape.hull(view.origin)), MARGIN))
             .collect();
         let centre = (0.5 * width as Real, 0.5 * height as Real);
-        let grid = CandidateGrid::new(
-            [-centre.0, -centre.1],
-            [TILE as Real, TILE as Real],
-            (width.div_ceil(TILE), height.div_ceil(TILE)),
-            &footprints,
-        );
+        let origin = [-centre.0, -centre.1];
+        let cell = [TILE as Real, TILE as Real];
+        let dims = (width.div_ceil(TILE), height.div_ceil(TILE));
         Self {
             projection,
             centre,
-            grid,
+            grid: CandidateGrid::new(origin, cell, dims, &footprints),
+            edges: CandidateGrid::boundaries(origin, cell, dims, &footprints),
+            outlines: footprints
+                .into_iter()
+                .map(|(_, f, _)| match f {
+                    Footprint::Polygon(p) => Some(p),
+                    Footprint::Everywhere => None,
+                })
+                .collect(),
         }
+    }
+
+    /// Whether some object's outline passes through the image rectangle [x0, x1] × [y0, y1],
+    /// which must lie within one tile (a pixel or part of one does): there a silhouette may
+    /// cross, however thin the part of the object on one side of it, even where no sample saw
+    /// it. Hidden outlines count too (the test knows nothing of depth), which costs samples,
+    /// never misses.
+    pub fn outline_crosses(&self, (x0, x1): (Real, Real), (y0, y1): (Real, Real)) -> bool {
+        let (cx, cy) = (
+            0.5 * (x0 + x1) - self.centre.0,
+            0.5 * (y0 + y1) - self.centre.1,
+        );
+        let x = (x0 - self.centre.0, x1 - self.centre.0);
+        let y = (y0 - self.centre.1, y1 - self.centre.1);
+        self.edges.at(cx, cy).iter().any(|&i| {
+            self.outlines[i as usize]
+                .as_ref()
+                .is_some_and(|p| p.boundary_meets(x, y, MARGIN))
+        })
     }
 
     /// The projection the tiles were made for.

@@ -54,9 +54,9 @@ impl Shape for Cone {
         })
     }
 
-    /// The apex and a 16-gon circumscribing the base circle.
+    /// The apex and a 64-gon circumscribing the base circle (tight, as for the sphere).
     fn hull(&self, _viewpoint: Vec3) -> Vec<Vec3> {
-        let sides = 16;
+        let sides = 64;
         let reach = self.radius / (crate::math::consts::PI / sides as Real).cos() * (1.0 + 1e-9);
         let mut points: Vec<Vec3> = (0..sides)
             .map(|k| {

@@ -104,10 +104,11 @@ impl Shape for JuliaPlane {
         self.plane.may_reenter(outward_dot_dir)
     }
 
-    fn color(&self, p: Vec3, _base: Color) -> Color {
+    fn surface(&self, p: Vec3, _base: Color) -> (Color, u32) {
         let (s, t) = self.plane.st(p);
         let (re, im) = ((2.0 * s - 1.0) * self.r, (2.0 * t - 1.0) * self.r);
-        self.colors[self.escape_time(re, im) as usize]
+        let n = self.escape_time(re, im);
+        (self.colors[n as usize], n)
     }
 }
 

@@ -109,16 +109,19 @@ impl Shape for Plane {
         false
     }
 
-    fn color(&self, p: Vec3, base: Color) -> Color {
+    fn surface(&self, p: Vec3, base: Color) -> (Color, u32) {
         let Some(checker) = &self.checker else {
-            return base;
+            return (base, 0);
         };
         let (s, t) = self.st(p);
         let u = s / self.s_axis.length() / checker.size;
         let v = t / self.t_axis.length() / checker.size;
         // floor, not truncation, so that the cells keep alternating across negative coordinates.
-        let parity = (u.floor() as i64 + v.floor() as i64).rem_euclid(2);
-        checker.colors[parity as usize]
+        let (i, j) = (u.floor() as i64, v.floor() as i64);
+        let parity = (i + j).rem_euclid(2);
+        // Neighbouring squares get different cell numbers (the low bits of i and j).
+        let cell = ((i & 0xffff) as u32) | (((j & 0xffff) as u32) << 16);
+        (checker.colors[parity as usize], cell)
     }
 }
 

@@ -45,7 +45,7 @@ impl Shape for Sphere {
         (p - self.center) / self.radius
     }
 
-    /// A 16-gon circumscribing the circle where the sphere's tangent lines from `viewpoint`
+    /// A 64-gon circumscribing the circle where the sphere's tangent lines from `viewpoint`
     /// touch it: every line from the viewpoint through the sphere crosses that disc.
     fn hull(&self, viewpoint: Vec3) -> Vec<Vec3> {
         let w = self.center - viewpoint;
@@ -57,7 +57,9 @@ impl Shape for Sphere {
         let r2 = self.radius * self.radius;
         let centre = viewpoint + axis * (d - r2 / d);
         let rho = self.radius * (d * d - r2).sqrt() / d;
-        let sides = 16;
+        // 64 sides keep the outline within 0.12% of the silhouette's radius: adaptive sampling
+        // refines where outlines cross a pixel, so slack there costs samples.
+        let sides = 64;
         let reach = rho / (crate::math::consts::PI / sides as Real).cos() * (1.0 + 1e-9)
             + 1e-9 * self.radius;
         let (a, b) = axis.any_orthonormal_pair();
@@ -144,7 +146,7 @@ mod tests {
         for p in &hull {
             let angle = (*p - eye).normalize().dot(axis).clamp(-1.0, 1.0).acos();
             assert!(
-                angle >= half_angle && angle <= half_angle * 1.03,
+                angle >= half_angle && angle <= half_angle * 1.002,
                 "{angle} {half_angle}"
             );
         }
