@@ -37,6 +37,20 @@ pub struct Plan {
     max_radiance: Real,
     /// One per light, in the scene's order.
     light_buffers: Vec<LightBuffer>,
+    /// Per object, when a ray leaving it can meet it again.
+    reentry: Vec<Reentry>,
+}
+
+/// [`crate::shape::Shape::may_reenter`] for one object, asked once per render instead of per
+/// shadow ray (every shape here answers by the sign of the cosine alone).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+enum Reentry {
+    /// A flat sheet: never.
+    Never,
+    /// A convex solid: only rays going inwards.
+    Inwards,
+    /// No claim.
+    Always,
 }
 
 /// The surface a shadow ray leaves, and whether the ray can meet it again.
@@ -102,7 +116,17 @@ impl Plan {
                 .max(b.max.abs().max_element())
         });
         let spawn_slack = spawn_offset(Vec3::splat(extent));
+        let reentry = scene
+            .objects
+            .iter()
+            .map(|o| match (o.shape.may_reenter(1.0), o.shape.may_reenter(-1.0)) {
+                (false, false) => Reentry::Never,
+                (false, true) => Reentry::Inwards,
+                _ => Reentry::Always,
+            })
+            .collect();
         Self {
+            reentry,
             light_buffers: scene
                 .lights
                 .iter()
@@ -151,6 +175,17 @@ impl Plan {
     /// (see [`LightBuffer::outline_between`]): where a shadow edge may run between them.
     pub fn shadow_edge_between(&self, at: &[Vec3; 4]) -> bool {
         self.light_buffers.iter().any(|b| b.outline_between(at))
+    }
+
+    /// Whether a ray leaving object `index` with cosine `outward_dot_dir` to its outward normal
+    /// can meet it again ([`crate::shape::Shape::may_reenter`]).
+    #[inline]
+    pub fn may_reenter(&self, index: usize, outward_dot_dir: Real) -> bool {
+        match self.reentry[index] {
+            Reentry::Never => false,
+            Reentry::Inwards => outward_dot_dir <= 0.0,
+            Reentry::Always => true,
+        }
     }
 
     /// The light buffer of light `index`.
@@ -240,6 +275,9 @@ impl Plan {
     ) -> Color {
         let buffer = &self.light_buffers[light];
         let candidates = buffer.candidates(-ray.dir);
+        if candidates.is_empty() {
+            return Color::ONE; // most shadow rays: nothing is seen from the light that way
+        }
         if candidates.len() > LINEAR_SEARCH_MAX && self.bvh.is_some() {
             return self.transmittance(scene, ray, distance, counts);
         }

@@ -161,11 +161,13 @@ impl<'a> Renderer<'a> {
         let n = self.settings.samples;
         let step = 1.0 / n as Real;
         let mut sum = Color::ZERO;
+        // Every sample of the pixel lies in the pixel's tile.
+        let candidates = self.tiles.pixel_candidates(x, y);
         for j in 0..n {
             let sy = y as Real + (j as Real + 0.5) * step;
             for i in 0..n {
                 let sx = x as Real + (i as Real + 0.5) * step;
-                let (ray, candidates) = self.tiles.sample(sx, sy);
+                let ray = self.tiles.projection().ray(sx, sy);
                 sum += tracer
                     .primary_among(&ray, candidates)
                     .clamp(Color::ZERO, Color::ONE);

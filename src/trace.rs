@@ -228,23 +228,23 @@ impl<'a> Tracer<'a> {
         let m = &hit.object.material;
         let mut color = m.ambient * self.scene.ambient * base;
         for (i, light) in self.scene.lights.iter().enumerate() {
-            let Some(sample) = light.sample(hit.point) else {
+            // None also when the light is behind the surface: then there is nothing to shadow.
+            let Some(sample) = light.sample_facing(hit.point, Some(n)) else {
                 self.counts.shadow_rays_skipped += 1;
                 continue;
             };
             let n_dot_l = n.dot(sample.to_light);
             if n_dot_l <= 0.0 {
                 self.counts.shadow_rays_skipped += 1;
-                continue; // the light is behind the surface: nothing to shadow
+                continue; // the same test after rounding, for the last ulp
             }
             self.counts.shadow += 1;
             let shadow_ray = hit.spawn_ray(sample.to_light);
             let receiver = Receiver {
                 index: hit.index,
-                test: hit
-                    .object
-                    .shape
-                    .may_reenter(hit.normal.dot(sample.to_light)),
+                test: self
+                    .plan
+                    .may_reenter(hit.index, hit.normal.dot(sample.to_light)),
             };
             let filter = self.plan.light_transmittance(
                 self.scene,

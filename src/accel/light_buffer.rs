@@ -114,9 +114,9 @@ impl LightBuffer {
     #[inline]
     pub fn candidates(&self, from_light: Vec3) -> &[u32] {
         let (face, axis) = face_of(from_light);
-        let depth = from_light[axis].abs();
-        let u = from_light[(axis + 1) % 3] / depth;
-        let v = from_light[(axis + 2) % 3] / depth;
+        let per_depth = 1.0 / from_light[axis].abs();
+        let u = from_light[(axis + 1) % 3] * per_depth;
+        let v = from_light[(axis + 2) % 3] * per_depth;
         self.faces[face].at(u, v)
     }
 

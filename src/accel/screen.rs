@@ -89,6 +89,14 @@ impl ScreenTiles {
         (self.projection.ray(x, y), candidates)
     }
 
+    /// The objects the primary rays through pixel (`x`, `y`) may hit: the list of its tile,
+    /// looked up once for all its samples.
+    #[inline]
+    pub fn pixel_candidates(&self, x: u32, y: u32) -> &[u32] {
+        self.grid
+            .at(x as Real + 0.5 - self.centre.0, y as Real + 0.5 - self.centre.1)
+    }
+
     /// The mean number of candidates per tile.
     pub fn mean_candidates(&self) -> Real {
         self.grid.mean_candidates()
