@@ -51,6 +51,8 @@ struct Sample {
     first: FirstHit,
     /// The primary hit point (meaningless for a miss).
     point: Vec3,
+    /// How far from it the pattern cell stays the same ([`crate::shape::Shape::pattern_radius`]).
+    radius: Real,
 }
 
 fn sample(tiles: &ScreenTiles, tracer: &mut Tracer<'_>, x: Real, y: Real) -> Sample {
@@ -58,10 +60,18 @@ fn sample(tiles: &ScreenTiles, tracer: &mut Tracer<'_>, x: Real, y: Real) -> Sam
     let color = tracer
         .primary_among(&ray, candidates)
         .clamp(Color::ZERO, Color::ONE);
+    let (first, point) = (tracer.first_hit, tracer.first_point);
+    let radius = match first.object {
+        0 => Real::INFINITY,
+        i => tracer.scene().objects[i as usize - 1]
+            .shape
+            .pattern_radius(point),
+    };
     Sample {
         color,
-        first: tracer.first_hit,
-        point: tracer.first_point,
+        first,
+        point,
+        radius,
     }
 }
 
@@ -152,22 +162,29 @@ pub(crate) fn render_band(
                 lattice[n as usize] = Some(corners[1]);
                 lattice[n as usize * side] = Some(corners[2]);
                 lattice[n as usize * side + n as usize] = Some(corners[3]);
-                let mut get = |i: u32, j: u32| {
-                    *lattice[j as usize * side + i as usize].get_or_insert_with(|| {
-                        let (fx, fy) = (i as Real / n as Real, j as Real / n as Real);
+                // Lattice points are kept for the squares that share them; cell centres are
+                // sampled once each.
+                let mut get = |point: Point| match point {
+                    Point::Corner(i, j) => *lattice[j as usize * side + i as usize]
+                        .get_or_insert_with(|| {
+                            let (fx, fy) = (i as Real / n as Real, j as Real / n as Real);
+                            sample(tiles, tracer, x as Real + fx, y as Real + fy)
+                        }),
+                    Point::Centre(i, j) => {
+                        let fx = (i as Real + 0.5) / n as Real;
+                        let fy = (j as Real + 0.5) / n as Real;
                         sample(tiles, tracer, x as Real + fx, y as Real + fy)
-                    })
+                    }
                 };
                 if n.is_power_of_two() {
                     let cells = Cells { pixel, n };
                     subdivide(adaptive, &view, &mut get, &cells, 0, 0, n)
                 } else {
-                    // Grids that do not halve evenly are sampled whole, trapezoidal rule.
-                    let weight = |k: u32| if k == 0 || k == n { 0.5 } else { 1.0 };
+                    // Grids that do not halve evenly are sampled whole, as uniform N×N does.
                     let mut sum = Color::ZERO;
-                    for j in 0..=n {
-                        for i in 0..=n {
-                            sum += weight(i) * weight(j) * get(i, j).color;
+                    for j in 0..n {
+                        for i in 0..n {
+                            sum += get(Point::Centre(i, j)).color;
                         }
                     }
                     sum / (n * n) as Real
@@ -222,7 +239,12 @@ impl Adaptive {
     /// and no object's outline passes through it (where a thin part of an object, or a sliver
     /// between two, could hide between the corners).
     fn flat(&self, corners: &[Sample; 4], view: &View<'_>, square: Square) -> bool {
+        // The square's size on the surface: its longer diagonal between hit points.
+        let spread = (corners[0].point - corners[3].point)
+            .length()
+            .max((corners[1].point - corners[2].point).length());
         !self.differ(corners)
+            && corners.iter().all(|c| c.radius >= spread)
             && !view.tiles.outline_crosses(
                 (square.x, square.x + square.side),
                 (square.y, square.y + square.side),
@@ -234,26 +256,44 @@ impl Adaptive {
     }
 }
 
+/// A sample of a pixel being refined, in cells of its finest grid.
+#[derive(Clone, Copy, Debug)]
+enum Point {
+    /// The lattice point at the top-left corner of cell (i, j).
+    Corner(u32, u32),
+    /// The centre of cell (i, j).
+    Centre(u32, u32),
+}
+
 /// The mean colour of the lattice square with corner (`i`, `j`) and side `size` (a power of
 /// two), splitting it in four while it is not flat (Whitted 1980): an edge costs samples along
 /// its length, not over the whole pixel, and a square an outline crosses is split down to the
 /// finest cells, so that any part of an object wider than a finest cell meets a sample.
+///
+/// The finest cells are valued by their centres, not by the mean of their corners: the corner
+/// mean of a fully split pixel is the trapezoidal rule, which weighs the pixel's border half and
+/// so filters each edge a quarter cell wider than a pixel is; centres give exactly uniform N×N's
+/// box filter where a pixel is split all the way (measured on the default scene's near floor:
+/// RMSE 0.0049 with corner means at 22 samples per pixel, against 0.0031 for uniform 4×4).
 fn subdivide(
     adaptive: &Adaptive,
     view: &View<'_>,
-    get: &mut impl FnMut(u32, u32) -> Sample,
+    get: &mut impl FnMut(Point) -> Sample,
     cells: &Cells,
     i: u32,
     j: u32,
     size: u32,
 ) -> Color {
+    if size == 1 {
+        return get(Point::Centre(i, j)).color;
+    }
     let corners = [
-        get(i, j),
-        get(i + size, j),
-        get(i, j + size),
-        get(i + size, j + size),
+        get(Point::Corner(i, j)),
+        get(Point::Corner(i + size, j)),
+        get(Point::Corner(i, j + size)),
+        get(Point::Corner(i + size, j + size)),
     ];
-    if size == 1 || adaptive.flat(&corners, view, cells.square(i, j, size)) {
+    if adaptive.flat(&corners, view, cells.square(i, j, size)) {
         return mean(&corners);
     }
     let half = size / 2;

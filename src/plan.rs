@@ -119,11 +119,13 @@ impl Plan {
         let reentry = scene
             .objects
             .iter()
-            .map(|o| match (o.shape.may_reenter(1.0), o.shape.may_reenter(-1.0)) {
-                (false, false) => Reentry::Never,
-                (false, true) => Reentry::Inwards,
-                _ => Reentry::Always,
-            })
+            .map(
+                |o| match (o.shape.may_reenter(1.0), o.shape.may_reenter(-1.0)) {
+                    (false, false) => Reentry::Never,
+                    (false, true) => Reentry::Inwards,
+                    _ => Reentry::Always,
+                },
+            )
             .collect();
         Self {
             reentry,

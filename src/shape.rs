@@ -47,6 +47,13 @@ pub trait Shape: Send + Sync + Debug {
         (base, 0)
     }
 
+    /// How far from `p` (world units) the pattern cell of [`Self::surface`] stays the same, to
+    /// first order: adaptive sampling does not take a square as flat if its size exceeds this
+    /// at a corner. Infinite for a plain surface.
+    fn pattern_radius(&self, _p: Vec3) -> Real {
+        Real::INFINITY
+    }
+
     /// Whether the surface bounds a solid, so that a ray entering it must leave through it
     /// again (refraction follows such rays inside). Open surfaces are thin sheets.
     fn encloses_volume(&self) -> bool {

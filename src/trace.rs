@@ -97,6 +97,11 @@ impl<'a> Tracer<'a> {
         }
     }
 
+    /// The scene this tracer renders.
+    pub fn scene(&self) -> &'a Scene {
+        self.scene
+    }
+
     /// The colour seen along a primary ray from the eye, fog included.
     pub fn primary(&mut self, ray: &Ray) -> Color {
         self.counts.primary += 1;

@@ -93,8 +93,10 @@ impl ScreenTiles {
     /// looked up once for all its samples.
     #[inline]
     pub fn pixel_candidates(&self, x: u32, y: u32) -> &[u32] {
-        self.grid
-            .at(x as Real + 0.5 - self.centre.0, y as Real + 0.5 - self.centre.1)
+        self.grid.at(
+            x as Real + 0.5 - self.centre.0,
+            y as Real + 0.5 - self.centre.1,
+        )
     }
 
     /// The mean number of candidates per tile.

@@ -104,6 +104,46 @@ impl Shape for JuliaPlane {
         self.plane.may_reenter(outward_dot_dir)
     }
 
+    /// First order: a disc of radius ρ around z₀ maps after k steps into one of radius
+    /// ρ·|dz_k/dz₀| (dz_{k+1} = 2 z_k dz_k) around z_k, so the escape count cannot change while
+    /// that stays inside the gap between |z_k| and the escape radius, for every k up to the
+    /// escape. Converted from the complex plane to world units by the larger of the quad's two
+    /// scales. Second-order terms are ignored: on the default scene (finest 4×4) halving the
+    /// radius for them bought nothing (same RMSE and worst pixel, 8% more samples), doubling it
+    /// lost nothing either, and an eightfold radius let the worst pixel grow from 0.16 to 0.20.
+    fn pattern_radius(&self, p: Vec3) -> Real {
+        let (s, t) = self.plane.st(p);
+        let (mut x, mut y) = ((2.0 * s - 1.0) * self.r, (2.0 * t - 1.0) * self.r);
+        let (mut dx, mut dy) = (1.0 as Real, 0.0 as Real);
+        let r2 = self.r * self.r;
+        // The least gap²/|dz|² so far, kept as a fraction to keep divisions out of the loop;
+        // the gap r − |z| is bounded below by (r² − |z|²)/2r, which needs no square root.
+        let (mut num, mut den) = (1.0 as Real, 0.0 as Real);
+        let mut escaped = None;
+        for _ in 0..self.max_iterations {
+            let m2 = x * x + y * y;
+            if m2 > r2 {
+                escaped = Some(m2);
+                break;
+            }
+            let gap = (r2 - m2) / (2.0 * self.r);
+            let d2 = dx * dx + dy * dy;
+            if gap * gap * den < num * d2 {
+                (num, den) = (gap * gap, d2);
+            }
+            (dx, dy) = (2.0 * (x * dx - y * dy), 2.0 * (x * dy + y * dx));
+            (x, y) = (x * x - y * y + self.c.0, 2.0 * x * y + self.c.1);
+        }
+        let mut radius2 = num / den;
+        if let Some(m2) = escaped {
+            let gap = m2.sqrt() - self.r;
+            radius2 = radius2.min(gap * gap / (dx * dx + dy * dy));
+        }
+        let [sa, ta] = self.plane.axes_lengths();
+        let per_world = 2.0 * self.r * sa.max(ta);
+        radius2.sqrt() / per_world
+    }
+
     fn surface(&self, p: Vec3, _base: Color) -> (Color, u32) {
         let (s, t) = self.plane.st(p);
         let (re, im) = ((2.0 * s - 1.0) * self.r, (2.0 * t - 1.0) * self.r);
@@ -123,6 +163,30 @@ mod tests {
             Vec3::new(1.0, 1.0, -5.0),
             Vec3::new(-1.0, 1.0, -5.0),
         ))
+    }
+
+    #[test]
+    fn the_escape_count_holds_within_the_pattern_radius() {
+        let j = julia();
+        let count = |p: Vec3| j.surface(p, Color::ONE).1;
+        let (mut checked, mut held, mut changed_beyond) = (0, 0, 0);
+        for k in 0..400 {
+            let a = k as Real * 0.618_033_988_75;
+            let p = Vec3::new((a * 7.0).sin() * 0.9, (a * 3.0).cos() * 0.9, -5.0);
+            let r = j.pattern_radius(p);
+            if !(r > 0.0 && r < 0.05) {
+                continue; // far from any edge, or on one
+            }
+            for d in [Vec3::X, -Vec3::X, Vec3::Y, -Vec3::Y] {
+                checked += 1;
+                held += usize::from(count(p + 0.5 * r * d) == count(p));
+                changed_beyond += usize::from(count(p + 20.0 * r * d) != count(p));
+            }
+        }
+        assert!(checked > 200, "only {checked} offsets");
+        // First order, so not exact, but close; and not vacuous: far beyond it, counts change.
+        assert!(held as f64 >= 0.98 * checked as f64, "{held} of {checked}");
+        assert!(changed_beyond as f64 >= 0.3 * checked as f64, "{changed_beyond} of {checked}");
     }
 
     #[test]

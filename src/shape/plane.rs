@@ -59,6 +59,11 @@ impl Plane {
         self.corners
     }
 
+    /// How fast s and t grow per world unit along the edges: |a→b|⁻¹ and |a→d|⁻¹.
+    pub fn axes_lengths(&self) -> [Real; 2] {
+        [self.s_axis.length(), self.t_axis.length()]
+    }
+
     /// Texture coordinates of `p`: s runs 0→1 from corner a to b, t from a to d.
     pub fn st(&self, p: Vec3) -> (Real, Real) {
         let ap = p - self.corners[0];
@@ -109,6 +114,18 @@ impl Shape for Plane {
         false
     }
 
+    /// The distance to the nearest edge of the checker square, along the quad's edges.
+    fn pattern_radius(&self, p: Vec3) -> Real {
+        let Some(checker) = &self.checker else {
+            return Real::INFINITY;
+        };
+        let (s, t) = self.st(p);
+        let u = s / self.s_axis.length() / checker.size;
+        let v = t / self.t_axis.length() / checker.size;
+        let gap = |w: Real| (w - w.floor()).min(w.ceil() - w);
+        gap(u).min(gap(v)) * checker.size
+    }
+
     fn surface(&self, p: Vec3, base: Color) -> (Color, u32) {
         let Some(checker) = &self.checker else {
             return (base, 0);
@@ -138,6 +155,17 @@ mod tests {
             Vec3::new(10.0, -1.0, -20.0),
             Vec3::new(-10.0, -1.0, -20.0),
         )
+    }
+
+    #[test]
+    fn pattern_radius_is_the_distance_to_the_nearest_checker_edge() {
+        let colors = [Color::ONE, Color::ZERO];
+        let f = floor().with_checker(Checker { size: 5.0, colors });
+        // 11.5 units along a→b (x from −10) and 4.5 along a→d (−z from 0): 1.5 and 0.5 from
+        // the nearest edges.
+        let p = Vec3::new(1.5, -1.0, -4.5);
+        assert!((f.pattern_radius(p) - 0.5).abs() < 1e-12);
+        assert_eq!(floor().pattern_radius(p), Real::INFINITY);
     }
 
     #[test]
