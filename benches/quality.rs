@@ -24,7 +24,7 @@ const SCENES: [(&str, &str); 3] = [
 ];
 
 const UNIFORM: [u32; 6] = [1, 2, 3, 4, 6, 8];
-const ADAPTIVE_THRESHOLDS: [f64; 4] = [0.02, 0.05, 0.1, 0.2];
+const ADAPTIVE_THRESHOLDS: [f64; 5] = [0.005, 0.01, 0.02, 0.05, 0.2];
 const ADAPTIVE_FINEST: [u32; 2] = [4, 8];
 const RUNS: usize = 3;
 

@@ -49,7 +49,7 @@ pub struct Adaptive {
 struct Sample {
     color: Color,
     first: FirstHit,
-    /// The primary hit point (meaningless for a miss).
+    /// The primary hit point (NaN for a miss).
     point: Vec3,
     /// How far from it the pattern cell stays the same ([`crate::shape::Shape::pattern_radius`]).
     radius: Real,
@@ -295,6 +295,18 @@ fn subdivide(
     ];
     if adaptive.flat(&corners, view, cells.square(i, j, size)) {
         return mean(&corners);
+    }
+    // Pattern detail finer than a finest cell at some corner (deep in a fractal): splitting
+    // step by step would only add corners, so take every cell centre at once.
+    let spread = (corners[0].point - corners[3].point).length();
+    if corners[0].first.object != 0 && corners.iter().any(|c| c.radius * (size as Real) < spread) {
+        let mut sum = Color::ZERO;
+        for dj in 0..size {
+            for di in 0..size {
+                sum += get(Point::Centre(i + di, j + dj)).color;
+            }
+        }
+        return sum / (size * size) as Real;
     }
     let half = size / 2;
     (subdivide(adaptive, view, get, cells, i, j, half)

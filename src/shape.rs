@@ -54,6 +54,13 @@ pub trait Shape: Send + Sync + Debug {
         Real::INFINITY
     }
 
+    /// [`Self::surface`] and [`Self::pattern_radius`] together, for shapes that get both from
+    /// one computation.
+    fn surface_with_radius(&self, p: Vec3, base: Color) -> (Color, u32, Real) {
+        let (color, cell) = self.surface(p, base);
+        (color, cell, self.pattern_radius(p))
+    }
+
     /// Whether the surface bounds a solid, so that a ray entering it must leave through it
     /// again (refraction follows such rays inside). Open surfaces are thin sheets.
     fn encloses_volume(&self) -> bool {

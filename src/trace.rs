@@ -70,7 +70,9 @@ pub struct Tracer<'a> {
     pub counts: RayCounts,
     /// What the last primary ray met first.
     pub first_hit: FirstHit,
-    /// Where the last primary ray met it (unchanged after a miss).
+    /// Where the last primary ray met it (NaN after a miss, so that no stale point from an
+    /// earlier sample, which would depend on the order samples ran in, can leak into a
+    /// decision).
     pub first_point: Vec3,
 }
 
@@ -114,6 +116,7 @@ impl<'a> Tracer<'a> {
     pub fn primary_among(&mut self, ray: &Ray, candidates: &[u32]) -> Color {
         self.counts.primary += 1;
         self.first_hit = FirstHit::default();
+        self.first_point = Vec3::NAN;
         let hit = self
             .plan
             .nearest_among(self.scene, ray, candidates, &mut self.counts);

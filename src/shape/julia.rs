@@ -112,6 +112,11 @@ impl Shape for JuliaPlane {
     /// radius for them bought nothing (same RMSE and worst pixel, 8% more samples), doubling it
     /// lost nothing either, and an eightfold radius let the worst pixel grow from 0.16 to 0.20.
     fn pattern_radius(&self, p: Vec3) -> Real {
+        self.surface_with_radius(p, Color::ONE).2
+    }
+
+    /// The escape count falls out of the same orbit, so one loop gives all three.
+    fn surface_with_radius(&self, p: Vec3, _base: Color) -> (Color, u32, Real) {
         let (s, t) = self.plane.st(p);
         let (mut x, mut y) = ((2.0 * s - 1.0) * self.r, (2.0 * t - 1.0) * self.r);
         let (mut dx, mut dy) = (1.0 as Real, 0.0 as Real);
@@ -120,10 +125,12 @@ impl Shape for JuliaPlane {
         // the gap r − |z| is bounded below by (r² − |z|²)/2r, which needs no square root.
         let (mut num, mut den) = (1.0 as Real, 0.0 as Real);
         let mut escaped = None;
-        for _ in 0..self.max_iterations {
+        let mut count = self.max_iterations;
+        for i in 0..self.max_iterations {
             let m2 = x * x + y * y;
             if m2 > r2 {
                 escaped = Some(m2);
+                count = i;
                 break;
             }
             let gap = (r2 - m2) / (2.0 * self.r);
@@ -141,7 +148,11 @@ impl Shape for JuliaPlane {
         }
         let [sa, ta] = self.plane.axes_lengths();
         let per_world = 2.0 * self.r * sa.max(ta);
-        radius2.sqrt() / per_world
+        (
+            self.colors[count as usize],
+            count,
+            radius2.sqrt() / per_world,
+        )
     }
 
     fn surface(&self, p: Vec3, _base: Color) -> (Color, u32) {
@@ -186,7 +197,17 @@ mod tests {
         assert!(checked > 200, "only {checked} offsets");
         // First order, so not exact, but close; and not vacuous: far beyond it, counts change.
         assert!(held as f64 >= 0.98 * checked as f64, "{held} of {checked}");
-        assert!(changed_beyond as f64 >= 0.3 * checked as f64, "{changed_beyond} of {checked}");
+        assert!(
+            changed_beyond as f64 >= 0.3 * checked as f64,
+            "{changed_beyond} of {checked}"
+        );
+        // The one-loop form agrees with the plain escape count.
+        for k in 0..1000 {
+            let a = k as Real * 0.414_213_562_37;
+            let p = Vec3::new((a * 5.0).sin(), (a * 11.0).cos(), -5.0);
+            let (c, n, _) = j.surface_with_radius(p, Color::ONE);
+            assert_eq!((c, n), j.surface(p, Color::ONE));
+        }
     }
 
     #[test]
