@@ -51,17 +51,21 @@ struct Sample {
     first: FirstHit,
     /// The primary hit point (NaN for a miss).
     point: Vec3,
-    /// How far from it the pattern cell stays the same ([`crate::shape::Shape::pattern_radius`]).
+    /// How far from it the pattern cell stays the same ([`crate::shape::Shape::pattern_radius`]);
+    /// NaN for samples that are never judged.
     radius: Real,
 }
 
-fn sample(tiles: &ScreenTiles, tracer: &mut Tracer<'_>, x: Real, y: Real) -> Sample {
+/// The sample at image position (`x`, `y`); `judged` if it will be a corner of a square that is
+/// judged flat or not, which needs its pattern radius (a second orbit on a Julia plane).
+fn sample(tiles: &ScreenTiles, tracer: &mut Tracer<'_>, x: Real, y: Real, judged: bool) -> Sample {
     let (ray, candidates) = tiles.sample(x, y);
     let color = tracer
         .primary_among(&ray, candidates)
         .clamp(Color::ZERO, Color::ONE);
     let (first, point) = (tracer.first_hit, tracer.first_point);
     let radius = match first.object {
+        _ if !judged => Real::NAN,
         0 => Real::INFINITY,
         i => tracer.scene().objects[i as usize - 1]
             .shape
@@ -132,7 +136,7 @@ pub(crate) fn render_band(
         }
         for x in 0..=width {
             buffers.corners[r as usize * stride + x as usize] =
-                sample(tiles, tracer, x as Real, (y0 + r) as Real);
+                sample(tiles, tracer, x as Real, (y0 + r) as Real, true);
         }
     }
     let n = adaptive.finest.max(1);
@@ -168,12 +172,13 @@ pub(crate) fn render_band(
                     Point::Corner(i, j) => *lattice[j as usize * side + i as usize]
                         .get_or_insert_with(|| {
                             let (fx, fy) = (i as Real / n as Real, j as Real / n as Real);
-                            sample(tiles, tracer, x as Real + fx, y as Real + fy)
+                            sample(tiles, tracer, x as Real + fx, y as Real + fy, true)
                         }),
                     Point::Centre(i, j) => {
                         let fx = (i as Real + 0.5) / n as Real;
                         let fy = (j as Real + 0.5) / n as Real;
-                        sample(tiles, tracer, x as Real + fx, y as Real + fy)
+                        // Centres are never judged, so they need no pattern radius.
+                        sample(tiles, tracer, x as Real + fx, y as Real + fy, false)
                     }
                 };
                 if n.is_power_of_two() {

@@ -47,9 +47,10 @@ pub trait Shape: Send + Sync + Debug {
         (base, 0)
     }
 
-    /// How far from `p` (world units) the pattern cell of [`Self::surface`] stays the same, to
-    /// first order: adaptive sampling does not take a square as flat if its size exceeds this
-    /// at a corner. Infinite for a plain surface.
+    /// The largest square (its diagonal, in world units) around `p` that cannot hide a cell of
+    /// the pattern of [`Self::surface`] from corners that all lie in one cell: adaptive
+    /// sampling does not take a square as flat if it is larger than this at a corner. Infinite
+    /// for a plain surface.
     fn pattern_radius(&self, _p: Vec3) -> Real {
         Real::INFINITY
     }

@@ -114,16 +114,12 @@ impl Shape for Plane {
         false
     }
 
-    /// The distance to the nearest edge of the checker square, along the quad's edges.
-    fn pattern_radius(&self, p: Vec3) -> Real {
-        let Some(checker) = &self.checker else {
-            return Real::INFINITY;
-        };
-        let (s, t) = self.st(p);
-        let u = s / self.s_axis.length() / checker.size;
-        let v = t / self.t_axis.length() / checker.size;
-        let gap = |w: Real| (w - w.floor()).min(w.ceil() - w);
-        gap(u).min(gap(v)) * checker.size
+    /// The side of a checker square. A square of the image smaller than that cannot hold a
+    /// whole checker square, and a straight edge or a corner where four squares meet always
+    /// puts its corners in different squares, so the cells at the corners tell everything
+    /// (the distance to the nearest edge would refine a band around every edge for nothing).
+    fn pattern_radius(&self, _p: Vec3) -> Real {
+        self.checker.as_ref().map_or(Real::INFINITY, |c| c.size)
     }
 
     fn surface(&self, p: Vec3, base: Color) -> (Color, u32) {
@@ -158,13 +154,11 @@ mod tests {
     }
 
     #[test]
-    fn pattern_radius_is_the_distance_to_the_nearest_checker_edge() {
+    fn pattern_radius_is_the_checker_size() {
         let colors = [Color::ONE, Color::ZERO];
         let f = floor().with_checker(Checker { size: 5.0, colors });
-        // 11.5 units along a→b (x from −10) and 4.5 along a→d (−z from 0): 1.5 and 0.5 from
-        // the nearest edges.
         let p = Vec3::new(1.5, -1.0, -4.5);
-        assert!((f.pattern_radius(p) - 0.5).abs() < 1e-12);
+        assert_eq!(f.pattern_radius(p), 5.0);
         assert_eq!(floor().pattern_radius(p), Real::INFINITY);
     }
 
