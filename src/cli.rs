@@ -15,8 +15,9 @@ use std::sync::Arc;
 /// N used when none, or an unusable one, is given (the report's default).
 pub const DEFAULT_SAMPLES: u32 = 2;
 /// The adaptive threshold when `--adaptive` is given without one: on the quality benchmark's
-/// default scene (README) it is the setting past which a lower threshold buys little RMSE.
-pub const DEFAULT_ADAPTIVE_THRESHOLD: &str = "0.05";
+/// default scene (README) the highest that keeps the worst pixel at uniform N×N's for both a
+/// finest 4×4 and 8×8 grid.
+pub const DEFAULT_ADAPTIVE_THRESHOLD: &str = "0.02";
 
 /// Largest N accepted: 16×16 = 256 samples per pixel.
 pub const MAX_SAMPLES: u32 = 16;

@@ -205,7 +205,7 @@ fn adaptive_flag_renders_and_reports_its_sampling() {
     ]);
     assert!(o.status.success(), "{}", text(&o.stderr));
     assert!(
-        text(&o.stdout).contains("at adaptive 0.05, finest 2x2"),
+        text(&o.stdout).contains("at adaptive 0.02, finest 2x2"),
         "{}",
         text(&o.stdout)
     );
