@@ -87,6 +87,12 @@ impl View {
 #[derive(Clone, Debug, Default, PartialEq)]
 pub struct ConvexPolygon {
     points: Vec<[Real; 2]>,
+    /// Per edge, its outward normal n and offset c: a point p is beyond the edge where
+    /// n·p > c. Kept so that a rectangle test costs one evaluation per edge, not four.
+    edges: Vec<[Real; 3]>,
+    /// The bounding box, (min, max); meaningless when empty.
+    lo: [Real; 2],
+    hi: [Real; 2],
 }
 
 fn cross(o: [Real; 2], a: [Real; 2], b: [Real; 2]) -> Real {
@@ -104,7 +110,7 @@ impl ConvexPolygon {
         p.sort_by(|a, b| a[0].total_cmp(&b[0]).then(a[1].total_cmp(&b[1])));
         p.dedup();
         if p.len() <= 2 {
-            return Self { points: p };
+            return Self::from_points(p);
         }
         let mut hull: Vec<[Real; 2]> = Vec::with_capacity(2 * p.len());
         for pass in 0..2 {
@@ -124,7 +130,62 @@ impl ConvexPolygon {
             }
             hull.pop(); // the last point starts the other chain
         }
-        Self { points: hull }
+        Self::from_points(hull)
+    }
+
+    /// The polygon with counter-clockwise vertices `points`, with its edges and box.
+    fn from_points(points: Vec<[Real; 2]>) -> Self {
+        let n = points.len();
+        // A segment gets both directions of its one edge; a point none.
+        let edges = if n >= 2 {
+            (0..n)
+                .map(|i| {
+                    let (a, b) = (points[i], points[(i + 1) % n]);
+                    let normal = [b[1] - a[1], a[0] - b[0]];
+                    [normal[0], normal[1], normal[0] * a[0] + normal[1] * a[1]]
+                })
+                .collect()
+        } else {
+            Vec::new()
+        };
+        let (mut lo, mut hi) = ([Real::INFINITY; 2], [Real::NEG_INFINITY; 2]);
+        for q in &points {
+            lo = [lo[0].min(q[0]), lo[1].min(q[1])];
+            hi = [hi[0].max(q[0]), hi[1].max(q[1])];
+        }
+        Self {
+            points,
+            edges,
+            lo,
+            hi,
+        }
+    }
+
+    /// Where the rectangle lies against the polygon: (`overlaps`, `inside`). For each edge the
+    /// rectangle's nearest and farthest points are its centre's signed offset ∓ its extent
+    /// along the edge's normal.
+    #[inline]
+    fn against(&self, (x0, x1): (Real, Real), (y0, y1): (Real, Real), margin: Real) -> (bool, bool) {
+        let (x0, x1, y0, y1) = (x0 - margin, x1 + margin, y0 - margin, y1 + margin);
+        if self.points.is_empty()
+            || self.hi[0] < x0
+            || self.lo[0] > x1
+            || self.hi[1] < y0
+            || self.lo[1] > y1
+        {
+            return (false, false);
+        }
+        let (cx, cy, hw, hh) = (0.5 * (x0 + x1), 0.5 * (y0 + y1), 0.5 * (x1 - x0), 0.5 * (y1 - y0));
+        let mut inside = self.points.len() >= 3;
+        for &[nx, ny, c] in &self.edges {
+            let centre = nx * cx + ny * cy - c;
+            let extent = nx.abs() * hw + ny.abs() * hh;
+            if centre - extent > 0.0 {
+                return (false, false); // wholly beyond this edge
+            }
+            inside &= centre + extent < 0.0;
+        }
+        (true, inside)
     }
 
     /// The vertices, counter-clockwise.
@@ -134,56 +195,27 @@ impl ConvexPolygon {
 
     /// The polygon's bounding box (min, max), or `None` if it is empty.
     pub fn bounds(&self) -> Option<([Real; 2], [Real; 2])> {
-        let first = *self.points.first()?;
-        Some(self.points.iter().fold((first, first), |(lo, hi), q| {
-            (
-                [lo[0].min(q[0]), lo[1].min(q[1])],
-                [hi[0].max(q[0]), hi[1].max(q[1])],
-            )
-        }))
+        (!self.points.is_empty()).then_some((self.lo, self.hi))
     }
 
     /// Whether the rectangle [x0, x1] × [y0, y1], grown by `margin`, lies wholly inside.
-    pub fn contains(&self, (x0, x1): (Real, Real), (y0, y1): (Real, Real), margin: Real) -> bool {
-        let p = &self.points;
-        let corners = [
-            [x0 - margin, y0 - margin],
-            [x1 + margin, y0 - margin],
-            [x0 - margin, y1 + margin],
-            [x1 + margin, y1 + margin],
-        ];
-        let n = p.len();
-        n >= 3
-            && (0..n).all(|i| {
-                let (a, b) = (p[i], p[(i + 1) % n]);
-                corners.iter().all(|&c| cross(a, b, c) > 0.0)
-            })
+    pub fn contains(&self, x: (Real, Real), y: (Real, Real), margin: Real) -> bool {
+        self.against(x, y, margin).1
     }
 
     /// Whether the polygon's boundary passes within `margin` of the rectangle: it overlaps the
     /// rectangle without holding all of it.
+    #[inline]
     pub fn boundary_meets(&self, x: (Real, Real), y: (Real, Real), margin: Real) -> bool {
-        self.overlaps(x, y, margin) && !self.contains(x, y, margin)
+        let (overlaps, inside) = self.against(x, y, margin);
+        overlaps && !inside
     }
 
     /// Whether the polygon comes within `margin` of the rectangle [x0, x1] × [y0, y1]
     /// (separating-axis test: the rectangle's axes, then the polygon's edge normals).
-    pub fn overlaps(&self, (x0, x1): (Real, Real), (y0, y1): (Real, Real), margin: Real) -> bool {
-        let (x0, x1, y0, y1) = (x0 - margin, x1 + margin, y0 - margin, y1 + margin);
-        let p = &self.points;
-        let Some((lo, hi)) = self.bounds() else {
-            return false;
-        };
-        if hi[0] < x0 || lo[0] > x1 || hi[1] < y0 || lo[1] > y1 {
-            return false;
-        }
-        let corners = [[x0, y0], [x1, y0], [x0, y1], [x1, y1]];
-        let outside = |a: [Real; 2], b: [Real; 2]| corners.iter().all(|&c| cross(a, b, c) < 0.0);
-        match p.len() {
-            1 => true,
-            2 => !outside(p[0], p[1]) && !outside(p[1], p[0]),
-            n => (0..n).all(|i| !outside(p[i], p[(i + 1) % n])),
-        }
+    #[inline]
+    pub fn overlaps(&self, x: (Real, Real), y: (Real, Real), margin: Real) -> bool {
+        self.against(x, y, margin).0
     }
 }
 
