@@ -165,7 +165,12 @@ impl ConvexPolygon {
     /// rectangle's nearest and farthest points are its centre's signed offset ∓ its extent
     /// along the edge's normal.
     #[inline]
-    fn against(&self, (x0, x1): (Real, Real), (y0, y1): (Real, Real), margin: Real) -> (bool, bool) {
+    fn against(
+        &self,
+        (x0, x1): (Real, Real),
+        (y0, y1): (Real, Real),
+        margin: Real,
+    ) -> (bool, bool) {
         let (x0, x1, y0, y1) = (x0 - margin, x1 + margin, y0 - margin, y1 + margin);
         if self.points.is_empty()
             || self.hi[0] < x0
@@ -175,7 +180,12 @@ impl ConvexPolygon {
         {
             return (false, false);
         }
-        let (cx, cy, hw, hh) = (0.5 * (x0 + x1), 0.5 * (y0 + y1), 0.5 * (x1 - x0), 0.5 * (y1 - y0));
+        let (cx, cy, hw, hh) = (
+            0.5 * (x0 + x1),
+            0.5 * (y0 + y1),
+            0.5 * (x1 - x0),
+            0.5 * (y1 - y0),
+        );
         let mut inside = self.points.len() >= 3;
         for &[nx, ny, c] in &self.edges {
             let centre = nx * cx + ny * cy - c;
