@@ -25,7 +25,7 @@ const SCENES: [(&str, &str); 3] = [
 
 const UNIFORM: [u32; 6] = [1, 2, 3, 4, 6, 8];
 const ADAPTIVE_THRESHOLDS: [f64; 5] = [0.005, 0.01, 0.02, 0.05, 0.2];
-const ADAPTIVE_FINEST: [u32; 2] = [4, 8];
+const ADAPTIVE_FINEST: [u32; 4] = [2, 3, 4, 8];
 const RUNS: usize = 3;
 
 #[derive(Clone, Debug)]
@@ -218,7 +218,12 @@ fn chart(name: &str, rows: &[Row], path: &Path) -> Result<(), Box<dyn std::error
             RGBColor(40, 90, 200),
         )];
         for (k, &finest) in ADAPTIVE_FINEST.iter().enumerate() {
-            let color = [RGBColor(220, 90, 30), RGBColor(30, 160, 70)][k % 2];
+            let color = [
+                RGBColor(150, 60, 170),
+                RGBColor(200, 160, 20),
+                RGBColor(220, 90, 30),
+                RGBColor(30, 160, 70),
+            ][k % 4];
             v.push((
                 format!("adaptive, finest {finest}x{finest}"),
                 rows.iter()

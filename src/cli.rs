@@ -15,8 +15,8 @@ use std::sync::Arc;
 /// N used when none, or an unusable one, is given (the report's default).
 pub const DEFAULT_SAMPLES: u32 = 2;
 /// The adaptive threshold when `--adaptive` is given without one: on the quality benchmark's
-/// default scene (README) the highest that keeps the worst pixel at uniform N×N's for both a
-/// finest 4×4 and 8×8 grid.
+/// default scene (README) the highest before the worst pixel jumps (finest 8×8: 0.094 at
+/// 0.02, 0.153 at 0.05).
 pub const DEFAULT_ADAPTIVE_THRESHOLD: &str = "0.02";
 
 /// Largest N accepted: 16×16 = 256 samples per pixel.
