@@ -2,6 +2,7 @@
 //! `cargo run --release --example compare -- IMAGE.png REFERENCE.png`.
 
 use anyhow::{bail, Context, Result};
+use std::io::Write;
 use whitted::render::Image;
 
 fn read(path: &str) -> Result<Image> {
@@ -22,7 +23,11 @@ fn main() -> Result<()> {
     };
     let (image, reference) = (read(image)?, read(reference)?);
     let e = whitted::metrics::compare(&image, &reference)?;
-    println!(
+    // writeln! on a locked stdout, not println!: a reader that stops early (`| head -1`) is
+    // not an error worth a panic.
+    let mut out = std::io::stdout().lock();
+    let _ = writeln!(
+        out,
         "rmse {:.6}  psnr {:.2} dB  max {:.4}  p99.9 {:.4}  over 4/255 {:.5}",
         e.rmse, e.psnr_db, e.max_err, e.p999_err, e.frac_over_4
     );
@@ -38,7 +43,9 @@ fn main() -> Result<()> {
     worst.sort_unstable_by(|a, b| b.cmp(a));
     for (d, i) in worst.iter().take(8) {
         let (x, y) = (i % image.width as usize, i / image.width as usize);
-        println!("  ({x}, {y}) off by {d}/255");
+        if writeln!(out, "  ({x}, {y}) off by {d}/255").is_err() {
+            break;
+        }
     }
     Ok(())
 }
