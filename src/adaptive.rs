@@ -186,13 +186,7 @@ pub(crate) fn render_band(
                     subdivide(adaptive, &view, &mut get, &cells, 0, 0, n)
                 } else {
                     // Grids that do not halve evenly are sampled whole, as uniform N×N does.
-                    let mut sum = Color::ZERO;
-                    for j in 0..n {
-                        for i in 0..n {
-                            sum += get(Point::Centre(i, j)).color;
-                        }
-                    }
-                    sum / (n * n) as Real
+                    centres(&mut get, 0, 0, n)
                 }
             };
             let px = &mut buffers.row[x as usize * 3..x as usize * 3 + 3];
@@ -245,11 +239,13 @@ impl Adaptive {
     /// between two, could hide between the corners).
     fn flat(&self, corners: &[Sample; 4], view: &View<'_>, square: Square) -> bool {
         // The square's size on the surface: its longer diagonal between hit points.
-        let spread = (corners[0].point - corners[3].point)
-            .length()
-            .max((corners[1].point - corners[2].point).length());
+        let spread = || {
+            (corners[0].point - corners[3].point)
+                .length()
+                .max((corners[1].point - corners[2].point).length())
+        };
         !self.differ(corners)
-            && corners.iter().all(|c| c.radius >= spread)
+            && corners.iter().all(|c| c.radius >= spread())
             && !view.tiles.outline_crosses(
                 (square.x, square.x + square.side),
                 (square.y, square.y + square.side),
@@ -259,6 +255,17 @@ impl Adaptive {
                     .plan
                     .shadow_edge_between(&corners.map(|c: Sample| c.point)))
     }
+}
+
+/// The mean of the centres of the `size`×`size` cells from cell (`i`, `j`).
+fn centres(get: &mut impl FnMut(Point) -> Sample, i: u32, j: u32, size: u32) -> Color {
+    let mut sum = Color::ZERO;
+    for dj in 0..size {
+        for di in 0..size {
+            sum += get(Point::Centre(i + di, j + dj)).color;
+        }
+    }
+    sum / (size * size) as Real
 }
 
 /// A sample of a pixel being refined, in cells of its finest grid.
@@ -305,13 +312,7 @@ fn subdivide(
     // step by step would only add corners, so take every cell centre at once.
     let spread = (corners[0].point - corners[3].point).length();
     if corners[0].first.object != 0 && corners.iter().any(|c| c.radius * (size as Real) < spread) {
-        let mut sum = Color::ZERO;
-        for dj in 0..size {
-            for di in 0..size {
-                sum += get(Point::Centre(i + di, j + dj)).color;
-            }
-        }
-        return sum / (size * size) as Real;
+        return centres(get, i, j, size);
     }
     let half = size / 2;
     (subdivide(adaptive, view, get, cells, i, j, half)

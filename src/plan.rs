@@ -18,6 +18,7 @@ use crate::accel::light_buffer::LightBuffer;
 use crate::accel::{Aabb, Bvh};
 use crate::math::{spawn_offset, Color, Ray, Real, Vec3};
 use crate::scene::{Hit, Scene};
+use crate::shape::Reentry;
 use crate::trace::RayCounts;
 
 /// Scenes with at most this many objects are searched object by object. Measured on the default
@@ -37,20 +38,9 @@ pub struct Plan {
     max_radiance: Real,
     /// One per light, in the scene's order.
     light_buffers: Vec<LightBuffer>,
-    /// Per object, when a ray leaving it can meet it again.
+    /// Per object, when a ray leaving it can meet it again ([`crate::shape::Shape::reentry`]),
+    /// asked once per render instead of once per shadow ray.
     reentry: Vec<Reentry>,
-}
-
-/// [`crate::shape::Shape::may_reenter`] for one object, asked once per render instead of per
-/// shadow ray (every shape here answers by the sign of the cosine alone).
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-enum Reentry {
-    /// A flat sheet: never.
-    Never,
-    /// A convex solid: only rays going inwards.
-    Inwards,
-    /// No claim.
-    Always,
 }
 
 /// The surface a shadow ray leaves, and whether the ray can meet it again.
@@ -116,23 +106,12 @@ impl Plan {
                 .max(b.max.abs().max_element())
         });
         let spawn_slack = spawn_offset(Vec3::splat(extent));
-        let reentry = scene
-            .objects
-            .iter()
-            .map(
-                |o| match (o.shape.may_reenter(1.0), o.shape.may_reenter(-1.0)) {
-                    (false, false) => Reentry::Never,
-                    (false, true) => Reentry::Inwards,
-                    _ => Reentry::Always,
-                },
-            )
-            .collect();
         Self {
-            reentry,
+            reentry: scene.objects.iter().map(|o| o.shape.reentry()).collect(),
             light_buffers: scene
                 .lights
                 .iter()
-                .map(|l| LightBuffer::new(l.position(), &scene.objects, spawn_slack))
+                .map(|l| LightBuffer::new(l.position(), &scene.objects, &boxes, spawn_slack))
                 .collect(),
             bvh: (scene.objects.len() > LINEAR_SEARCH_MAX).then(|| Bvh::new(&boxes)),
             any_transmissive: scene.objects.iter().any(|o| o.material.transmits()),
@@ -183,11 +162,7 @@ impl Plan {
     /// can meet it again ([`crate::shape::Shape::may_reenter`]).
     #[inline]
     pub fn may_reenter(&self, index: usize, outward_dot_dir: Real) -> bool {
-        match self.reentry[index] {
-            Reentry::Never => false,
-            Reentry::Inwards => outward_dot_dir <= 0.0,
-            Reentry::Always => true,
-        }
+        self.reentry[index].allows(outward_dot_dir)
     }
 
     /// The light buffer of light `index`.

@@ -227,14 +227,12 @@ impl<'a> Renderer<'a> {
                     if y0 >= height {
                         break;
                     }
-                    let size = (width, height);
-                    let (tiles, tracer) = (&self.tiles, &mut tracer);
                     if !adaptive::render_band(
                         adaptive,
-                        tiles,
+                        &self.tiles,
                         &plan,
-                        tracer,
-                        size,
+                        &mut tracer,
+                        (width, height),
                         y0,
                         &mut buffers,
                         cancel,

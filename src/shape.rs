@@ -55,13 +55,6 @@ pub trait Shape: Send + Sync + Debug {
         Real::INFINITY
     }
 
-    /// [`Self::surface`] and [`Self::pattern_radius`] together, for shapes that get both from
-    /// one computation.
-    fn surface_with_radius(&self, p: Vec3, base: Color) -> (Color, u32, Real) {
-        let (color, cell) = self.surface(p, base);
-        (color, cell, self.pattern_radius(p))
-    }
-
     /// Whether the surface bounds a solid, so that a ray entering it must leave through it
     /// again (refraction follows such rays inside). Open surfaces are thin sheets.
     fn encloses_volume(&self) -> bool {
@@ -76,16 +69,45 @@ pub trait Shape: Send + Sync + Debug {
         self.bounds().padded().corners().to_vec()
     }
 
+    /// When a ray leaving the surface can meet it again. The default claims nothing; the plan
+    /// asks once per render, and shadow rays skip the surface they start from where it says
+    /// they cannot.
+    fn reentry(&self) -> Reentry {
+        Reentry::Always
+    }
+
     /// Whether a ray leaving the surface, with `outward_dot_dir` the cosine between its
-    /// direction and the outward normal there, can meet the surface again. Convex solids
-    /// answer no for rays that leave outwards, flat sheets always no; the default claims
-    /// nothing. Shadow rays skip the surface they start from when this says no.
-    fn may_reenter(&self, _outward_dot_dir: Real) -> bool {
-        true
+    /// direction and the outward normal there, can meet the surface again ([`Self::reentry`]).
+    fn may_reenter(&self, outward_dot_dir: Real) -> bool {
+        self.reentry().allows(outward_dot_dir)
     }
 
     /// Whether the surface blocks `ray` anywhere in `(0, t_max)`: the shadow-ray query.
     fn occludes(&self, ray: &Ray, t_max: Real) -> bool {
         self.intersect(ray, 0.0..t_max).is_some()
+    }
+}
+
+/// When a ray leaving a surface can meet the same surface again.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Reentry {
+    /// A flat sheet: never.
+    Never,
+    /// A convex solid: only rays going inwards.
+    Inwards,
+    /// No claim: it may.
+    Always,
+}
+
+impl Reentry {
+    /// Whether a ray whose direction makes cosine `outward_dot_dir` with the outward normal
+    /// may meet the surface again.
+    #[inline]
+    pub fn allows(self, outward_dot_dir: Real) -> bool {
+        match self {
+            Self::Never => false,
+            Self::Inwards => outward_dot_dir <= 0.0,
+            Self::Always => true,
+        }
     }
 }

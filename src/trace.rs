@@ -79,23 +79,21 @@ pub struct Tracer<'a> {
 impl<'a> Tracer<'a> {
     /// A tracer over `scene` with its own plan and zeroed counters.
     pub fn new(scene: &'a Scene) -> Self {
-        Self {
-            scene,
-            plan: Cow::Owned(Plan::new(scene)),
-            counts: RayCounts::default(),
-            first_hit: FirstHit::default(),
-            first_point: Vec3::ZERO,
-        }
+        Self::with_cow(scene, Cow::Owned(Plan::new(scene)))
     }
 
     /// A tracer over `scene` sharing a `plan` made for it (one per render, for all workers).
     pub fn with_plan(scene: &'a Scene, plan: &'a Plan) -> Self {
+        Self::with_cow(scene, Cow::Borrowed(plan))
+    }
+
+    fn with_cow(scene: &'a Scene, plan: Cow<'a, Plan>) -> Self {
         Self {
             scene,
-            plan: Cow::Borrowed(plan),
+            plan,
             counts: RayCounts::default(),
             first_hit: FirstHit::default(),
-            first_point: Vec3::ZERO,
+            first_point: Vec3::NAN,
         }
     }
 
@@ -106,17 +104,21 @@ impl<'a> Tracer<'a> {
 
     /// The colour seen along a primary ray from the eye, fog included.
     pub fn primary(&mut self, ray: &Ray) -> Color {
+        self.start_primary();
+        self.trace(ray, 0)
+    }
+
+    /// Counts a primary ray and forgets what the last one met.
+    fn start_primary(&mut self) {
         self.counts.primary += 1;
         self.first_hit = FirstHit::default();
-        self.trace(ray, 0)
+        self.first_point = Vec3::NAN;
     }
 
     /// [`Self::primary`] for a ray from the eye that can only hit objects among `candidates`
     /// (in object order): the list of its screen tile ([`crate::accel::screen`]).
     pub fn primary_among(&mut self, ray: &Ray, candidates: &[u32]) -> Color {
-        self.counts.primary += 1;
-        self.first_hit = FirstHit::default();
-        self.first_point = Vec3::NAN;
+        self.start_primary();
         let hit = self
             .plan
             .nearest_among(self.scene, ray, candidates, &mut self.counts);

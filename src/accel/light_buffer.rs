@@ -6,6 +6,7 @@
 
 use super::footprint::{ConvexPolygon, Footprint, View};
 use super::grid::CandidateGrid;
+use crate::accel::Aabb;
 use crate::math::{Real, Vec3};
 use crate::scene::Object;
 
@@ -41,15 +42,14 @@ fn face_of(d: Vec3) -> (usize, usize) {
 }
 
 impl LightBuffer {
-    /// Builds the buffer of a light at `position` over `objects`. `spawn_slack` bounds how far
-    /// a shadow ray's origin is lifted off its surface (the largest
-    /// [`crate::math::spawn_offset`] in the scene): a shadow ray passes the light at most that
-    /// far off, and the cells are widened for it.
-    pub fn new(position: Vec3, objects: &[Object], spawn_slack: Real) -> Self {
-        let min_distance: Vec<Real> = objects
+    /// Builds the buffer of a light at `position` over `objects`, whose padded bounds are
+    /// `boxes`. `spawn_slack` bounds how far a shadow ray's origin is lifted off its surface
+    /// (the largest [`crate::math::spawn_offset`] in the scene): a shadow ray passes the light
+    /// at most that far off, and the cells are widened for it.
+    pub fn new(position: Vec3, objects: &[Object], boxes: &[Aabb], spawn_slack: Real) -> Self {
+        let min_distance: Vec<Real> = boxes
             .iter()
-            .map(|o| {
-                let b = o.shape.bounds().padded();
+            .map(|b| {
                 (b.min - position)
                     .max(position - b.max)
                     .max(Vec3::ZERO)
@@ -171,6 +171,10 @@ mod tests {
     use crate::material::Material;
     use crate::shape::Sphere;
 
+    fn boxes(objects: &[Object]) -> Vec<Aabb> {
+        objects.iter().map(|o| o.shape.bounds().padded()).collect()
+    }
+
     #[test]
     fn only_the_sphere_in_a_direction_is_listed() {
         let objects = vec![
@@ -183,7 +187,7 @@ mod tests {
                 Material::default(),
             ),
         ];
-        let buffer = LightBuffer::new(Vec3::ZERO, &objects, 1e-9);
+        let buffer = LightBuffer::new(Vec3::ZERO, &objects, &boxes(&objects), 1e-9);
         assert_eq!(buffer.candidates(-Vec3::Y), &[0]);
         assert_eq!(buffer.candidates(Vec3::X), &[1]);
         assert!(buffer.candidates(Vec3::Z).is_empty());
@@ -199,7 +203,7 @@ mod tests {
             Sphere::new(Vec3::ZERO, 5.0),
             Material::default(),
         )];
-        let buffer = LightBuffer::new(Vec3::new(1.0, 0.0, 0.0), &objects, 1e-9);
+        let buffer = LightBuffer::new(Vec3::new(1.0, 0.0, 0.0), &objects, &boxes(&objects), 1e-9);
         for d in [Vec3::X, -Vec3::X, Vec3::Y, -Vec3::Z] {
             assert_eq!(buffer.candidates(d), &[0]);
         }

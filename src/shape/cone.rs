@@ -1,6 +1,6 @@
 //! Upright cone with an open base (report section 3.1).
 
-use super::Shape;
+use super::{Reentry, Shape};
 use crate::accel::Aabb;
 use crate::math::{first_root, solve_quadratic, Ray, Real, Vec3};
 use std::ops::Range;
@@ -69,8 +69,8 @@ impl Shape for Cone {
     }
 
     /// The solid cone is convex: a ray leaving its surface outwards does not come back.
-    fn may_reenter(&self, outward_dot_dir: Real) -> bool {
-        outward_dot_dir <= 0.0
+    fn reentry(&self) -> Reentry {
+        Reentry::Inwards
     }
 
     fn bounds(&self) -> Aabb {

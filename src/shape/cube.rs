@@ -1,6 +1,6 @@
 //! Box with faces aligned to its own axes, optionally rotated about the world y axis.
 
-use super::Shape;
+use super::{Reentry, Shape};
 use crate::accel::Aabb;
 use crate::math::{Ray, Real, Vec3};
 use std::ops::Range;
@@ -87,8 +87,8 @@ impl Shape for Cube {
             .collect()
     }
 
-    fn may_reenter(&self, outward_dot_dir: Real) -> bool {
-        outward_dot_dir <= 0.0
+    fn reentry(&self) -> Reentry {
+        Reentry::Inwards
     }
 
     fn normal(&self, p: Vec3) -> Vec3 {

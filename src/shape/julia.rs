@@ -1,7 +1,7 @@
 //! The Julia-set plane (report section 3.7): a quad whose colour is the escape time of the Julia
 //! set z ← z² + c at the hit point.
 
-use super::{Plane, Shape};
+use super::{Plane, Reentry, Shape};
 use crate::accel::Aabb;
 use crate::math::{Color, Ray, Real, Vec3};
 use std::ops::Range;
@@ -63,6 +63,47 @@ impl JuliaPlane {
         }
         self.max_iterations
     }
+
+    /// The colour, escape count and pattern radius at `p` from one orbit: the escape count
+    /// falls out of the orbit that bounds the radius ([`Shape::pattern_radius`]).
+    pub fn surface_with_radius(&self, p: Vec3) -> (Color, u32, Real) {
+        let (s, t) = self.plane.st(p);
+        let (mut x, mut y) = ((2.0 * s - 1.0) * self.r, (2.0 * t - 1.0) * self.r);
+        let (mut dx, mut dy) = (1.0 as Real, 0.0 as Real);
+        let r2 = self.r * self.r;
+        // The least gap²/|dz|² so far, kept as a fraction to keep divisions out of the loop;
+        // the gap r − |z| is bounded below by (r² − |z|²)/2r, which needs no square root.
+        let (mut num, mut den) = (1.0 as Real, 0.0 as Real);
+        let mut escaped = None;
+        let mut count = self.max_iterations;
+        for i in 0..self.max_iterations {
+            let m2 = x * x + y * y;
+            if m2 > r2 {
+                escaped = Some(m2);
+                count = i;
+                break;
+            }
+            let gap = (r2 - m2) / (2.0 * self.r);
+            let d2 = dx * dx + dy * dy;
+            if gap * gap * den < num * d2 {
+                (num, den) = (gap * gap, d2);
+            }
+            (dx, dy) = (2.0 * (x * dx - y * dy), 2.0 * (x * dy + y * dx));
+            (x, y) = (x * x - y * y + self.c.0, 2.0 * x * y + self.c.1);
+        }
+        let mut radius2 = num / den;
+        if let Some(m2) = escaped {
+            let gap = m2.sqrt() - self.r;
+            radius2 = radius2.min(gap * gap / (dx * dx + dy * dy));
+        }
+        let [sa, ta] = self.plane.axes_lengths();
+        let per_world = 2.0 * self.r * sa.max(ta);
+        (
+            self.colors[count as usize],
+            count,
+            radius2.sqrt() / per_world,
+        )
+    }
 }
 
 /// Points that never escape: near-black.
@@ -100,8 +141,8 @@ impl Shape for JuliaPlane {
         self.plane.hull(viewpoint)
     }
 
-    fn may_reenter(&self, outward_dot_dir: Real) -> bool {
-        self.plane.may_reenter(outward_dot_dir)
+    fn reentry(&self) -> Reentry {
+        self.plane.reentry()
     }
 
     /// First order: a disc of radius ρ around z₀ maps after k steps into one of radius
@@ -112,47 +153,7 @@ impl Shape for JuliaPlane {
     /// radius for them bought nothing (same RMSE and worst pixel, 8% more samples), doubling it
     /// lost nothing either, and an eightfold radius let the worst pixel grow from 0.16 to 0.20.
     fn pattern_radius(&self, p: Vec3) -> Real {
-        self.surface_with_radius(p, Color::ONE).2
-    }
-
-    /// The escape count falls out of the same orbit, so one loop gives all three.
-    fn surface_with_radius(&self, p: Vec3, _base: Color) -> (Color, u32, Real) {
-        let (s, t) = self.plane.st(p);
-        let (mut x, mut y) = ((2.0 * s - 1.0) * self.r, (2.0 * t - 1.0) * self.r);
-        let (mut dx, mut dy) = (1.0 as Real, 0.0 as Real);
-        let r2 = self.r * self.r;
-        // The least gap²/|dz|² so far, kept as a fraction to keep divisions out of the loop;
-        // the gap r − |z| is bounded below by (r² − |z|²)/2r, which needs no square root.
-        let (mut num, mut den) = (1.0 as Real, 0.0 as Real);
-        let mut escaped = None;
-        let mut count = self.max_iterations;
-        for i in 0..self.max_iterations {
-            let m2 = x * x + y * y;
-            if m2 > r2 {
-                escaped = Some(m2);
-                count = i;
-                break;
-            }
-            let gap = (r2 - m2) / (2.0 * self.r);
-            let d2 = dx * dx + dy * dy;
-            if gap * gap * den < num * d2 {
-                (num, den) = (gap * gap, d2);
-            }
-            (dx, dy) = (2.0 * (x * dx - y * dy), 2.0 * (x * dy + y * dx));
-            (x, y) = (x * x - y * y + self.c.0, 2.0 * x * y + self.c.1);
-        }
-        let mut radius2 = num / den;
-        if let Some(m2) = escaped {
-            let gap = m2.sqrt() - self.r;
-            radius2 = radius2.min(gap * gap / (dx * dx + dy * dy));
-        }
-        let [sa, ta] = self.plane.axes_lengths();
-        let per_world = 2.0 * self.r * sa.max(ta);
-        (
-            self.colors[count as usize],
-            count,
-            radius2.sqrt() / per_world,
-        )
+        self.surface_with_radius(p).2
     }
 
     fn surface(&self, p: Vec3, _base: Color) -> (Color, u32) {
@@ -205,7 +206,7 @@ mod tests {
         for k in 0..1000 {
             let a = k as Real * 0.414_213_562_37;
             let p = Vec3::new((a * 5.0).sin(), (a * 11.0).cos(), -5.0);
-            let (c, n, _) = j.surface_with_radius(p, Color::ONE);
+            let (c, n, _) = j.surface_with_radius(p);
             assert_eq!((c, n), j.surface(p, Color::ONE));
         }
     }

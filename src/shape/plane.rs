@@ -1,7 +1,7 @@
 //! Bounded planar quad given by four corners (the course template's `Plane`), with s,t texture
 //! coordinates and an optional two-colour checker pattern.
 
-use super::Shape;
+use super::{Reentry, Shape};
 use crate::accel::Aabb;
 use crate::math::{Color, Ray, Real, Vec3};
 use std::ops::Range;
@@ -110,8 +110,8 @@ impl Shape for Plane {
     }
 
     /// A flat sheet: a ray leaving it never meets it again.
-    fn may_reenter(&self, _outward_dot_dir: Real) -> bool {
-        false
+    fn reentry(&self) -> Reentry {
+        Reentry::Never
     }
 
     /// The side of a checker square. A square of the image smaller than that cannot hold a

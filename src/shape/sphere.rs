@@ -1,6 +1,6 @@
 //! Sphere given by centre and radius.
 
-use super::Shape;
+use super::{Reentry, Shape};
 use crate::accel::Aabb;
 use crate::math::{Ray, Real, Vec3};
 use std::ops::Range;
@@ -71,8 +71,8 @@ impl Shape for Sphere {
             .collect()
     }
 
-    fn may_reenter(&self, outward_dot_dir: Real) -> bool {
-        outward_dot_dir <= 0.0
+    fn reentry(&self) -> Reentry {
+        Reentry::Inwards
     }
 
     fn bounds(&self) -> Aabb {
