@@ -10,6 +10,8 @@
 //! - a table on stdout, `target/quality/<scene>.csv`, and `target/quality/<scene>.png`: error
 //!   against time on log–log axes, one line per mode, the Pareto front marked.
 
+mod common;
+
 use plotters::prelude::*;
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
@@ -42,11 +44,7 @@ struct Row {
 }
 
 fn side() -> u32 {
-    std::env::var("WHITTED_QUALITY_SIZE")
-        .ok()
-        .and_then(|s| s.parse().ok())
-        .filter(|&n| n > 0)
-        .unwrap_or(1000)
+    common::side_from_env("WHITTED_QUALITY_SIZE")
 }
 
 fn out_dir() -> PathBuf {

@@ -10,6 +10,8 @@
 //!
 //! `WHITTED_SPEED_SIZE=300` renders smaller frames for a quick look.
 
+mod common;
+
 use criterion::{Criterion, Throughput};
 use std::hint::black_box;
 use std::process::Command;
@@ -23,11 +25,7 @@ use whitted::shape::{Cone, Cube, JuliaPlane, Plane, Shape, Sphere};
 use whitted::trace::Tracer;
 
 fn side() -> u32 {
-    std::env::var("WHITTED_SPEED_SIZE")
-        .ok()
-        .and_then(|s| s.parse().ok())
-        .filter(|&n| n > 0)
-        .unwrap_or(1000)
+    common::side_from_env("WHITTED_SPEED_SIZE")
 }
 
 fn median(mut xs: Vec<f64>) -> f64 {
