@@ -14,6 +14,8 @@ use std::time::{Duration, Instant};
 use whitted::render::{render_image, Image, RenderSettings, Renderer};
 use whitted::scene::default_scene;
 use x11::{screenshot, send_close_request, start_xvfb, wait_screenshot, wait_title};
+use x11rb::protocol::xproto::Window;
+use x11rb::rust_connection::RustConnection;
 
 /// The headless image of the default scene, as `whitted N --size WxH --output` writes it.
 fn headless(samples: u32, width: u32, height: u32) -> Image {
@@ -34,6 +36,28 @@ fn differing(a: &Image, b: &Image) -> f64 {
 
 fn done(title: &str) -> bool {
     title.contains("| done")
+}
+
+/// Waits for a screenshot that `changed` accepts, under a "done" title, and that stays for
+/// 300 ms. Right after an input the title can still say "done" from the previous render while
+/// a preview is already on screen, so only the image that stays is the refined one.
+fn wait_settled(
+    conn: &RustConnection,
+    window: Window,
+    what: &str,
+    changed: impl Fn(&Image) -> bool,
+) -> Image {
+    let deadline = Instant::now() + Duration::from_secs(20);
+    loop {
+        let s = wait_screenshot(conn, window, Duration::from_secs(20), what, |s| {
+            changed(s) && done(&x11::title(conn, window))
+        });
+        std::thread::sleep(Duration::from_millis(300));
+        if screenshot(conn, window) == s && done(&x11::title(conn, window)) {
+            return s;
+        }
+        assert!(Instant::now() < deadline, "{what}: the image never settled");
+    }
 }
 
 /// Runs `whitted --fps-test ...`; returns stdout and stderr.
@@ -121,19 +145,7 @@ fn dragging_orbits_and_r_refines_back_to_exactly_the_headless_image() {
 
     // Orbit: the image changes, and refines (1x1, then 2x2) until the title says done.
     x.drag(window, 1, None, (60, 75), (100, 80), 8);
-    // Right after the drag the title can still say "done" from the first render while a
-    // preview is on screen, so the refined image is the one that stays.
-    let settle = Instant::now() + Duration::from_secs(20);
-    let moved = loop {
-        let s = wait_screenshot(&conn, window, Duration::from_secs(20), "orbit", |s| {
-            differing(s, &expected) > 0.2 && done(&x11::title(&conn, window))
-        });
-        std::thread::sleep(Duration::from_millis(300));
-        if screenshot(&conn, window) == s && done(&x11::title(&conn, window)) {
-            break s;
-        }
-        assert!(Instant::now() < settle, "the orbit never settled");
-    };
+    let moved = wait_settled(&conn, window, "orbit", |s| differing(s, &expected) > 0.2);
     let (title, _) = wait_title(&conn, window, Duration::from_secs(1), done);
     assert!(
         title.starts_with("whitted: N=2 | done, last frame "),
@@ -197,9 +209,7 @@ fn digits_wheel_keys_pan_help_and_snapshot() {
     ];
     for (what, input) in inputs {
         input();
-        before = wait_screenshot(&conn, window, Duration::from_secs(20), what, |s| {
-            *s != before && done(&x11::title(&conn, window))
-        });
+        before = wait_settled(&conn, window, what, |s| *s != before);
     }
 
     // H: the key list on stdout.
