@@ -94,20 +94,22 @@ impl Light {
         if distance == 0.0 {
             return None;
         }
-        // One division and three products instead of three divisions (a sixth of the shading
-        // time went to dividing here); the direction differs in the last bit at most.
-        let to_light = offset * (1.0 / distance);
         if let Self::Spot {
             direction,
             cos_cutoff,
             ..
         } = self
         {
-            // The report's test θ = arccos(d_hl · −d_l) < cutoff, compared as cosines.
-            if (-to_light).dot(*direction) < *cos_cutoff {
+            // The report's test θ = arccos(d_hl · −d_l) < cutoff, compared as cosines with
+            // the length multiplied out, so that the points outside the cone (most, for a
+            // narrow spot) cost no division.
+            if (-offset).dot(*direction) < *cos_cutoff * distance {
                 return None;
             }
         }
+        // One division and three products instead of three divisions (a sixth of the shading
+        // time went to dividing here); the direction differs in the last bit at most.
+        let to_light = offset * (1.0 / distance);
         Some(LightSample {
             color,
             to_light,

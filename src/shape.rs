@@ -26,7 +26,9 @@ use std::ops::Range;
 /// Ray origins are already offset off their surface by [`crate::math::spawn_ray`], so shapes
 /// accept any root inside the given parameter range and need no epsilon of their own.
 pub trait Shape: Send + Sync + Debug {
-    /// The smallest ray parameter `t` in `t_range` at which `ray` meets the surface.
+    /// The smallest ray parameter `t` in `t_range` at which `ray` meets the surface. The range
+    /// starts at 0 or later: the ray is a half-line, and shapes may reject what lies behind it
+    /// before solving for `t`.
     fn intersect(&self, ray: &Ray, t_range: Range<Real>) -> Option<Real>;
 
     /// The outward unit normal at `p`, a point on the surface.

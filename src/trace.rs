@@ -46,6 +46,26 @@ impl std::ops::AddAssign for RayCounts {
     }
 }
 
+/// `r_dot_v` to the power `shininess`, the Phong highlight. Shininess is nearly always a whole
+/// number, and then squaring (six products for 50) is several times cheaper than `powf`'s
+/// logarithm and exponential; the two agree to a few ulps.
+#[inline]
+fn highlight(r_dot_v: Real, shininess: Real) -> Real {
+    if shininess == shininess.trunc() && (0.0..=1024.0).contains(&shininess) {
+        let (mut base, mut n, mut power) = (r_dot_v, shininess as u32, 1.0);
+        while n > 0 {
+            if n & 1 == 1 {
+                power *= base;
+            }
+            base *= base;
+            n >>= 1;
+        }
+        power
+    } else {
+        r_dot_v.powf(shininess)
+    }
+}
+
 /// Most bounces a ray may make by total internal reflection inside one object before it is
 /// given up as trapped (its light is then lost, never amplified).
 const MAX_INTERNAL_BOUNCES: u32 = 8;
@@ -274,7 +294,7 @@ impl<'a> Tracer<'a> {
             if m.specular > 0.0 {
                 let r_dot_v = reflect(-sample.to_light, n).dot(-ray.dir);
                 if r_dot_v > 0.0 {
-                    phong += Color::splat(m.specular * r_dot_v.powf(m.shininess));
+                    phong += Color::splat(m.specular * highlight(r_dot_v, m.shininess));
                 }
             }
             color += sample.color * filter * phong;
@@ -340,5 +360,24 @@ impl<'a> Tracer<'a> {
             }
         }
         Color::ZERO
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::highlight;
+
+    #[test]
+    fn highlight_is_the_power_for_whole_and_fractional_exponents() {
+        for &x in &[0.0, 1e-3, 0.37, 0.9, 0.999_999, 1.0] {
+            for &n in &[0.0, 1.0, 2.0, 7.0, 50.0, 100.0, 1000.0, 2.5, 1e4] {
+                let (got, want) = (highlight(x, n), x.powf(n));
+                assert!(
+                    (got - want).abs() <= 1e-13 * want.abs() + 1e-300,
+                    "{x}^{n}: {got} against {want}"
+                );
+            }
+        }
+        assert_eq!(highlight(0.5, 3.0), 0.125);
     }
 }

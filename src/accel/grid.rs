@@ -110,9 +110,14 @@ impl CandidateGrid {
     /// as in its nearest edge cell.
     #[inline]
     pub fn at(&self, x: Real, y: Real) -> &[u32] {
-        // `as` maps NaN to 0 and the clamp keeps the rest in range.
-        let i = ((x - self.origin[0]) * self.per_unit[0]).clamp(0.0, self.last[0]) as usize;
-        let j = ((y - self.origin[1]) * self.per_unit[1]).clamp(0.0, self.last[1]) as usize;
+        // `max` maps NaN to 0 and `min` keeps the rest in range (`clamp` would do the same with
+        // a check for a reversed range on every lookup).
+        let i = ((x - self.origin[0]) * self.per_unit[0])
+            .max(0.0)
+            .min(self.last[0]) as usize;
+        let j = ((y - self.origin[1]) * self.per_unit[1])
+            .max(0.0)
+            .min(self.last[1]) as usize;
         let k = j * self.cols as usize + i;
         &self.objects[self.offsets[k] as usize..self.offsets[k + 1] as usize]
     }

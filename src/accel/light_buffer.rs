@@ -27,18 +27,21 @@ pub struct LightBuffer {
     min_distance: Vec<Real>,
 }
 
-/// The cube face a direction falls on: index into the faces, and the depth axis.
+/// The cube face a direction falls on (index into the faces), with the direction's components
+/// along the face's depth axis and its two in-face axes, (axis + 1) % 3 and (axis + 2) % 3.
+/// Picked by branches, not by indexing the vector with a computed axis, which costs a bounds
+/// check per component on the shadow-ray path.
 #[inline]
-fn face_of(d: Vec3) -> (usize, usize) {
+fn face_of(d: Vec3) -> (usize, [Real; 3]) {
     let a = d.abs();
-    let axis = if a.x >= a.y && a.x >= a.z {
-        0
+    let (axis, components) = if a.x >= a.y && a.x >= a.z {
+        (0, [d.x, d.y, d.z])
     } else if a.y >= a.z {
-        1
+        (1, [d.y, d.z, d.x])
     } else {
-        2
+        (2, [d.z, d.x, d.y])
     };
-    (2 * axis + usize::from(d[axis] < 0.0), axis)
+    (2 * axis + usize::from(components[0] < 0.0), components)
 }
 
 impl LightBuffer {
@@ -113,11 +116,9 @@ impl LightBuffer {
     /// order.
     #[inline]
     pub fn candidates(&self, from_light: Vec3) -> &[u32] {
-        let (face, axis) = face_of(from_light);
-        let per_depth = 1.0 / from_light[axis].abs();
-        let u = from_light[(axis + 1) % 3] * per_depth;
-        let v = from_light[(axis + 2) % 3] * per_depth;
-        self.faces[face].at(u, v)
+        let (face, [depth, u, v]) = face_of(from_light);
+        let per_depth = 1.0 / depth.abs();
+        self.faces[face].at(u * per_depth, v * per_depth)
     }
 
     /// Whether, seen from the light, some object's outline may pass between the points `at`
@@ -129,13 +130,12 @@ impl LightBuffer {
         let (mut lo, mut hi) = ([Real::INFINITY; 2], [Real::NEG_INFINITY; 2]);
         for p in at {
             let d = *p - self.position;
-            let (f, axis) = face_of(d);
+            let (f, [depth, u, v]) = face_of(d);
             if face.is_some_and(|g| g != f) {
                 return true;
             }
             face = Some(f);
-            let depth = d[axis].abs();
-            let uv = [d[(axis + 1) % 3] / depth, d[(axis + 2) % 3] / depth];
+            let uv = [u / depth.abs(), v / depth.abs()];
             lo = [lo[0].min(uv[0]), lo[1].min(uv[1])];
             hi = [hi[0].max(uv[0]), hi[1].max(uv[1])];
         }

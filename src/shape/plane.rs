@@ -26,6 +26,8 @@ pub struct Plane {
     s_axis: Vec3,
     /// Edge a→d divided by its squared length: t = (p − a)·t_axis.
     t_axis: Vec3,
+    /// |s_axis| and |t_axis|, which the checker needs at every hit.
+    axes_lengths: [Real; 2],
     /// Whether c = b + d − a (to rounding): then "inside" is just 0 ≤ s, t ≤ 1, two dot
     /// products instead of four edge tests.
     parallelogram: bool,
@@ -43,6 +45,10 @@ impl Plane {
             normal: ab.cross(ad).normalize(),
             s_axis: ab / ab.length_squared(),
             t_axis: ad / ad.length_squared(),
+            axes_lengths: [
+                (ab / ab.length_squared()).length(),
+                (ad / ad.length_squared()).length(),
+            ],
             parallelogram: (c - (b + ad)).length() <= 1e-12 * scale,
             checker: None,
         }
@@ -61,7 +67,7 @@ impl Plane {
 
     /// How fast s and t grow per world unit along the edges: |a→b|⁻¹ and |a→d|⁻¹.
     pub fn axes_lengths(&self) -> [Real; 2] {
-        [self.s_axis.length(), self.t_axis.length()]
+        self.axes_lengths
     }
 
     /// Texture coordinates of `p`: s runs 0→1 from corner a to b, t from a to d.
@@ -89,7 +95,12 @@ impl Shape for Plane {
         if denom.abs() < 1e-12 {
             return None;
         }
-        let t = (self.corners[0] - ray.origin).dot(self.normal) / denom;
+        let towards = (self.corners[0] - ray.origin).dot(self.normal);
+        // Opposite signs put the plane behind the ray: no division needed to reject it.
+        if towards * denom < 0.0 {
+            return None;
+        }
+        let t = towards / denom;
         (t_range.contains(&t) && self.contains(ray.at(t))).then_some(t)
     }
 
@@ -127,8 +138,8 @@ impl Shape for Plane {
             return (base, 0);
         };
         let (s, t) = self.st(p);
-        let u = s / self.s_axis.length() / checker.size;
-        let v = t / self.t_axis.length() / checker.size;
+        let [s_length, t_length] = self.axes_lengths;
+        let (u, v) = (s / s_length / checker.size, t / t_length / checker.size);
         // floor, not truncation, so that the cells keep alternating across negative coordinates.
         let (i, j) = (u.floor() as i64, v.floor() as i64);
         let parity = (i + j).rem_euclid(2);

@@ -31,10 +31,11 @@ impl Shape for Sphere {
         let perp = f - b * ray.dir;
         let r2 = self.radius * self.radius;
         let disc = r2 - perp.length_squared();
-        if disc < 0.0 {
+        let c = f.length_squared() - r2;
+        // Missed, or from outside (c > 0) moving away (b > 0): both roots are negative.
+        if disc < 0.0 || (c > 0.0 && b > 0.0) {
             return None;
         }
-        let c = f.length_squared() - r2;
         let q = -b - disc.sqrt().copysign(b);
         let (t0, t1) = if q == 0.0 { (0.0, 0.0) } else { (c / q, q) };
         let (t0, t1) = if t0 <= t1 { (t0, t1) } else { (t1, t0) };
