@@ -11,8 +11,8 @@ pub struct CandidateGrid {
     origin: [Real; 2],
     /// 1 / cell size, so that a lookup multiplies instead of dividing.
     per_unit: [Real; 2],
-    /// The last column and row, as reals for clamping before the conversion.
-    last: [Real; 2],
+    /// The last column and row.
+    last: [i32; 2],
     cols: u32,
     rows: u32,
     /// Cell k lists `objects[offsets[k]..offsets[k + 1]]`.
@@ -98,7 +98,7 @@ impl CandidateGrid {
         Self {
             origin,
             per_unit: [1.0 / cell[0], 1.0 / cell[1]],
-            last: [(cols - 1) as Real, (rows - 1) as Real],
+            last: [cols as i32 - 1, rows as i32 - 1],
             cols,
             rows,
             offsets,
@@ -110,26 +110,25 @@ impl CandidateGrid {
     /// as in its nearest edge cell.
     #[inline]
     pub fn at(&self, x: Real, y: Real) -> &[u32] {
-        // `max` maps NaN to 0 and `min` keeps the rest in range (`clamp` would do the same with
-        // a check for a reversed range on every lookup).
-        let i = ((x - self.origin[0]) * self.per_unit[0])
-            .max(0.0)
-            .min(self.last[0]) as usize;
-        let j = ((y - self.origin[1]) * self.per_unit[1])
-            .max(0.0)
-            .min(self.last[1]) as usize;
+        let (i, j) = (self.cell(x, 0), self.cell(y, 1));
         let k = j * self.cols as usize + i;
         &self.objects[self.offsets[k] as usize..self.offsets[k + 1] as usize]
+    }
+
+    /// The column (`axis` 0) or row (1) of window coordinate `v`, clamped to the grid.
+    #[inline]
+    fn cell(&self, v: Real, axis: usize) -> usize {
+        // `as i32` saturates and maps NaN to 0; the integer clamp then keeps it in the grid.
+        // (Clamping the real first and converting to usize costs several times the
+        // instructions: a range check, NaN handling and an unsigned 64-bit conversion.)
+        (((v - self.origin[axis]) * self.per_unit[axis]) as i32).clamp(0, self.last[axis]) as usize
     }
 
     /// The lists of every cell that the rectangle from `lo` to `hi` touches, concatenated (an
     /// object may repeat).
     pub fn in_rect(&self, lo: [Real; 2], hi: [Real; 2]) -> impl Iterator<Item = u32> + '_ {
-        let index = |v: Real, axis: usize| {
-            ((v - self.origin[axis]) * self.per_unit[axis]).clamp(0.0, self.last[axis]) as usize
-        };
-        let (i0, i1) = (index(lo[0], 0), index(hi[0], 0));
-        let (j0, j1) = (index(lo[1], 1), index(hi[1], 1));
+        let (i0, i1) = (self.cell(lo[0], 0), self.cell(hi[0], 0));
+        let (j0, j1) = (self.cell(lo[1], 1), self.cell(hi[1], 1));
         (j0..=j1).flat_map(move |j| {
             let row = j * self.cols as usize;
             let (a, b) = (self.offsets[row + i0], self.offsets[row + i1 + 1]);
