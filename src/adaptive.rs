@@ -26,7 +26,7 @@
 //! on row by row, top to bottom.
 
 use crate::accel::screen::ScreenTiles;
-use crate::math::{Color, Real, Vec3};
+use crate::math::{Color, Ray, Real, Vec3};
 use crate::plan::Plan;
 use crate::trace::{FirstHit, Tracer};
 use std::sync::atomic::{AtomicBool, Ordering};
@@ -166,27 +166,21 @@ pub(crate) fn render_band(
                 lattice[n as usize] = Some(corners[1]);
                 lattice[n as usize * side] = Some(corners[2]);
                 lattice[n as usize * side + n as usize] = Some(corners[3]);
-                // Lattice points are kept for the squares that share them; cell centres are
-                // sampled once each.
-                let mut get = |point: Point| match point {
-                    Point::Corner(i, j) => *lattice[j as usize * side + i as usize]
-                        .get_or_insert_with(|| {
-                            let (fx, fy) = (i as Real / n as Real, j as Real / n as Real);
-                            sample(tiles, tracer, x as Real + fx, y as Real + fy, true)
-                        }),
-                    Point::Centre(i, j) => {
-                        let fx = (i as Real + 0.5) / n as Real;
-                        let fy = (j as Real + 0.5) / n as Real;
-                        // Centres are never judged, so they need no pattern radius.
-                        sample(tiles, tracer, x as Real + fx, y as Real + fy, false)
-                    }
+                let mut sampler = PixelSampler {
+                    tiles,
+                    tracer: &mut *tracer,
+                    lattice,
+                    side,
+                    n,
+                    x: x as Real,
+                    y: y as Real,
                 };
                 if n.is_power_of_two() {
                     let cells = Cells { pixel, n };
-                    subdivide(adaptive, &view, &mut get, &cells, 0, 0, n)
+                    subdivide(adaptive, &view, &mut sampler, &cells, 0, 0, n)
                 } else {
                     // Grids that do not halve evenly are sampled whole, as uniform N×N does.
-                    centres(&mut get, 0, 0, n)
+                    sampler.centres(0, 0, n)
                 }
             };
             let px = &mut buffers.row[x as usize * 3..x as usize * 3 + 3];
@@ -257,25 +251,83 @@ impl Adaptive {
     }
 }
 
-/// The mean of the centres of the `size`×`size` cells from cell (`i`, `j`).
-fn centres(get: &mut impl FnMut(Point) -> Sample, i: u32, j: u32, size: u32) -> Color {
-    let mut sum = Color::ZERO;
-    for dj in 0..size {
-        for di in 0..size {
-            sum += get(Point::Centre(i + di, j + dj)).color;
-        }
-    }
-    sum / (size * size) as Real
+/// The samples of one pixel being refined, on its (N+1)² lattice.
+struct PixelSampler<'s, 't, 'a> {
+    tiles: &'s ScreenTiles,
+    tracer: &'t mut Tracer<'a>,
+    /// `None` where not sampled yet; lattice points are kept for the squares that share them.
+    lattice: &'s mut [Option<Sample>],
+    side: usize,
+    n: u32,
+    /// The pixel's top-left corner.
+    x: Real,
+    y: Real,
 }
 
-/// A sample of a pixel being refined, in cells of its finest grid.
-#[derive(Clone, Copy, Debug)]
-enum Point {
-    /// The lattice point at the top-left corner of cell (i, j).
-    Corner(u32, u32),
-    /// The centre of cell (i, j).
-    Centre(u32, u32),
+impl PixelSampler<'_, '_, '_> {
+    /// The image position of lattice position (`i`, `j`), in finest cells.
+    fn at(&self, i: Real, j: Real) -> (Real, Real) {
+        (self.x + i / self.n as Real, self.y + j / self.n as Real)
+    }
+
+    /// The lattice point at the top-left corner of cell (`i`, `j`), sampled once.
+    fn corner(&mut self, i: u32, j: u32) -> Sample {
+        let k = j as usize * self.side + i as usize;
+        if let Some(s) = self.lattice[k] {
+            return s;
+        }
+        let (fx, fy) = (i as Real / self.n as Real, j as Real / self.n as Real);
+        let s = sample(self.tiles, self.tracer, self.x + fx, self.y + fy, true);
+        self.lattice[k] = Some(s);
+        s
+    }
+
+    /// The colour at the centre of cell (`i`, `j`). Centres are never judged, so they need no
+    /// pattern radius, and each is sampled once.
+    fn centre(&mut self, i: u32, j: u32) -> Color {
+        let (sx, sy) = self.at(i as Real + 0.5, j as Real + 0.5);
+        let (ray, candidates) = self.tiles.sample(sx, sy);
+        self.tracer
+            .primary_among(&ray, candidates)
+            .clamp(Color::ZERO, Color::ONE)
+    }
+
+    /// The mean of the centres of the `size`×`size` cells from cell (`i`, `j`), traced as
+    /// batches ([`Tracer::primary_pixel`]) row by row.
+    fn centres(&mut self, i: u32, j: u32, size: u32) -> Color {
+        let mut sum = Color::ZERO;
+        let mut rays = [Ray::new(Vec3::ZERO, Vec3::Z); CENTRE_BATCH];
+        for dj in 0..size {
+            let mut di = 0;
+            while di < size {
+                let count = (size - di).min(CENTRE_BATCH as u32) as usize;
+                // The cells of one row of a square lie in one screen tile only if the square
+                // does; take the candidates of each sample's own tile when they differ.
+                let (sx0, sy) = self.at((i + di) as Real + 0.5, (j + dj) as Real + 0.5);
+                let (_, first) = self.tiles.sample(sx0, sy);
+                let mut same = true;
+                for (k, ray) in rays[..count].iter_mut().enumerate() {
+                    let (sx, _) = self.at((i + di + k as u32) as Real + 0.5, 0.0);
+                    let (r, candidates) = self.tiles.sample(sx, sy);
+                    same &= std::ptr::eq(candidates, first);
+                    *ray = r;
+                }
+                if same {
+                    self.tracer.primary_pixel(&rays[..count], first, &mut sum);
+                } else {
+                    for k in 0..count as u32 {
+                        sum += self.centre(i + di + k, j + dj);
+                    }
+                }
+                di += count as u32;
+            }
+        }
+        sum / (size * size) as Real
+    }
 }
+
+/// Most centres traced as one batch.
+const CENTRE_BATCH: usize = 16;
 
 /// The mean colour of the lattice square with corner (`i`, `j`) and side `size` (a power of
 /// two), splitting it in four while it is not flat (Whitted 1980): an edge costs samples along
@@ -290,20 +342,20 @@ enum Point {
 fn subdivide(
     adaptive: &Adaptive,
     view: &View<'_>,
-    get: &mut impl FnMut(Point) -> Sample,
+    sampler: &mut PixelSampler<'_, '_, '_>,
     cells: &Cells,
     i: u32,
     j: u32,
     size: u32,
 ) -> Color {
     if size == 1 {
-        return get(Point::Centre(i, j)).color;
+        return sampler.centre(i, j);
     }
     let corners = [
-        get(Point::Corner(i, j)),
-        get(Point::Corner(i + size, j)),
-        get(Point::Corner(i, j + size)),
-        get(Point::Corner(i + size, j + size)),
+        sampler.corner(i, j),
+        sampler.corner(i + size, j),
+        sampler.corner(i, j + size),
+        sampler.corner(i + size, j + size),
     ];
     if adaptive.flat(&corners, view, cells.square(i, j, size)) {
         return mean(&corners);
@@ -312,12 +364,12 @@ fn subdivide(
     // step by step would only add corners, so take every cell centre at once.
     let spread = (corners[0].point - corners[3].point).length();
     if corners[0].first.object != 0 && corners.iter().any(|c| c.radius * (size as Real) < spread) {
-        return centres(get, i, j, size);
+        return sampler.centres(i, j, size);
     }
     let half = size / 2;
-    (subdivide(adaptive, view, get, cells, i, j, half)
-        + subdivide(adaptive, view, get, cells, i + half, j, half)
-        + subdivide(adaptive, view, get, cells, i, j + half, half)
-        + subdivide(adaptive, view, get, cells, i + half, j + half, half))
+    (subdivide(adaptive, view, sampler, cells, i, j, half)
+        + subdivide(adaptive, view, sampler, cells, i + half, j, half)
+        + subdivide(adaptive, view, sampler, cells, i, j + half, half)
+        + subdivide(adaptive, view, sampler, cells, i + half, j + half, half))
         / 4.0
 }

@@ -49,6 +49,15 @@ pub trait Shape: Send + Sync + Debug {
         (base, 0)
     }
 
+    /// [`Self::surface`] at each of `points`, written to `out` (as long as `points`): the same
+    /// answers as one call each. A pattern that costs a loop per point (the Julia plane's
+    /// escape time) overrides this to run several points' loops side by side.
+    fn surfaces(&self, points: &[Vec3], base: Color, out: &mut [(Color, u32)]) {
+        for (p, o) in points.iter().zip(out) {
+            *o = self.surface(*p, base);
+        }
+    }
+
     /// The largest square (its diagonal, in world units) around `p` that cannot hide a cell of
     /// the pattern of [`Self::surface`] from corners that all lie in one cell: adaptive
     /// sampling does not take a square as flat if it is larger than this at a corner. Infinite

@@ -94,6 +94,18 @@ pub struct Tracer<'a> {
     /// earlier sample, which would depend on the order samples ran in, can leak into a
     /// decision).
     pub first_point: Vec3,
+    /// Reused by [`Self::primary_pixel`], so that a pixel allocates nothing.
+    scratch: PixelScratch<'a>,
+}
+
+/// The samples of one pixel between finding their hits and shading them.
+#[derive(Default)]
+struct PixelScratch<'a> {
+    hits: Vec<Option<Hit<'a>>>,
+    surfaces: Vec<Option<(Color, u32)>>,
+    points: Vec<Vec3>,
+    members: Vec<usize>,
+    found: Vec<(Color, u32)>,
 }
 
 impl<'a> Tracer<'a> {
@@ -114,6 +126,7 @@ impl<'a> Tracer<'a> {
             counts: RayCounts::default(),
             first_hit: FirstHit::default(),
             first_point: Vec3::NAN,
+            scratch: PixelScratch::default(),
         }
     }
 
@@ -142,7 +155,62 @@ impl<'a> Tracer<'a> {
         let hit = self
             .plan
             .nearest_among(self.scene, ray, candidates, &mut self.counts);
-        self.follow(ray, hit, 0, 0.0, 1.0)
+        self.follow(ray, hit, 0, 0.0, 1.0, None)
+    }
+
+    /// Adds to `sum`, in order, the colours (each clamped to [0, 1]) seen along the primary
+    /// `rays` of one pixel, which can only hit objects among `candidates`: the same as
+    /// [`Self::primary_among`] for each ray in turn, but the hits are found first, so that the
+    /// surfaces of the samples on one object are computed together ([`Shape::surfaces`]:
+    /// side by side Julia orbits).
+    ///
+    /// [`Shape::surfaces`]: crate::shape::Shape::surfaces
+    pub fn primary_pixel(&mut self, rays: &[Ray], candidates: &[u32], sum: &mut Color) {
+        let mut scratch = std::mem::take(&mut self.scratch);
+        scratch.hits.clear();
+        for ray in rays {
+            let hit = self
+                .plan
+                .nearest_among(self.scene, ray, candidates, &mut self.counts);
+            scratch.hits.push(hit);
+        }
+        scratch.surfaces.clear();
+        scratch.surfaces.resize(rays.len(), None);
+        for first in 0..rays.len() {
+            let Some(hit) = &scratch.hits[first] else {
+                continue;
+            };
+            if scratch.surfaces[first].is_some() {
+                continue;
+            }
+            // Every sample from here on that hit the same object.
+            scratch.members.clear();
+            scratch.points.clear();
+            for (k, other) in scratch.hits.iter().enumerate().skip(first) {
+                if other.as_ref().is_some_and(|o| o.index == hit.index) {
+                    scratch.members.push(k);
+                    scratch
+                        .points
+                        .push(other.as_ref().map_or(Vec3::ZERO, |o| o.point));
+                }
+            }
+            scratch.found.clear();
+            scratch.found.resize(scratch.points.len(), (Color::ZERO, 0));
+            let object = hit.object;
+            object
+                .shape
+                .surfaces(&scratch.points, object.material.color, &mut scratch.found);
+            for (&k, &surface) in scratch.members.iter().zip(&scratch.found) {
+                scratch.surfaces[k] = Some(surface);
+            }
+        }
+        for ((ray, hit), surface) in rays.iter().zip(&scratch.hits).zip(&scratch.surfaces) {
+            self.start_primary();
+            *sum += self
+                .follow(ray, *hit, 0, 0.0, 1.0, *surface)
+                .clamp(Color::ZERO, Color::ONE);
+        }
+        self.scratch = scratch;
     }
 
     /// The colour seen along `ray` at recursion `depth` (0 for primary rays), as if it started
@@ -160,10 +228,13 @@ impl<'a> Tracer<'a> {
     /// how far the light really travelled, and an index-1 sphere is invisible.
     fn trace_path(&mut self, ray: &Ray, depth: u32, travelled: Real, weight: Real) -> Color {
         let hit = self.plan.nearest_hit(self.scene, ray, &mut self.counts);
-        self.follow(ray, hit, depth, travelled, weight)
+        self.follow(ray, hit, depth, travelled, weight, None)
     }
 
-    /// The colour along `ray`, which meets `hit` first.
+    /// The colour along `ray`, which meets `hit` first, whose [`Shape::surface`] is `surface`
+    /// if already known.
+    ///
+    /// [`Shape::surface`]: crate::shape::Shape::surface
     fn follow(
         &mut self,
         ray: &Ray,
@@ -171,6 +242,7 @@ impl<'a> Tracer<'a> {
         depth: u32,
         travelled: Real,
         weight: Real,
+        surface: Option<(Color, u32)>,
     ) -> Color {
         let scene = self.scene;
         let Some(hit) = hit else {
@@ -185,7 +257,7 @@ impl<'a> Tracer<'a> {
             self.first_hit.object = hit.index as u32 + 1;
             self.first_point = hit.point;
         }
-        self.shade(ray, &hit, depth, travelled, weight)
+        self.shade(ray, &hit, depth, travelled, weight, surface)
     }
 
     fn shade(
@@ -195,9 +267,11 @@ impl<'a> Tracer<'a> {
         depth: u32,
         travelled: Real,
         weight: Real,
+        surface: Option<(Color, u32)>,
     ) -> Color {
         let m = &hit.object.material;
-        let (base, pattern) = hit.object.shape.surface(hit.point, m.color);
+        let (base, pattern) =
+            surface.unwrap_or_else(|| hit.object.shape.surface(hit.point, m.color));
         if depth == 0 {
             self.first_hit.pattern = pattern;
         }

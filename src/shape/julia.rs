@@ -64,6 +64,43 @@ impl JuliaPlane {
         self.max_iterations
     }
 
+    /// [`Self::escape_time`] of `LANES` starting points at once. Each lane's orbit is a chain
+    /// of dependent products, so one orbit leaves the multipliers idle most of the time;
+    /// interleaving independent orbits fills them. Every lane computes exactly what
+    /// `escape_time` does.
+    pub fn escape_times<const LANES: usize>(&self, starts: [(Real, Real); LANES]) -> [u32; LANES] {
+        let (mut x, mut y) = (starts.map(|s| s.0), starts.map(|s| s.1));
+        let r2 = self.r * self.r;
+        let mut counts = [self.max_iterations; LANES];
+        let mut running = LANES;
+        for i in 0..self.max_iterations {
+            for l in 0..LANES {
+                if counts[l] != self.max_iterations {
+                    continue; // escaped already
+                }
+                if x[l] * x[l] + y[l] * y[l] > r2 {
+                    counts[l] = i;
+                    running -= 1;
+                    continue;
+                }
+                (x[l], y[l]) = (
+                    x[l] * x[l] - y[l] * y[l] + self.c.0,
+                    2.0 * x[l] * y[l] + self.c.1,
+                );
+            }
+            if running == 0 {
+                break;
+            }
+        }
+        counts
+    }
+
+    /// The point of the complex plane that surface point `p` maps to.
+    fn start(&self, p: Vec3) -> (Real, Real) {
+        let (s, t) = self.plane.st(p);
+        ((2.0 * s - 1.0) * self.r, (2.0 * t - 1.0) * self.r)
+    }
+
     /// The colour, escape count and pattern radius at `p` from one orbit: the escape count
     /// falls out of the orbit that bounds the radius ([`Shape::pattern_radius`]).
     pub fn surface_with_radius(&self, p: Vec3) -> (Color, u32, Real) {
@@ -157,10 +194,25 @@ impl Shape for JuliaPlane {
     }
 
     fn surface(&self, p: Vec3, _base: Color) -> (Color, u32) {
-        let (s, t) = self.plane.st(p);
-        let (re, im) = ((2.0 * s - 1.0) * self.r, (2.0 * t - 1.0) * self.r);
+        let (re, im) = self.start(p);
         let n = self.escape_time(re, im);
         (self.colors[n as usize], n)
+    }
+
+    /// Four orbits at a time ([`JuliaPlane::escape_times`]), the rest one by one.
+    fn surfaces(&self, points: &[Vec3], _base: Color, out: &mut [(Color, u32)]) {
+        const LANES: usize = 4;
+        let mut points = points.chunks_exact(LANES);
+        let mut outs = out.chunks_exact_mut(LANES);
+        for (p, o) in (&mut points).zip(&mut outs) {
+            let counts = self.escape_times([0, 1, 2, 3].map(|l| self.start(p[l])));
+            for (o, n) in o.iter_mut().zip(counts) {
+                *o = (self.colors[n as usize], n);
+            }
+        }
+        for (p, o) in points.remainder().iter().zip(outs.into_remainder()) {
+            *o = self.surface(*p, Color::ZERO);
+        }
     }
 }
 
@@ -209,6 +261,32 @@ mod tests {
             let (c, n, _) = j.surface_with_radius(p);
             assert_eq!((c, n), j.surface(p, Color::ONE));
         }
+    }
+
+    #[test]
+    fn side_by_side_orbits_and_batches_answer_as_one_at_a_time() {
+        let j = julia();
+        let points: Vec<Vec3> = (0..23)
+            .map(|k| {
+                let a = k as Real * 0.618_033_988_75;
+                Vec3::new((a * 7.0).sin() * 0.9, (a * 3.0).cos() * 0.9, -5.0)
+            })
+            .collect();
+        let one = |p: Vec3| j.surface(p, Color::ONE);
+        let mut out = vec![(Color::ZERO, 0); points.len()];
+        j.surfaces(&points, Color::ONE, &mut out);
+        for (p, o) in points.iter().zip(&out) {
+            assert_eq!(*o, one(*p));
+        }
+        // Lanes that escape at once, late and never, side by side.
+        let starts = [(1.3, 0.1), (0.0, 0.0), (0.5, 0.5), (0.1, -0.2)];
+        let counts = j.escape_times(starts);
+        assert_eq!(counts.map(|c| c), starts.map(|(x, y)| j.escape_time(x, y)));
+        let spread: std::collections::HashSet<u32> = out.iter().map(|o| o.1).collect();
+        assert!(
+            spread.len() > 5,
+            "counts too alike to test lanes: {spread:?}"
+        );
     }
 
     #[test]
