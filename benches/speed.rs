@@ -162,10 +162,13 @@ fn without(mut edit: impl FnMut(&mut Scene)) -> Scene {
     scene
 }
 
+/// Rounds of the feature-cost table.
+const FEATURE_ROUNDS: usize = 7;
+
 fn feature_costs() {
     let n = side();
-    println!("== feature costs: default scene with one feature removed, {n}x{n}, 2x2, 2 threads (median of 3)");
-    println!("| scene | time (s) | rays | intersection tests | tests per ray | shadow rays skipped | rays cut |");
+    println!("== feature costs: default scene with one feature removed, {n}x{n}, 2x2, 2 threads (median of {FEATURE_ROUNDS} interleaved rounds)");
+    println!("| scene | time (s) (against full) | rays | intersection tests | tests per ray | shadow rays skipped | rays cut |");
     println!("|---|---|---|---|---|---|---|");
     let variants: Vec<(&str, Scene)> = vec![
         ("full default scene", default_scene()),
@@ -199,11 +202,36 @@ fn feature_costs() {
             }),
         ),
     ];
-    for (label, scene) in variants {
-        let (seconds, stats) = frame(&scene, 2, 3);
-        let r = stats.rays;
+    // Rounds of one render of each variant, so that a slow spell of a shared machine falls on
+    // all of them alike; the median of each over the rounds.
+    let renderers: Vec<Renderer> = variants
+        .iter()
+        .map(|(_, scene)| {
+            let settings = RenderSettings {
+                width: n,
+                height: n,
+                samples: 2,
+                threads: 2,
+            };
+            Renderer::new(scene, settings).expect("settings")
+        })
+        .collect();
+    let mut times = vec![Vec::new(); variants.len()];
+    let mut stats = vec![None; variants.len()];
+    for _ in 0..FEATURE_ROUNDS {
+        for (k, renderer) in renderers.iter().enumerate() {
+            let (_, s) = renderer.render(|_| {}).expect("render");
+            times[k].push(s.seconds);
+            stats[k] = Some(s);
+        }
+    }
+    let full = median(times[0].clone());
+    for (((label, _), times), stats) in variants.iter().zip(times).zip(stats) {
+        let seconds = median(times);
+        let r = stats.expect("at least one round").rays;
         println!(
-            "| {label} | {seconds:.3} | {:.2} M | {:.2} M | {:.2} | {:.2} M | {} |",
+            "| {label} | {seconds:.3} ({:.2}) | {:.2} M | {:.2} M | {:.2} | {:.2} M | {} |",
+            seconds / full,
             r.total() as f64 / 1e6,
             r.intersection_tests as f64 / 1e6,
             r.intersection_tests as f64 / r.total() as f64,

@@ -273,11 +273,16 @@ mod tests {
             })
             .collect();
         let one = |p: Vec3| j.surface(p, Color::ONE);
+        // Every batch length: whole groups of four, and one, two or three left over.
+        for len in 0..=points.len() {
+            let mut out = vec![(Color::ZERO, 0); len];
+            j.surfaces(&points[..len], Color::ONE, &mut out);
+            for (p, o) in points.iter().zip(&out) {
+                assert_eq!(*o, one(*p), "batch of {len}");
+            }
+        }
         let mut out = vec![(Color::ZERO, 0); points.len()];
         j.surfaces(&points, Color::ONE, &mut out);
-        for (p, o) in points.iter().zip(&out) {
-            assert_eq!(*o, one(*p));
-        }
         // Lanes that escape at once, late and never, side by side.
         let starts = [(1.3, 0.1), (0.0, 0.0), (0.5, 0.5), (0.1, -0.2)];
         let counts = j.escape_times(starts);
