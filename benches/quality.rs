@@ -8,7 +8,9 @@
 //! - uniform N = 1, 2, 3, 4, 6, 8 and adaptive sampling at several thresholds and finest grids,
 //!   each timed as the median of 3 runs and compared with the reference;
 //! - a table on stdout, `target/quality/<scene>.csv`, and `target/quality/<scene>.png`: error
-//!   against time on log–log axes, one line per mode, the Pareto front marked.
+//!   against time on log–log axes, one line per mode, the Pareto front marked;
+//! - for each uniform point from N = 2 up, whether an adaptive point beats it in both time and
+//!   RMSE (the dominance target), and if not, the best adaptive point within its time.
 
 mod common;
 
@@ -27,7 +29,7 @@ const SCENES: [(&str, &str); 3] = [
 
 const UNIFORM: [u32; 6] = [1, 2, 3, 4, 6, 8];
 const ADAPTIVE_THRESHOLDS: [f64; 5] = [0.005, 0.01, 0.02, 0.05, 0.2];
-const ADAPTIVE_FINEST: [u32; 4] = [2, 3, 4, 8];
+const ADAPTIVE_FINEST: [u32; 6] = [2, 3, 4, 5, 8, 10];
 const RUNS: usize = 3;
 
 #[derive(Clone, Debug)]
@@ -150,6 +152,44 @@ fn pareto(rows: &[Row]) -> Vec<bool> {
         .collect()
 }
 
+/// For each uniform point from N = 2 up: the fastest adaptive point at least as good in both
+/// time and RMSE, or, if none is, the adaptive point with the least RMSE within its time.
+fn dominance(rows: &[Row]) -> Vec<String> {
+    let adaptive: Vec<&Row> = rows.iter().filter(|r| r.mode == "adaptive").collect();
+    rows.iter()
+        .filter(|u| u.mode == "uniform" && u.n >= 2)
+        .map(|u| {
+            let versus = |a: &Row| {
+                format!(
+                    "adaptive {0}x{0} at {1}: {2:.3} s ({3:.0}% of its time), RMSE {4:.6} ({5:+.2}%)",
+                    a.n,
+                    a.param,
+                    a.seconds,
+                    100.0 * a.seconds / u.seconds,
+                    a.error.rmse,
+                    100.0 * (a.error.rmse / u.error.rmse - 1.0)
+                )
+            };
+            let uniform = format!(
+                "uniform {0}x{0} ({1:.3} s, RMSE {2:.6})",
+                u.n, u.seconds, u.error.rmse
+            );
+            let in_time = || adaptive.iter().filter(|a| a.seconds <= u.seconds);
+            let dominating = in_time()
+                .filter(|a| a.error.rmse <= u.error.rmse)
+                .min_by(|a, b| a.seconds.total_cmp(&b.seconds));
+            let best = in_time().min_by(|a, b| a.error.rmse.total_cmp(&b.error.rmse));
+            match (dominating, best) {
+                (Some(a), _) => format!("{uniform}: dominated by {}", versus(a)),
+                (None, Some(a)) => {
+                    format!("{uniform}: not dominated; best within its time: {}", versus(a))
+                }
+                (None, None) => format!("{uniform}: not dominated; no adaptive point is as fast"),
+            }
+        })
+        .collect()
+}
+
 fn csv(rows: &[Row]) -> String {
     let mut s = String::from(
         "scene,mode,param,n,seconds,samples_per_pixel,rays_per_pixel,rmse,psnr_db,max_err,p999_err,frac_over_4\n",
@@ -220,8 +260,10 @@ fn chart(name: &str, rows: &[Row], path: &Path) -> Result<(), Box<dyn std::error
                 RGBColor(150, 60, 170),
                 RGBColor(200, 160, 20),
                 RGBColor(220, 90, 30),
+                RGBColor(120, 120, 120),
                 RGBColor(30, 160, 70),
-            ][k % 4];
+                RGBColor(20, 170, 190),
+            ][k % 6];
             v.push((
                 format!("adaptive, finest {finest}x{finest}"),
                 rows.iter()
@@ -315,6 +357,9 @@ fn main() {
                 r.mode, r.param, r.n, r.seconds, r.samples_per_pixel, r.rays_per_pixel, e.rmse, e.psnr_db,
                 e.max_err, e.p999_err, e.frac_over_4, if *f { "*" } else { "" }
             );
+        }
+        for line in dominance(&rows) {
+            println!("  {line}");
         }
         let csv_path = dir.join(format!("{name}.csv"));
         std::fs::write(&csv_path, csv(&rows)).expect("write csv");
