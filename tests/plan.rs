@@ -2,6 +2,8 @@
 //! hit, same shadow filter, with and without the bounding-volume hierarchy, and with the
 //! candidates of the screen tiles and the light buffers.
 
+mod common;
+
 use std::path::Path;
 use whitted::accel::screen::ScreenTiles;
 use whitted::light::Light;
@@ -98,14 +100,7 @@ fn hierarchy_matches_the_reference_on_many_spheres() {
 /// the glass, from among the objects (some behind the eye), and lit from inside a sphere and
 /// from right beside the floor.
 fn grid_scenes() -> Vec<(String, Scene)> {
-    let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("assets/scenes");
-    let mut scenes: Vec<(String, Scene)> = std::fs::read_dir(&dir)
-        .unwrap()
-        .map(|e| e.unwrap().path())
-        .filter(|p| p.extension().is_some_and(|e| e == "ron"))
-        .map(|p| (p.display().to_string(), load_file(&p).unwrap()))
-        .collect();
-    scenes.sort_by(|a, b| a.0.cmp(&b.0));
+    let mut scenes = common::example_scenes();
     let mut inside = default_scene();
     inside.camera.eye = Vec3::new(8.0, -9.0, -85.0);
     inside.camera.look_at = Vec3::new(0.0, -5.0, -200.0);

@@ -4,7 +4,7 @@
 mod common;
 
 use whitted::material::Material;
-use whitted::math::{Color, Vec3};
+use whitted::math::{Color, Real, Vec3};
 use whitted::render::{render_image, RenderSettings};
 use whitted::scene::{default_scene, Object, Scene};
 use whitted::shape::Sphere;
@@ -205,4 +205,50 @@ fn adaptive_sampling_is_exact_on_a_flat_image_and_refines_where_needed() {
         "{} samples",
         stats.rays.primary
     );
+}
+
+/// Batched primary samples ([`Tracer::primary_pixel`]: hits first, then the surfaces of the
+/// samples on one object together, the Julia orbits side by side) give exactly the colours and
+/// counts of tracing each sample alone, for batches of every size up to a 9×9 pixel's row, on
+/// every example scene.
+#[test]
+fn batched_primary_samples_equal_one_by_one() {
+    use whitted::accel::screen::ScreenTiles;
+    use whitted::plan::Plan;
+    use whitted::trace::Tracer;
+    let (width, height) = (64, 48);
+    for (name, scene) in common::example_scenes() {
+        let tiles = ScreenTiles::new(
+            &scene.objects,
+            scene.camera.projection(width, height),
+            (width, height),
+        );
+        let plan = Plan::new(&scene);
+        let (mut batched, mut alone) = (
+            Tracer::with_plan(&scene, &plan),
+            Tracer::with_plan(&scene, &plan),
+        );
+        for y in 0..height {
+            for x in 0..width {
+                let candidates = tiles.pixel_candidates(x, y);
+                let n = 1 + (x + 3 * y) % 9;
+                let rays: Vec<_> = (0..n)
+                    .map(|i| {
+                        let sx = x as Real + (i as Real + 0.5) / n as Real;
+                        tiles.projection().ray(sx, y as Real + 0.5)
+                    })
+                    .collect();
+                let mut sum = Color::ZERO;
+                batched.primary_pixel(&rays, candidates, &mut sum);
+                let mut expected = Color::ZERO;
+                for ray in &rays {
+                    expected += alone
+                        .primary_among(ray, candidates)
+                        .clamp(Color::ZERO, Color::ONE);
+                }
+                assert_eq!(sum, expected, "{name}: pixel ({x}, {y}), {n} samples");
+            }
+        }
+        assert_eq!(batched.counts, alone.counts, "{name}");
+    }
 }

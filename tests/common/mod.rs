@@ -119,3 +119,21 @@ pub fn check_snapshot(name: &str, actual: &Image, min_psnr_db: f64, max_channel:
         diff_path.display()
     );
 }
+
+/// Every example scene under `assets/scenes`, with its path, in name order.
+pub fn example_scenes() -> Vec<(String, whitted::scene::Scene)> {
+    let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("assets/scenes");
+    let mut scenes: Vec<(String, whitted::scene::Scene)> = std::fs::read_dir(&dir)
+        .unwrap()
+        .map(|e| e.unwrap().path())
+        .filter(|p| p.extension().is_some_and(|e| e == "ron"))
+        .map(|p| {
+            (
+                p.display().to_string(),
+                whitted::scene::load_file(&p).unwrap(),
+            )
+        })
+        .collect();
+    scenes.sort_by(|a, b| a.0.cmp(&b.0));
+    scenes
+}
