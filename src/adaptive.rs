@@ -57,24 +57,19 @@ struct Sample {
 }
 
 /// The sample at image position (`x`, `y`); `judged` if it will be a corner of a square that is
-/// judged flat or not, which needs its pattern radius (a second orbit on a Julia plane).
+/// judged flat or not, which needs its pattern radius (from the same orbit as the colour, on
+/// a Julia plane).
 fn sample(tiles: &ScreenTiles, tracer: &mut Tracer<'_>, x: Real, y: Real, judged: bool) -> Sample {
     let (ray, candidates) = tiles.sample(x, y);
-    let color = tracer
-        .primary_among(&ray, candidates)
-        .clamp(Color::ZERO, Color::ONE);
-    let (first, point) = (tracer.first_hit, tracer.first_point);
-    let radius = match first.object {
-        _ if !judged => Real::NAN,
-        0 => Real::INFINITY,
-        i => tracer.scene().objects[i as usize - 1]
-            .shape
-            .pattern_radius(point),
+    let (color, radius) = if judged {
+        tracer.primary_judged(&ray, candidates)
+    } else {
+        (tracer.primary_among(&ray, candidates), Real::NAN)
     };
     Sample {
-        color,
-        first,
-        point,
+        color: color.clamp(Color::ZERO, Color::ONE),
+        first: tracer.first_hit,
+        point: tracer.first_point,
         radius,
     }
 }

@@ -66,6 +66,13 @@ pub trait Shape: Send + Sync + Debug {
         Real::INFINITY
     }
 
+    /// [`Self::surface`] and [`Self::pattern_radius`] at `p` together, for a shape that gets
+    /// both from one computation (the Julia plane: one orbit instead of two).
+    fn surface_and_radius(&self, p: Vec3, base: Color) -> (Color, u32, Real) {
+        let (color, cell) = self.surface(p, base);
+        (color, cell, self.pattern_radius(p))
+    }
+
     /// Whether the surface bounds a solid, so that a ray entering it must leave through it
     /// again (refraction follows such rays inside). Open surfaces are thin sheets.
     fn encloses_volume(&self) -> bool {

@@ -158,6 +158,26 @@ impl<'a> Tracer<'a> {
         self.follow(ray, hit, 0, 0.0, 1.0, None)
     }
 
+    /// [`Self::primary_among`], and also the pattern radius at the hit
+    /// ([`crate::shape::Shape::pattern_radius`]; infinite for a miss), computed with the
+    /// surface in one go ([`crate::shape::Shape::surface_and_radius`]): for the samples that
+    /// adaptive sampling judges.
+    pub fn primary_judged(&mut self, ray: &Ray, candidates: &[u32]) -> (Color, Real) {
+        self.start_primary();
+        let hit = self
+            .plan
+            .nearest_among(self.scene, ray, candidates, &mut self.counts);
+        let Some(h) = hit else {
+            return (self.follow(ray, None, 0, 0.0, 1.0, None), Real::INFINITY);
+        };
+        let (color, cell, radius) = h
+            .object
+            .shape
+            .surface_and_radius(h.point, h.object.material.color);
+        let seen = self.follow(ray, hit, 0, 0.0, 1.0, Some((color, cell)));
+        (seen, radius)
+    }
+
     /// Adds to `sum`, in order, the colours (each clamped to [0, 1]) seen along the primary
     /// `rays` of one pixel, which can only hit objects among `candidates`: the same as
     /// [`Self::primary_among`] for each ray in turn, but the hits are found first, so that the

@@ -193,6 +193,10 @@ impl Shape for JuliaPlane {
         self.surface_with_radius(p).2
     }
 
+    fn surface_and_radius(&self, p: Vec3, _base: Color) -> (Color, u32, Real) {
+        self.surface_with_radius(p)
+    }
+
     fn surface(&self, p: Vec3, _base: Color) -> (Color, u32) {
         let (re, im) = self.start(p);
         let n = self.escape_time(re, im);
