@@ -271,8 +271,8 @@ impl PixelSampler<'_, '_, '_> {
         if let Some(s) = self.lattice[k] {
             return s;
         }
-        let (fx, fy) = (i as Real / self.n as Real, j as Real / self.n as Real);
-        let s = sample(self.tiles, self.tracer, self.x + fx, self.y + fy, true);
+        let (sx, sy) = self.at(i as Real, j as Real);
+        let s = sample(self.tiles, self.tracer, sx, sy, true);
         self.lattice[k] = Some(s);
         s
     }

@@ -130,11 +130,6 @@ impl<'a> Tracer<'a> {
         }
     }
 
-    /// The scene this tracer renders.
-    pub fn scene(&self) -> &'a Scene {
-        self.scene
-    }
-
     /// The colour seen along a primary ray from the eye, fog included.
     pub fn primary(&mut self, ray: &Ray) -> Color {
         self.start_primary();
