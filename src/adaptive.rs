@@ -26,7 +26,7 @@
 //! on row by row, top to bottom.
 
 use crate::accel::screen::ScreenTiles;
-use crate::math::{Color, Ray, Real, Vec3};
+use crate::math::{Color, Real, Vec3};
 use crate::plan::Plan;
 use crate::trace::{FirstHit, Tracer};
 use std::sync::atomic::{AtomicBool, Ordering};
@@ -287,42 +287,30 @@ impl PixelSampler<'_, '_, '_> {
             .clamp(Color::ZERO, Color::ONE)
     }
 
-    /// The mean of the centres of the `size`×`size` cells from cell (`i`, `j`), traced as
-    /// batches ([`Tracer::primary_pixel`]) row by row.
+    /// The mean of the centres of the `size`×`size` cells from cell (`i`, `j`), traced row by
+    /// row as batches ([`Tracer::primary_pixel`]).
     fn centres(&mut self, i: u32, j: u32, size: u32) -> Color {
         let mut sum = Color::ZERO;
-        let mut rays = [Ray::new(Vec3::ZERO, Vec3::Z); CENTRE_BATCH];
         for dj in 0..size {
-            let mut di = 0;
-            while di < size {
-                let count = (size - di).min(CENTRE_BATCH as u32) as usize;
-                // The cells of one row of a square lie in one screen tile only if the square
-                // does; take the candidates of each sample's own tile when they differ.
-                let (sx0, sy) = self.at((i + di) as Real + 0.5, (j + dj) as Real + 0.5);
-                let (_, first) = self.tiles.sample(sx0, sy);
-                let mut same = true;
-                for (k, ray) in rays[..count].iter_mut().enumerate() {
-                    let (sx, _) = self.at((i + di + k as u32) as Real + 0.5, 0.0);
-                    let (r, candidates) = self.tiles.sample(sx, sy);
-                    same &= std::ptr::eq(candidates, first);
-                    *ray = r;
+            let (x0, sy) = self.at(i as Real + 0.5, (j + dj) as Real + 0.5);
+            let (x1, _) = self.at((i + size - 1) as Real + 0.5, 0.0);
+            // Tiles are rectangles: a row whose ends share a tile lies in that tile.
+            let (first, last) = (self.tiles.sample(x0, sy).1, self.tiles.sample(x1, sy).1);
+            if std::ptr::eq(first, last) {
+                // The positions as `at` computes them, from copies, so that the rays can be
+                // made while the tracer is borrowed.
+                let (tiles, x, n) = (self.tiles, self.x, self.n as Real);
+                let rays = (0..size).map(|di| tiles.sample(x + ((i + di) as Real + 0.5) / n, sy).0);
+                self.tracer.primary_pixel(rays, first, &mut sum);
+            } else {
+                for di in 0..size {
+                    sum += self.centre(i + di, j + dj);
                 }
-                if same {
-                    self.tracer.primary_pixel(&rays[..count], first, &mut sum);
-                } else {
-                    for k in 0..count as u32 {
-                        sum += self.centre(i + di + k, j + dj);
-                    }
-                }
-                di += count as u32;
             }
         }
         sum / (size * size) as Real
     }
 }
-
-/// Most centres traced as one batch.
-const CENTRE_BATCH: usize = 16;
 
 /// The mean colour of the lattice square with corner (`i`, `j`) and side `size` (a power of
 /// two), splitting it in four while it is not flat (Whitted 1980): an edge costs samples along

@@ -8,7 +8,7 @@
 use crate::accel::screen::ScreenTiles;
 use crate::adaptive::{self, Adaptive};
 use crate::camera::Camera;
-use crate::math::{Color, Ray, Real, Vec3};
+use crate::math::{Color, Real};
 use crate::plan::Plan;
 use crate::scene::Scene;
 use crate::trace::{RayCounts, Tracer};
@@ -101,9 +101,6 @@ pub struct Renderer<'a> {
     adaptive: Option<Adaptive>,
 }
 
-/// Most primary samples traced as one batch ([`Tracer::primary_pixel`]).
-const BATCH: usize = 64;
-
 impl<'a> Renderer<'a> {
     /// Prepares `scene` for rendering with `settings`.
     pub fn new(scene: &'a Scene, settings: RenderSettings) -> Result<Self, RenderError> {
@@ -166,23 +163,14 @@ impl<'a> Renderer<'a> {
         let mut sum = Color::ZERO;
         // Every sample of the pixel lies in the pixel's tile.
         let candidates = self.tiles.pixel_candidates(x, y);
-        // Up to BATCH samples at a time, in row order: a whole pixel up to 8×8, which lets
-        // the Julia orbits of its samples run side by side, with no buffer growing with N².
-        let mut rays = [Ray::new(Vec3::ZERO, Vec3::Z); BATCH];
-        let mut queued = 0;
-        for j in 0..n {
+        // In row order, the order of the sum: the Julia orbits of a pixel's samples run side by
+        // side ([`Tracer::primary_pixel`]).
+        let projection = self.tiles.projection();
+        let rays = (0..n).flat_map(|j| {
             let sy = y as Real + (j as Real + 0.5) * step;
-            for i in 0..n {
-                let sx = x as Real + (i as Real + 0.5) * step;
-                rays[queued] = self.tiles.projection().ray(sx, sy);
-                queued += 1;
-                if queued == BATCH {
-                    tracer.primary_pixel(&rays, candidates, &mut sum);
-                    queued = 0;
-                }
-            }
-        }
-        tracer.primary_pixel(&rays[..queued], candidates, &mut sum);
+            (0..n).map(move |i| projection.ray(x as Real + (i as Real + 0.5) * step, sy))
+        });
+        tracer.primary_pixel(rays, candidates, &mut sum);
         let mean = sum / (n * n) as Real;
         (mean * 255.0).round().to_array().map(|c| c as u8)
     }

@@ -98,9 +98,14 @@ pub struct Tracer<'a> {
     scratch: PixelScratch<'a>,
 }
 
+/// Most primary samples [`Tracer::primary_pixel`] traces as one batch: a whole pixel up to
+/// 8×8.
+pub const PIXEL_BATCH: usize = 64;
+
 /// The samples of one pixel between finding their hits and shading them.
 #[derive(Default)]
 struct PixelScratch<'a> {
+    rays: Vec<Ray>,
     hits: Vec<Option<Hit<'a>>>,
     surfaces: Vec<Option<(Color, u32)>>,
     points: Vec<Vec3>,
@@ -175,23 +180,45 @@ impl<'a> Tracer<'a> {
 
     /// Adds to `sum`, in order, the colours (each clamped to [0, 1]) seen along the primary
     /// `rays` of one pixel, which can only hit objects among `candidates`: the same as
-    /// [`Self::primary_among`] for each ray in turn, but the hits are found first, so that the
-    /// surfaces of the samples on one object are computed together ([`Shape::surfaces`]:
-    /// side by side Julia orbits).
+    /// [`Self::primary_among`] for each ray in turn, but, [`PIXEL_BATCH`] rays at a time, the
+    /// hits are found first, so that the surfaces of the samples on one object are computed
+    /// together ([`Shape::surfaces`]: side by side Julia orbits).
     ///
     /// [`Shape::surfaces`]: crate::shape::Shape::surfaces
-    pub fn primary_pixel(&mut self, rays: &[Ray], candidates: &[u32], sum: &mut Color) {
+    pub fn primary_pixel(
+        &mut self,
+        rays: impl IntoIterator<Item = Ray>,
+        candidates: &[u32],
+        sum: &mut Color,
+    ) {
         let mut scratch = std::mem::take(&mut self.scratch);
+        let mut rays = rays.into_iter().peekable();
+        while rays.peek().is_some() {
+            scratch.rays.clear();
+            scratch.rays.extend(rays.by_ref().take(PIXEL_BATCH));
+            self.primary_batch(&mut scratch, candidates, sum);
+        }
+        self.scratch = scratch;
+    }
+
+    /// [`Self::primary_pixel`] for the rays in `scratch`.
+    fn primary_batch(
+        &mut self,
+        scratch: &mut PixelScratch<'a>,
+        candidates: &[u32],
+        sum: &mut Color,
+    ) {
         scratch.hits.clear();
-        for ray in rays {
+        for ray in &scratch.rays {
             let hit = self
                 .plan
                 .nearest_among(self.scene, ray, candidates, &mut self.counts);
             scratch.hits.push(hit);
         }
+        let count = scratch.rays.len();
         scratch.surfaces.clear();
-        scratch.surfaces.resize(rays.len(), None);
-        for first in 0..rays.len() {
+        scratch.surfaces.resize(count, None);
+        for first in 0..count {
             let Some(hit) = &scratch.hits[first] else {
                 continue;
             };
@@ -202,11 +229,9 @@ impl<'a> Tracer<'a> {
             scratch.members.clear();
             scratch.points.clear();
             for (k, other) in scratch.hits.iter().enumerate().skip(first) {
-                if other.as_ref().is_some_and(|o| o.index == hit.index) {
+                if let Some(o) = other.as_ref().filter(|o| o.index == hit.index) {
                     scratch.members.push(k);
-                    scratch
-                        .points
-                        .push(other.as_ref().map_or(Vec3::ZERO, |o| o.point));
+                    scratch.points.push(o.point);
                 }
             }
             scratch.found.clear();
@@ -219,13 +244,13 @@ impl<'a> Tracer<'a> {
                 scratch.surfaces[k] = Some(surface);
             }
         }
-        for ((ray, hit), surface) in rays.iter().zip(&scratch.hits).zip(&scratch.surfaces) {
+        for k in 0..count {
             self.start_primary();
+            let (ray, hit, surface) = (scratch.rays[k], scratch.hits[k], scratch.surfaces[k]);
             *sum += self
-                .follow(ray, *hit, 0, 0.0, 1.0, *surface)
+                .follow(&ray, hit, 0, 0.0, 1.0, surface)
                 .clamp(Color::ZERO, Color::ONE);
         }
-        self.scratch = scratch;
     }
 
     /// The colour seen along `ray` at recursion `depth` (0 for primary rays), as if it started

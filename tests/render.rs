@@ -209,8 +209,8 @@ fn adaptive_sampling_is_exact_on_a_flat_image_and_refines_where_needed() {
 
 /// Batched primary samples ([`Tracer::primary_pixel`]: hits first, then the surfaces of the
 /// samples on one object together, the Julia orbits side by side) give exactly the colours and
-/// counts of tracing each sample alone, for batches of every size up to a 9×9 pixel's row, on
-/// every example scene.
+/// counts of tracing each sample alone, for pixels of 1×1 to 9×9 samples (more than one
+/// batch), on every example scene.
 #[test]
 fn batched_primary_samples_equal_one_by_one() {
     use whitted::accel::screen::ScreenTiles;
@@ -231,22 +231,24 @@ fn batched_primary_samples_equal_one_by_one() {
         for y in 0..height {
             for x in 0..width {
                 let candidates = tiles.pixel_candidates(x, y);
+                // n×n samples, 1 to 81: one batch, or more than one for n = 9.
                 let n = 1 + (x + 3 * y) % 9;
-                let rays: Vec<_> = (0..n)
-                    .map(|i| {
-                        let sx = x as Real + (i as Real + 0.5) / n as Real;
-                        tiles.projection().ray(sx, y as Real + 0.5)
+                let rays: Vec<_> = (0..n * n)
+                    .map(|k| {
+                        let sx = x as Real + ((k % n) as Real + 0.5) / n as Real;
+                        let sy = y as Real + ((k / n) as Real + 0.5) / n as Real;
+                        tiles.projection().ray(sx, sy)
                     })
                     .collect();
                 let mut sum = Color::ZERO;
-                batched.primary_pixel(&rays, candidates, &mut sum);
+                batched.primary_pixel(rays.iter().copied(), candidates, &mut sum);
                 let mut expected = Color::ZERO;
                 for ray in &rays {
                     expected += alone
                         .primary_among(ray, candidates)
                         .clamp(Color::ZERO, Color::ONE);
                 }
-                assert_eq!(sum, expected, "{name}: pixel ({x}, {y}), {n} samples");
+                assert_eq!(sum, expected, "{name}: pixel ({x}, {y}), {n}x{n} samples");
             }
         }
         assert_eq!(batched.counts, alone.counts, "{name}");
