@@ -129,9 +129,29 @@ pub(crate) fn render_band(
         if cancel.load(Ordering::Relaxed) {
             return false;
         }
-        for x in 0..=width {
-            buffers.corners[r as usize * stride + x as usize] =
-                sample(tiles, tracer, x as Real, (y0 + r) as Real, true);
+        // Runs of corners in one screen tile are traced as batches (side by side Julia orbits).
+        let y = (y0 + r) as Real;
+        let row = &mut buffers.corners[r as usize * stride..(r as usize + 1) * stride];
+        let mut x0 = 0;
+        while x0 <= width {
+            let candidates = tiles.sample(x0 as Real, y).1;
+            let mut x1 = x0 + 1;
+            while x1 <= width && std::ptr::eq(tiles.sample(x1 as Real, y).1, candidates) {
+                x1 += 1;
+            }
+            let rays = (x0..x1).map(|x| tiles.sample(x as Real, y).0);
+            let mut out = row[x0 as usize..x1 as usize].iter_mut();
+            tracer.primary_judged_batch(rays, candidates, |color, radius, first, point| {
+                if let Some(s) = out.next() {
+                    *s = Sample {
+                        color: color.clamp(Color::ZERO, Color::ONE),
+                        first,
+                        point,
+                        radius,
+                    };
+                }
+            });
+            x0 = x1;
         }
     }
     let n = adaptive.finest.max(1);

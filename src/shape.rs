@@ -73,6 +73,14 @@ pub trait Shape: Send + Sync + Debug {
         (color, cell, self.pattern_radius(p))
     }
 
+    /// [`Self::surface_and_radius`] at each of `points`, written to `out`, as
+    /// [`Self::surfaces`] does for [`Self::surface`].
+    fn surfaces_and_radii(&self, points: &[Vec3], base: Color, out: &mut [(Color, u32, Real)]) {
+        for (p, o) in points.iter().zip(out) {
+            *o = self.surface_and_radius(*p, base);
+        }
+    }
+
     /// Whether the surface bounds a solid, so that a ray entering it must leave through it
     /// again (refraction follows such rays inside). Open surfaces are thin sheets.
     fn encloses_volume(&self) -> bool {

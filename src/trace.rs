@@ -111,6 +111,8 @@ struct PixelScratch<'a> {
     points: Vec<Vec3>,
     members: Vec<usize>,
     found: Vec<(Color, u32)>,
+    found_judged: Vec<(Color, u32, Real)>,
+    radii: Vec<Real>,
 }
 
 impl<'a> Tracer<'a> {
@@ -163,19 +165,11 @@ impl<'a> Tracer<'a> {
     /// surface in one go ([`crate::shape::Shape::surface_and_radius`]): for the samples that
     /// adaptive sampling judges.
     pub fn primary_judged(&mut self, ray: &Ray, candidates: &[u32]) -> (Color, Real) {
-        self.start_primary();
-        let hit = self
-            .plan
-            .nearest_among(self.scene, ray, candidates, &mut self.counts);
-        let Some(h) = hit else {
-            return (self.follow(ray, None, 0, 0.0, 1.0, None), Real::INFINITY);
-        };
-        let (color, cell, radius) = h
-            .object
-            .shape
-            .surface_and_radius(h.point, h.object.material.color);
-        let seen = self.follow(ray, hit, 0, 0.0, 1.0, Some((color, cell)));
-        (seen, radius)
+        let mut seen = (Color::ZERO, Real::NAN);
+        self.primary_judged_batch([*ray], candidates, |color, radius, _, _| {
+            seen = (color, radius)
+        });
+        seen
     }
 
     /// Adds to `sum`, in order, the colours (each clamped to [0, 1]) seen along the primary
@@ -191,22 +185,48 @@ impl<'a> Tracer<'a> {
         candidates: &[u32],
         sum: &mut Color,
     ) {
+        self.batches(rays, candidates, false, &mut |color, _, _, _| {
+            *sum += color.clamp(Color::ZERO, Color::ONE);
+        });
+    }
+
+    /// [`Self::primary_judged`] for each of `rays`, batched as in [`Self::primary_pixel`]:
+    /// calls `each(colour, pattern radius, first hit, first point)` for each ray in order.
+    pub fn primary_judged_batch(
+        &mut self,
+        rays: impl IntoIterator<Item = Ray>,
+        candidates: &[u32],
+        mut each: impl FnMut(Color, Real, FirstHit, Vec3),
+    ) {
+        self.batches(rays, candidates, true, &mut each);
+    }
+
+    /// Traces `rays` [`PIXEL_BATCH`] at a time, with pattern radii if `judged`.
+    fn batches(
+        &mut self,
+        rays: impl IntoIterator<Item = Ray>,
+        candidates: &[u32],
+        judged: bool,
+        each: &mut impl FnMut(Color, Real, FirstHit, Vec3),
+    ) {
         let mut scratch = std::mem::take(&mut self.scratch);
         let mut rays = rays.into_iter().peekable();
         while rays.peek().is_some() {
             scratch.rays.clear();
             scratch.rays.extend(rays.by_ref().take(PIXEL_BATCH));
-            self.primary_batch(&mut scratch, candidates, sum);
+            self.batch(&mut scratch, candidates, judged, each);
         }
         self.scratch = scratch;
     }
 
-    /// [`Self::primary_pixel`] for the rays in `scratch`.
-    fn primary_batch(
+    /// One batch: the hits of the rays in `scratch`, then the surfaces (and pattern radii if
+    /// `judged`) of the samples on each object together, then each sample's shading in order.
+    fn batch(
         &mut self,
         scratch: &mut PixelScratch<'a>,
         candidates: &[u32],
-        sum: &mut Color,
+        judged: bool,
+        each: &mut impl FnMut(Color, Real, FirstHit, Vec3),
     ) {
         scratch.hits.clear();
         for ray in &scratch.rays {
@@ -218,6 +238,9 @@ impl<'a> Tracer<'a> {
         let count = scratch.rays.len();
         scratch.surfaces.clear();
         scratch.surfaces.resize(count, None);
+        // Misses have no pattern: nothing can hide between them.
+        scratch.radii.clear();
+        scratch.radii.resize(count, Real::INFINITY);
         for first in 0..count {
             let Some(hit) = &scratch.hits[first] else {
                 continue;
@@ -234,22 +257,34 @@ impl<'a> Tracer<'a> {
                     scratch.points.push(o.point);
                 }
             }
-            scratch.found.clear();
-            scratch.found.resize(scratch.points.len(), (Color::ZERO, 0));
-            let object = hit.object;
-            object
-                .shape
-                .surfaces(&scratch.points, object.material.color, &mut scratch.found);
-            for (&k, &surface) in scratch.members.iter().zip(&scratch.found) {
-                scratch.surfaces[k] = Some(surface);
+            let (shape, base) = (&hit.object.shape, hit.object.material.color);
+            if judged {
+                scratch.found_judged.clear();
+                scratch
+                    .found_judged
+                    .resize(scratch.points.len(), (Color::ZERO, 0, 0.0));
+                shape.surfaces_and_radii(&scratch.points, base, &mut scratch.found_judged);
+                for (&k, &(color, cell, radius)) in
+                    scratch.members.iter().zip(&scratch.found_judged)
+                {
+                    scratch.surfaces[k] = Some((color, cell));
+                    scratch.radii[k] = radius;
+                }
+            } else {
+                scratch.found.clear();
+                scratch.found.resize(scratch.points.len(), (Color::ZERO, 0));
+                shape.surfaces(&scratch.points, base, &mut scratch.found);
+                for (&k, &surface) in scratch.members.iter().zip(&scratch.found) {
+                    scratch.surfaces[k] = Some(surface);
+                }
             }
         }
         for k in 0..count {
             self.start_primary();
             let (ray, hit, surface) = (scratch.rays[k], scratch.hits[k], scratch.surfaces[k]);
-            *sum += self
-                .follow(&ray, hit, 0, 0.0, 1.0, surface)
-                .clamp(Color::ZERO, Color::ONE);
+            let color = self.follow(&ray, hit, 0, 0.0, 1.0, surface);
+            let radius = if judged { scratch.radii[k] } else { Real::NAN };
+            each(color, radius, self.first_hit, self.first_point);
         }
     }
 

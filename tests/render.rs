@@ -249,6 +249,23 @@ fn batched_primary_samples_equal_one_by_one() {
                         .clamp(Color::ZERO, Color::ONE);
                 }
                 assert_eq!(sum, expected, "{name}: pixel ({x}, {y}), {n}x{n} samples");
+                // Judged samples (adaptive corners) also bring their pattern radius, first
+                // hit and hit point.
+                let mut judged = Vec::new();
+                batched.primary_judged_batch(
+                    rays.iter().copied(),
+                    candidates,
+                    |color, radius, first, point| judged.push((color, radius, first, point)),
+                );
+                for (ray, got) in rays.iter().zip(&judged) {
+                    let (color, radius) = alone.primary_judged(ray, candidates);
+                    let want = (color, radius, alone.first_hit, alone.first_point);
+                    assert_eq!(
+                        format!("{got:?}"),
+                        format!("{want:?}"),
+                        "{name}: pixel ({x}, {y})"
+                    );
+                }
             }
         }
         assert_eq!(batched.counts, alone.counts, "{name}");

@@ -104,42 +104,70 @@ impl JuliaPlane {
     /// The colour, escape count and pattern radius at `p` from one orbit: the escape count
     /// falls out of the orbit that bounds the radius ([`Shape::pattern_radius`]).
     pub fn surface_with_radius(&self, p: Vec3) -> (Color, u32, Real) {
-        let (s, t) = self.plane.st(p);
-        let (mut x, mut y) = ((2.0 * s - 1.0) * self.r, (2.0 * t - 1.0) * self.r);
-        let (mut dx, mut dy) = (1.0 as Real, 0.0 as Real);
+        self.surfaces_with_radius([p])[0]
+    }
+
+    /// [`Self::surface_with_radius`] of `LANES` points at once, their orbits side by side as in
+    /// [`Self::escape_times`]; every lane computes exactly what one orbit does.
+    pub fn surfaces_with_radius<const LANES: usize>(
+        &self,
+        points: [Vec3; LANES],
+    ) -> [(Color, u32, Real); LANES] {
+        let starts = points.map(|p| self.start(p));
+        let (mut x, mut y) = (starts.map(|s| s.0), starts.map(|s| s.1));
+        let (mut dx, mut dy) = ([1.0 as Real; LANES], [0.0 as Real; LANES]);
         let r2 = self.r * self.r;
         // The least gap²/|dz|² so far, kept as a fraction to keep divisions out of the loop;
         // the gap r − |z| is bounded below by (r² − |z|²)/2r, which needs no square root.
-        let (mut num, mut den) = (1.0 as Real, 0.0 as Real);
-        let mut escaped = None;
-        let mut count = self.max_iterations;
+        let (mut num, mut den) = ([1.0 as Real; LANES], [0.0 as Real; LANES]);
+        let mut escaped: [Option<Real>; LANES] = [None; LANES];
+        let mut counts = [self.max_iterations; LANES];
+        let mut running = LANES;
         for i in 0..self.max_iterations {
-            let m2 = x * x + y * y;
-            if m2 > r2 {
-                escaped = Some(m2);
-                count = i;
+            for l in 0..LANES {
+                if escaped[l].is_some() {
+                    continue;
+                }
+                let m2 = x[l] * x[l] + y[l] * y[l];
+                if m2 > r2 {
+                    escaped[l] = Some(m2);
+                    counts[l] = i;
+                    running -= 1;
+                    continue;
+                }
+                let gap = (r2 - m2) / (2.0 * self.r);
+                let d2 = dx[l] * dx[l] + dy[l] * dy[l];
+                if gap * gap * den[l] < num[l] * d2 {
+                    (num[l], den[l]) = (gap * gap, d2);
+                }
+                (dx[l], dy[l]) = (
+                    2.0 * (x[l] * dx[l] - y[l] * dy[l]),
+                    2.0 * (x[l] * dy[l] + y[l] * dx[l]),
+                );
+                (x[l], y[l]) = (
+                    x[l] * x[l] - y[l] * y[l] + self.c.0,
+                    2.0 * x[l] * y[l] + self.c.1,
+                );
+            }
+            if running == 0 {
                 break;
             }
-            let gap = (r2 - m2) / (2.0 * self.r);
-            let d2 = dx * dx + dy * dy;
-            if gap * gap * den < num * d2 {
-                (num, den) = (gap * gap, d2);
-            }
-            (dx, dy) = (2.0 * (x * dx - y * dy), 2.0 * (x * dy + y * dx));
-            (x, y) = (x * x - y * y + self.c.0, 2.0 * x * y + self.c.1);
-        }
-        let mut radius2 = num / den;
-        if let Some(m2) = escaped {
-            let gap = m2.sqrt() - self.r;
-            radius2 = radius2.min(gap * gap / (dx * dx + dy * dy));
         }
         let [sa, ta] = self.plane.axes_lengths();
         let per_world = 2.0 * self.r * sa.max(ta);
-        (
-            self.colors[count as usize],
-            count,
-            radius2.sqrt() / per_world,
-        )
+        std::array::from_fn(|l| {
+            let mut radius2 = num[l] / den[l];
+            if let Some(m2) = escaped[l] {
+                let gap = m2.sqrt() - self.r;
+                radius2 = radius2.min(gap * gap / (dx[l] * dx[l] + dy[l] * dy[l]));
+            }
+            let count = counts[l];
+            (
+                self.colors[count as usize],
+                count,
+                radius2.sqrt() / per_world,
+            )
+        })
     }
 }
 
@@ -195,6 +223,19 @@ impl Shape for JuliaPlane {
 
     fn surface_and_radius(&self, p: Vec3, _base: Color) -> (Color, u32, Real) {
         self.surface_with_radius(p)
+    }
+
+    /// Four orbits at a time ([`JuliaPlane::surfaces_with_radius`]), the rest one by one.
+    fn surfaces_and_radii(&self, points: &[Vec3], _base: Color, out: &mut [(Color, u32, Real)]) {
+        const LANES: usize = 4;
+        let mut points = points.chunks_exact(LANES);
+        let mut outs = out.chunks_exact_mut(LANES);
+        for (p, o) in (&mut points).zip(&mut outs) {
+            o.copy_from_slice(&self.surfaces_with_radius([p[0], p[1], p[2], p[3]]));
+        }
+        for (p, o) in points.remainder().iter().zip(outs.into_remainder()) {
+            *o = self.surface_with_radius(*p);
+        }
     }
 
     fn surface(&self, p: Vec3, _base: Color) -> (Color, u32) {
@@ -283,6 +324,14 @@ mod tests {
             j.surfaces(&points[..len], Color::ONE, &mut out);
             for (p, o) in points.iter().zip(&out) {
                 assert_eq!(*o, one(*p), "batch of {len}");
+            }
+            let mut judged = vec![(Color::ZERO, 0, 0.0); len];
+            j.surfaces_and_radii(&points[..len], Color::ONE, &mut judged);
+            for (p, o) in points.iter().zip(&judged) {
+                let (c, n, r) = j.surface_with_radius(*p);
+                assert_eq!((o.0, o.1), (c, n), "batch of {len}");
+                assert_eq!(o.2.to_bits(), r.to_bits(), "batch of {len}");
+                assert_eq!((c, n), one(*p));
             }
         }
         let mut out = vec![(Color::ZERO, 0); points.len()];
