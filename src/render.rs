@@ -166,9 +166,11 @@ impl<'a> Renderer<'a> {
         // In row order, the order of the sum: the Julia orbits of a pixel's samples run side by
         // side ([`Tracer::primary_pixel`]).
         let projection = self.tiles.projection();
-        let rays = (0..n).flat_map(|j| {
+        let rays = (0..n * n).map(|k| {
+            let (i, j) = (k % n, k / n);
+            let sx = x as Real + (i as Real + 0.5) * step;
             let sy = y as Real + (j as Real + 0.5) * step;
-            (0..n).map(move |i| projection.ray(x as Real + (i as Real + 0.5) * step, sy))
+            projection.ray(sx, sy)
         });
         tracer.primary_pixel(rays, candidates, &mut sum);
         let mean = sum / (n * n) as Real;

@@ -185,7 +185,7 @@ impl<'a> Tracer<'a> {
         candidates: &[u32],
         sum: &mut Color,
     ) {
-        self.batches(rays, candidates, false, &mut |color, _, _, _| {
+        self.batches::<false>(rays, candidates, &mut |color, _, _, _| {
             *sum += color.clamp(Color::ZERO, Color::ONE);
         });
     }
@@ -198,15 +198,15 @@ impl<'a> Tracer<'a> {
         candidates: &[u32],
         mut each: impl FnMut(Color, Real, FirstHit, Vec3),
     ) {
-        self.batches(rays, candidates, true, &mut each);
+        self.batches::<true>(rays, candidates, &mut each);
     }
 
-    /// Traces `rays` [`PIXEL_BATCH`] at a time, with pattern radii if `judged`.
-    fn batches(
+    /// Traces `rays` [`PIXEL_BATCH`] at a time, with pattern radii if `JUDGED` (a constant, so
+    /// that the plain path carries none of the judged one).
+    fn batches<const JUDGED: bool>(
         &mut self,
         rays: impl IntoIterator<Item = Ray>,
         candidates: &[u32],
-        judged: bool,
         each: &mut impl FnMut(Color, Real, FirstHit, Vec3),
     ) {
         let mut scratch = std::mem::take(&mut self.scratch);
@@ -214,18 +214,17 @@ impl<'a> Tracer<'a> {
         while rays.peek().is_some() {
             scratch.rays.clear();
             scratch.rays.extend(rays.by_ref().take(PIXEL_BATCH));
-            self.batch(&mut scratch, candidates, judged, each);
+            self.batch::<JUDGED>(&mut scratch, candidates, each);
         }
         self.scratch = scratch;
     }
 
     /// One batch: the hits of the rays in `scratch`, then the surfaces (and pattern radii if
-    /// `judged`) of the samples on each object together, then each sample's shading in order.
-    fn batch(
+    /// `JUDGED`) of the samples on each object together, then each sample's shading in order.
+    fn batch<const JUDGED: bool>(
         &mut self,
         scratch: &mut PixelScratch<'a>,
         candidates: &[u32],
-        judged: bool,
         each: &mut impl FnMut(Color, Real, FirstHit, Vec3),
     ) {
         scratch.hits.clear();
@@ -240,7 +239,9 @@ impl<'a> Tracer<'a> {
         scratch.surfaces.resize(count, None);
         // Misses have no pattern: nothing can hide between them.
         scratch.radii.clear();
-        scratch.radii.resize(count, Real::INFINITY);
+        if JUDGED {
+            scratch.radii.resize(count, Real::INFINITY);
+        }
         for first in 0..count {
             let Some(hit) = &scratch.hits[first] else {
                 continue;
@@ -258,7 +259,7 @@ impl<'a> Tracer<'a> {
                 }
             }
             let (shape, base) = (&hit.object.shape, hit.object.material.color);
-            if judged {
+            if JUDGED {
                 scratch.found_judged.clear();
                 scratch
                     .found_judged
@@ -283,7 +284,7 @@ impl<'a> Tracer<'a> {
             self.start_primary();
             let (ray, hit, surface) = (scratch.rays[k], scratch.hits[k], scratch.surfaces[k]);
             let color = self.follow(&ray, hit, 0, 0.0, 1.0, surface);
-            let radius = if judged { scratch.radii[k] } else { Real::NAN };
+            let radius = if JUDGED { scratch.radii[k] } else { Real::NAN };
             each(color, radius, self.first_hit, self.first_point);
         }
     }
