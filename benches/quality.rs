@@ -6,7 +6,9 @@
 //!   `target/quality/cache/`, keyed by the scene text, the size and this executable's own bytes
 //!   (any change to the renderer rebuilds the benchmark and so the reference);
 //! - uniform N = 1, 2, 3, 4, 6, 8 and adaptive sampling at several thresholds and finest grids,
-//!   each timed as the median of 3 runs and compared with the reference;
+//!   each timed as the median of 3 rounds (one render of every configuration per round, so
+//!   that a slow spell of the machine falls on all of them alike) and compared with the
+//!   reference;
 //! - a table on stdout, `target/quality/<scene>.csv`, and `target/quality/<scene>.png`: error
 //!   against time on log–log axes, one line per mode, the Pareto front marked;
 //! - for each uniform point from N = 2 up, whether an adaptive point beats it in both time and
@@ -112,31 +114,46 @@ fn reference(name: &str, text: &str, scene: &Scene) -> Image {
     image
 }
 
-fn measure(name: &str, scene: &Scene, reference: &Image, n: u32, adaptive: Option<f64>) -> Row {
-    let mut times = Vec::new();
-    let mut last = None;
-    for _ in 0..RUNS {
-        let (image, stats) = render(scene, n, adaptive);
-        times.push(stats.seconds);
-        last = Some((image, stats));
+/// Renders every configuration (N, and the threshold for adaptive ones) in [`RUNS`] rounds of
+/// one render each, so that a slow spell of a shared machine falls on all of them alike, and
+/// compares each with the reference; the time is the median over the rounds.
+fn measure(
+    name: &str,
+    scene: &Scene,
+    reference: &Image,
+    configs: &[(u32, Option<f64>)],
+) -> Vec<Row> {
+    let mut rows = Vec::new();
+    let mut times = vec![Vec::new(); configs.len()];
+    for round in 0..RUNS {
+        for (k, &(n, adaptive)) in configs.iter().enumerate() {
+            let (image, stats) = render(scene, n, adaptive);
+            times[k].push(stats.seconds);
+            if round > 0 {
+                continue; // the images are the same in every round
+            }
+            let pixels = (image.width * image.height) as f64;
+            rows.push(Row {
+                scene: name.to_owned(),
+                mode: if adaptive.is_some() {
+                    "adaptive"
+                } else {
+                    "uniform"
+                },
+                param: adaptive.map(|t| format!("{t}")).unwrap_or_default(),
+                n,
+                seconds: 0.0,
+                samples_per_pixel: stats.rays.primary as f64 / pixels,
+                rays_per_pixel: stats.rays.total() as f64 / pixels,
+                error: compare(&image, reference).expect("same size"),
+            });
+        }
     }
-    times.sort_by(f64::total_cmp);
-    let (image, stats) = last.expect("at least one run");
-    let pixels = (image.width * image.height) as f64;
-    Row {
-        scene: name.to_owned(),
-        mode: if adaptive.is_some() {
-            "adaptive"
-        } else {
-            "uniform"
-        },
-        param: adaptive.map(|t| format!("{t}")).unwrap_or_default(),
-        n,
-        seconds: times[RUNS / 2],
-        samples_per_pixel: stats.rays.primary as f64 / pixels,
-        rays_per_pixel: stats.rays.total() as f64 / pixels,
-        error: compare(&image, reference).expect("same size"),
+    for (row, mut times) in rows.iter_mut().zip(times) {
+        times.sort_by(f64::total_cmp);
+        row.seconds = times[RUNS / 2];
     }
+    rows
 }
 
 /// Rows no other row beats in both time and RMSE.
@@ -243,7 +260,7 @@ fn chart(name: &str, rows: &[Row], path: &Path) -> Result<(), Box<dyn std::error
         )?;
     chart
         .configure_mesh()
-        .x_desc("wall time (s), median of 3")
+        .x_desc("wall time (s), median of 3 rounds")
         .y_desc("RMSE")
         .label_style(("sans-serif", 14))
         .draw()?;
@@ -326,15 +343,11 @@ fn main() {
         let scene = parse(text, name).expect("example scenes are valid");
         println!("== {name}, {0}x{0}", side());
         let reference = reference(name, text, &scene);
-        let mut rows = Vec::new();
-        for n in UNIFORM {
-            rows.push(measure(name, &scene, &reference, n, None));
-        }
+        let mut configs: Vec<(u32, Option<f64>)> = UNIFORM.iter().map(|&n| (n, None)).collect();
         for finest in ADAPTIVE_FINEST {
-            for t in ADAPTIVE_THRESHOLDS {
-                rows.push(measure(name, &scene, &reference, finest, Some(t)));
-            }
+            configs.extend(ADAPTIVE_THRESHOLDS.iter().map(|&t| (finest, Some(t))));
         }
+        let rows = measure(name, &scene, &reference, &configs);
         let front = pareto(&rows);
         println!(
             "  {:<9} {:>6} {:>3} {:>8} {:>7} {:>7} {:>9} {:>7} {:>7} {:>7} {:>8} front",

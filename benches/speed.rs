@@ -1,9 +1,10 @@
 //! The speed benchmark: `cargo bench --bench speed`.
 //!
-//! 1. Whole frames: the default scene at 1000×1000 with 2×2 samples on 1 and 2 threads (median
-//!    of 5), in M rays/s, with the 1→2 thread speed-up and the process's peak memory.
+//! 1. Whole frames: the default scene at 1000×1000 with 2×2 samples on 1 and 2 threads, in
+//!    M rays/s, with the 1→2 thread speed-up and the process's peak memory;
 //! 2. POV-Ray, if `povray` is installed: `assets/povray/default.pov` with `+AM1 +A0.0 +R2` on
-//!    2 threads (median of 3 trace times), and the ratio to whitted's 2-thread time.
+//!    2 threads, and the ratio of its trace time to whitted's 2-thread time. Both in 5 rounds
+//!    of one run of each, ratios taken per round, medians reported.
 //! 3. Feature costs: the default scene with fog, spotlight, refraction, transparency and
 //!    reflection removed in turn, with time and counters.
 //! 4. Criterion micro-benchmarks: ns per intersection for each shape and per shading call.
@@ -19,7 +20,7 @@ use std::time::{Duration, Instant};
 use whitted::light::Light;
 use whitted::math::{Ray, Real, Vec3};
 use whitted::plan::Plan;
-use whitted::render::{RenderSettings, RenderStats, Renderer};
+use whitted::render::{RenderSettings, Renderer};
 use whitted::scene::{default_scene, Scene};
 use whitted::shape::{Cone, Cube, JuliaPlane, Plane, Shape, Sphere};
 use whitted::trace::Tracer;
@@ -33,26 +34,6 @@ fn median(mut xs: Vec<f64>) -> f64 {
     xs[xs.len() / 2]
 }
 
-/// Renders `scene` `runs` times; the median wall time and the last run's statistics.
-fn frame(scene: &Scene, threads: usize, runs: usize) -> (f64, RenderStats) {
-    let n = side();
-    let settings = RenderSettings {
-        width: n,
-        height: n,
-        samples: 2,
-        threads,
-    };
-    let renderer = Renderer::new(scene, settings).expect("settings");
-    let mut times = Vec::new();
-    let mut last = None;
-    for _ in 0..runs {
-        let (_, stats) = renderer.render(|_| {}).expect("render");
-        times.push(stats.seconds);
-        last = Some(stats);
-    }
-    (median(times), last.expect("at least one run"))
-}
-
 fn peak_memory_mib() -> Option<f64> {
     let status = std::fs::read_to_string("/proc/self/status").ok()?;
     let line = status.lines().find(|l| l.starts_with("VmHWM:"))?;
@@ -60,15 +41,56 @@ fn peak_memory_mib() -> Option<f64> {
     Some(kib / 1024.0)
 }
 
-fn whole_frames() -> f64 {
+/// Rounds of the whole-frame comparison.
+const ROUNDS: usize = 5;
+
+/// Whole frames on 1 and 2 threads and POV-Ray's two variants, in rounds of one run each, so
+/// that a slow spell of a shared machine falls on every contender alike: the machine's speed
+/// was seen to change by 20–30% within minutes. Speed-up and POV-Ray ratios are the medians
+/// of the per-round ratios.
+fn whole_frames_and_povray() {
     let scene = default_scene();
     let n = side();
-    println!("== whole frame: default scene, {n}x{n}, 2x2 samples (median of 5)");
-    let mut two_threads = 0.0;
-    let mut one_thread = 0.0;
-    for threads in [1, 2] {
-        let (seconds, stats) = frame(&scene, threads, 5);
-        let rays = stats.rays.total() as f64;
+    let renderer = |threads| {
+        let settings = RenderSettings {
+            width: n,
+            height: n,
+            samples: 2,
+            threads,
+        };
+        Renderer::new(&scene, settings).expect("settings")
+    };
+    let (one, two) = (renderer(1), renderer(2));
+    let variants = [
+        ("built-in julia pattern", "1"),
+        ("exact Julia (function chain)", "0"),
+    ];
+    let mut pov_ok = true;
+    let (mut t1, mut t2) = (Vec::new(), Vec::new());
+    let mut pov: Vec<Vec<f64>> = vec![Vec::new(); variants.len()];
+    let mut last = None;
+    for _ in 0..ROUNDS {
+        t1.push(one.render(|_| {}).expect("render").1.seconds);
+        let (_, stats) = two.render(|_| {}).expect("render");
+        t2.push(stats.seconds);
+        last = Some(stats);
+        if pov_ok {
+            for (k, (_, julia)) in variants.iter().enumerate() {
+                match pov_trace_time(n, julia) {
+                    Ok(seconds) => pov[k].push(seconds),
+                    Err(why) => {
+                        println!("  POV-Ray: {why}");
+                        pov_ok = false;
+                        break;
+                    }
+                }
+            }
+        }
+    }
+    let rays = last.expect("at least one round").rays.total() as f64;
+    println!("== whole frame: default scene, {n}x{n}, 2x2 samples (median of {ROUNDS} rounds)");
+    for (threads, times) in [(1, &t1), (2, &t2)] {
+        let seconds = median(times.clone());
         println!(
             "  {threads} thread{}: {seconds:.3} s, {:.2} M rays, {:.2} M rays/s, {:.2} M rays/s per thread",
             if threads == 1 { "" } else { "s" },
@@ -76,84 +98,83 @@ fn whole_frames() -> f64 {
             rays / seconds / 1e6,
             rays / seconds / 1e6 / threads as f64
         );
-        if threads == 1 {
-            one_thread = seconds;
-        } else {
-            two_threads = seconds;
-        }
     }
-    println!("  1 -> 2 threads speed-up: {:.2}", one_thread / two_threads);
+    let per_round = |a: &[f64], b: &[f64]| median(a.iter().zip(b).map(|(a, b)| a / b).collect());
+    println!(
+        "  1 -> 2 threads speed-up: {:.2} (median of the rounds' ratios; rounds: {})",
+        per_round(&t1, &t2),
+        t1.iter()
+            .zip(&t2)
+            .map(|(a, b)| format!("{:.2}", a / b))
+            .collect::<Vec<_>>()
+            .join(", ")
+    );
     if let Some(mib) = peak_memory_mib() {
         println!("  peak memory of this process so far: {mib:.1} MiB");
     }
-    two_threads
-}
-
-/// POV-Ray's trace time for the transcription, if POV-Ray is installed.
-fn povray(whitted_seconds: f64) {
-    let n = side();
-    let pov = concat!(env!("CARGO_MANIFEST_DIR"), "/assets/povray/default.pov");
-    let out = std::env::temp_dir().join("whitted-speed-povray.png");
-    println!("== POV-Ray 3.7 on assets/povray/default.pov, {n}x{n}, +AM1 +A0.0 +R2 -J, 2 threads (median of 3)");
-    for (label, julia) in [
-        ("built-in julia pattern", "1"),
-        ("exact Julia (function chain)", "0"),
-    ] {
-        let mut times = Vec::new();
-        for _ in 0..3 {
-            let run = Command::new("povray")
-                .arg(format!("+I{pov}"))
-                .arg(format!("+O{}", out.display()))
-                .args([
-                    &format!("+W{n}"),
-                    &format!("+H{n}"),
-                    "+AM1",
-                    "+A0.0",
-                    "+R2",
-                    "-J",
-                    "+WT2",
-                    "-D",
-                ])
-                .args([
-                    "Display_Gamma=1",
-                    "File_Gamma=1",
-                    &format!("Declare=Julia_Builtin={julia}"),
-                ])
-                .output();
-            let Ok(run) = run else {
-                println!("  povray is not installed: skipped (apt-get install povray)");
-                return;
-            };
-            let log = String::from_utf8_lossy(&run.stderr);
-            // "  Trace Time:       0 hours  0 minutes  1 seconds (1.234 seconds)"
-            let seconds = log
-                .lines()
-                .find(|l| l.trim_start().starts_with("Trace Time:"))
-                .and_then(|l| {
-                    l.rsplit_once('(')?
-                        .1
-                        .split_whitespace()
-                        .next()?
-                        .parse::<f64>()
-                        .ok()
-                });
-            match seconds {
-                Some(s) => times.push(s),
-                None => {
-                    println!(
-                        "  could not read POV-Ray's trace time; its output ends:\n{}",
-                        log.lines().rev().take(5).collect::<Vec<_>>().join("\n")
-                    );
-                    return;
-                }
-            }
-        }
-        let pov_seconds = median(times);
+    if !pov_ok {
+        return;
+    }
+    println!("== POV-Ray 3.7 on assets/povray/default.pov, {n}x{n}, +AM1 +A0.0 +R2 -J, 2 threads, in the same rounds");
+    for ((label, _), times) in variants.iter().zip(&pov) {
         println!(
-            "  {label}: trace time {pov_seconds:.3} s; whitted (2 threads) {whitted_seconds:.3} s = 1/{:.1} of it",
-            pov_seconds / whitted_seconds
+            "  {label}: trace time {:.3} s (median); whitted (2 threads) takes 1/{:.1} of it (median of the rounds' ratios; rounds: {})",
+            median(times.clone()),
+            per_round(times, &t2),
+            times
+                .iter()
+                .zip(&t2)
+                .map(|(p, w)| format!("1/{:.1}", p / w))
+                .collect::<Vec<_>>()
+                .join(", ")
         );
     }
+}
+
+/// POV-Ray's trace time for the transcription at `n`×`n`, with its built-in julia pattern
+/// (`julia` "1") or the exact function chain ("0"); an error if POV-Ray is not installed or
+/// its time cannot be read.
+fn pov_trace_time(n: u32, julia: &str) -> Result<f64, String> {
+    let pov = concat!(env!("CARGO_MANIFEST_DIR"), "/assets/povray/default.pov");
+    let out = std::env::temp_dir().join("whitted-speed-povray.png");
+    let run = Command::new("povray")
+        .arg(format!("+I{pov}"))
+        .arg(format!("+O{}", out.display()))
+        .args([
+            &format!("+W{n}"),
+            &format!("+H{n}"),
+            "+AM1",
+            "+A0.0",
+            "+R2",
+            "-J",
+            "+WT2",
+            "-D",
+        ])
+        .args([
+            "Display_Gamma=1",
+            "File_Gamma=1",
+            &format!("Declare=Julia_Builtin={julia}"),
+        ])
+        .output()
+        .map_err(|_| "not installed: skipped (apt-get install povray)".to_string())?;
+    let log = String::from_utf8_lossy(&run.stderr);
+    // "  Trace Time:       0 hours  0 minutes  1 seconds (1.234 seconds)"
+    log.lines()
+        .find(|l| l.trim_start().starts_with("Trace Time:"))
+        .and_then(|l| {
+            l.rsplit_once('(')?
+                .1
+                .split_whitespace()
+                .next()?
+                .parse::<f64>()
+                .ok()
+        })
+        .ok_or_else(|| {
+            format!(
+                "could not read the trace time; its output ends:\n{}",
+                log.lines().rev().take(5).collect::<Vec<_>>().join("\n")
+            )
+        })
 }
 
 fn without(mut edit: impl FnMut(&mut Scene)) -> Scene {
@@ -329,8 +350,7 @@ fn micro(c: &mut Criterion) {
 }
 
 fn main() {
-    let whitted_seconds = whole_frames();
-    povray(whitted_seconds);
+    whole_frames_and_povray();
     feature_costs();
     let mut c = Criterion::default()
         .warm_up_time(Duration::from_millis(500))
