@@ -51,27 +51,30 @@ struct Sample {
     first: FirstHit,
     /// The primary hit point (NaN for a miss).
     point: Vec3,
-    /// How far from it the pattern cell stays the same ([`crate::shape::Shape::pattern_radius`]);
-    /// NaN for samples that are never judged.
+    /// How far from it the pattern cell stays the same ([`crate::shape::Shape::pattern_radius`]).
     radius: Real,
 }
 
-/// The sample at image position (`x`, `y`); `judged` if it will be a corner of a square that is
-/// judged flat or not, which needs its pattern radius (from the same orbit as the colour, on
-/// a Julia plane).
-fn sample(tiles: &ScreenTiles, tracer: &mut Tracer<'_>, x: Real, y: Real, judged: bool) -> Sample {
-    let (ray, candidates) = tiles.sample(x, y);
-    let (color, radius) = if judged {
-        tracer.primary_judged(&ray, candidates)
-    } else {
-        (tracer.primary_among(&ray, candidates), Real::NAN)
-    };
-    Sample {
-        color: color.clamp(Color::ZERO, Color::ONE),
-        first: tracer.first_hit,
-        point: tracer.first_point,
-        radius,
+impl Sample {
+    /// The sample from what the tracer reports of a judged primary ray
+    /// ([`Tracer::primary_judged_batch`]).
+    fn judged(color: Color, radius: Real, first: FirstHit, point: Vec3) -> Self {
+        Self {
+            color: color.clamp(Color::ZERO, Color::ONE),
+            first,
+            point,
+            radius,
+        }
     }
+}
+
+/// The sample at image position (`x`, `y`). Every sample kept is a corner of a square that is
+/// judged flat or not, so it comes with its pattern radius (from the same orbit as the colour,
+/// on a Julia plane); cell centres are never kept ([`PixelSampler::centre`]).
+fn sample(tiles: &ScreenTiles, tracer: &mut Tracer<'_>, x: Real, y: Real) -> Sample {
+    let (ray, candidates) = tiles.sample(x, y);
+    let (color, radius) = tracer.primary_judged(&ray, candidates);
+    Sample::judged(color, radius, tracer.first_hit, tracer.first_point)
 }
 
 impl Adaptive {
@@ -134,21 +137,16 @@ pub(crate) fn render_band(
         let row = &mut buffers.corners[r as usize * stride..(r as usize + 1) * stride];
         let mut x0 = 0;
         while x0 <= width {
-            let candidates = tiles.sample(x0 as Real, y).1;
+            let candidates = tiles.candidates_at(x0 as Real, y);
             let mut x1 = x0 + 1;
-            while x1 <= width && std::ptr::eq(tiles.sample(x1 as Real, y).1, candidates) {
+            while x1 <= width && std::ptr::eq(tiles.candidates_at(x1 as Real, y), candidates) {
                 x1 += 1;
             }
-            let rays = (x0..x1).map(|x| tiles.sample(x as Real, y).0);
+            let rays = (x0..x1).map(|x| tiles.projection().ray(x as Real, y));
             let mut out = row[x0 as usize..x1 as usize].iter_mut();
             tracer.primary_judged_batch(rays, candidates, |color, radius, first, point| {
                 if let Some(s) = out.next() {
-                    *s = Sample {
-                        color: color.clamp(Color::ZERO, Color::ONE),
-                        first,
-                        point,
-                        radius,
-                    };
+                    *s = Sample::judged(color, radius, first, point);
                 }
             });
             x0 = x1;
@@ -186,13 +184,14 @@ pub(crate) fn render_band(
                     tracer: &mut *tracer,
                     lattice,
                     side,
-                    n,
-                    x: x as Real,
-                    y: y as Real,
+                    grid: PixelGrid {
+                        x: pixel.x,
+                        y: pixel.y,
+                        n,
+                    },
                 };
                 if n.is_power_of_two() {
-                    let cells = Cells { pixel, n };
-                    subdivide(adaptive, &view, &mut sampler, &cells, 0, 0, n)
+                    subdivide(adaptive, &view, &mut sampler, 0, 0, n)
                 } else {
                     // Grids that do not halve evenly are sampled whole, as uniform N×N does.
                     sampler.centres(0, 0, n)
@@ -220,19 +219,26 @@ struct Square {
     side: Real,
 }
 
-/// The finest lattice of one pixel: `n` cells a side.
-struct Cells {
-    pixel: Square,
+/// The finest lattice of one pixel: `n` cells a side, from the pixel's top-left corner.
+#[derive(Clone, Copy, Debug)]
+struct PixelGrid {
+    x: Real,
+    y: Real,
     n: u32,
 }
 
-impl Cells {
+impl PixelGrid {
+    /// The image position of lattice position (`i`, `j`), in finest cells.
+    fn at(&self, i: Real, j: Real) -> (Real, Real) {
+        (self.x + i / self.n as Real, self.y + j / self.n as Real)
+    }
+
     /// The square of lattice cells from corner (`i`, `j`) with `size` cells a side.
     fn square(&self, i: u32, j: u32, size: u32) -> Square {
-        let cell = self.pixel.side / self.n as Real;
+        let cell = 1.0 / self.n as Real;
         Square {
-            x: self.pixel.x + i as Real * cell,
-            y: self.pixel.y + j as Real * cell,
+            x: self.x + i as Real * cell,
+            y: self.y + j as Real * cell,
             side: size as Real * cell,
         }
     }
@@ -273,26 +279,18 @@ struct PixelSampler<'s, 't, 'a> {
     /// `None` where not sampled yet; lattice points are kept for the squares that share them.
     lattice: &'s mut [Option<Sample>],
     side: usize,
-    n: u32,
-    /// The pixel's top-left corner.
-    x: Real,
-    y: Real,
+    grid: PixelGrid,
 }
 
 impl PixelSampler<'_, '_, '_> {
-    /// The image position of lattice position (`i`, `j`), in finest cells.
-    fn at(&self, i: Real, j: Real) -> (Real, Real) {
-        (self.x + i / self.n as Real, self.y + j / self.n as Real)
-    }
-
     /// The lattice point at the top-left corner of cell (`i`, `j`), sampled once.
     fn corner(&mut self, i: u32, j: u32) -> Sample {
         let k = j as usize * self.side + i as usize;
         if let Some(s) = self.lattice[k] {
             return s;
         }
-        let (sx, sy) = self.at(i as Real, j as Real);
-        let s = sample(self.tiles, self.tracer, sx, sy, true);
+        let (sx, sy) = self.grid.at(i as Real, j as Real);
+        let s = sample(self.tiles, self.tracer, sx, sy);
         self.lattice[k] = Some(s);
         s
     }
@@ -300,7 +298,7 @@ impl PixelSampler<'_, '_, '_> {
     /// The colour at the centre of cell (`i`, `j`). Centres are never judged, so they need no
     /// pattern radius, and each is sampled once.
     fn centre(&mut self, i: u32, j: u32) -> Color {
-        let (sx, sy) = self.at(i as Real + 0.5, j as Real + 0.5);
+        let (sx, sy) = self.grid.at(i as Real + 0.5, j as Real + 0.5);
         let (ray, candidates) = self.tiles.sample(sx, sy);
         self.tracer
             .primary_among(&ray, candidates)
@@ -310,17 +308,15 @@ impl PixelSampler<'_, '_, '_> {
     /// The mean of the centres of the `size`×`size` cells from cell (`i`, `j`), traced row by
     /// row as batches ([`Tracer::primary_pixel`]).
     fn centres(&mut self, i: u32, j: u32, size: u32) -> Color {
+        let (tiles, grid) = (self.tiles, self.grid);
+        let centre = |di: u32, dj: u32| grid.at((i + di) as Real + 0.5, (j + dj) as Real + 0.5);
         let mut sum = Color::ZERO;
         for dj in 0..size {
-            let (x0, sy) = self.at(i as Real + 0.5, (j + dj) as Real + 0.5);
-            let (x1, _) = self.at((i + size - 1) as Real + 0.5, 0.0);
+            let ((x0, sy), (x1, _)) = (centre(0, dj), centre(size - 1, dj));
             // Tiles are rectangles: a row whose ends share a tile lies in that tile.
-            let (first, last) = (self.tiles.sample(x0, sy).1, self.tiles.sample(x1, sy).1);
-            if std::ptr::eq(first, last) {
-                // The positions as `at` computes them, from copies, so that the rays can be
-                // made while the tracer is borrowed.
-                let (tiles, x, n) = (self.tiles, self.x, self.n as Real);
-                let rays = (0..size).map(|di| tiles.sample(x + ((i + di) as Real + 0.5) / n, sy).0);
+            let first = tiles.candidates_at(x0, sy);
+            if std::ptr::eq(first, tiles.candidates_at(x1, sy)) {
+                let rays = (0..size).map(|di| tiles.projection().ray(centre(di, dj).0, sy));
                 self.tracer.primary_pixel(rays, first, &mut sum);
             } else {
                 for di in 0..size {
@@ -346,7 +342,6 @@ fn subdivide(
     adaptive: &Adaptive,
     view: &View<'_>,
     sampler: &mut PixelSampler<'_, '_, '_>,
-    cells: &Cells,
     i: u32,
     j: u32,
     size: u32,
@@ -360,7 +355,7 @@ fn subdivide(
         sampler.corner(i, j + size),
         sampler.corner(i + size, j + size),
     ];
-    if adaptive.flat(&corners, view, cells.square(i, j, size)) {
+    if adaptive.flat(&corners, view, sampler.grid.square(i, j, size)) {
         return mean(&corners);
     }
     // Pattern detail finer than a finest cell at some corner (deep in a fractal): splitting
@@ -370,9 +365,9 @@ fn subdivide(
         return sampler.centres(i, j, size);
     }
     let half = size / 2;
-    (subdivide(adaptive, view, sampler, cells, i, j, half)
-        + subdivide(adaptive, view, sampler, cells, i + half, j, half)
-        + subdivide(adaptive, view, sampler, cells, i, j + half, half)
-        + subdivide(adaptive, view, sampler, cells, i + half, j + half, half))
+    (subdivide(adaptive, view, sampler, i, j, half)
+        + subdivide(adaptive, view, sampler, i + half, j, half)
+        + subdivide(adaptive, view, sampler, i, j + half, half)
+        + subdivide(adaptive, view, sampler, i + half, j + half, half))
         / 4.0
 }

@@ -74,14 +74,22 @@ pub fn spawn_offset(p: Vec3) -> Real {
     SPAWN_OFFSET * (1.0 + p.abs().max_element())
 }
 
-/// A ray leaving the surface point `p` (unit normal `n`, either orientation) along unit `dir`.
-/// The origin moves off the surface to the side `dir` goes, so that the ray cannot hit the same
-/// surface at t ≈ 0. Every secondary ray is created here.
+/// The origin of a ray leaving the surface point `p` on the side the unit normal `n` faces:
+/// `p` moved off the surface by [`spawn_offset`], so that the ray cannot hit the same surface
+/// at t ≈ 0.
+#[inline]
+pub fn spawn_origin(p: Vec3, n: Vec3) -> Vec3 {
+    p + spawn_offset(p) * n
+}
+
+/// A ray leaving the surface point `p` (unit normal `n`, either orientation) along unit `dir`,
+/// from [`spawn_origin`] on the side `dir` goes. Every secondary ray is created here or, for
+/// shadow rays that all leave on one side, from one [`spawn_origin`].
 #[inline]
 pub fn spawn_ray(p: Vec3, n: Vec3, dir: Vec3) -> Ray {
-    let side = if dir.dot(n) >= 0.0 { 1.0 } else { -1.0 };
+    let side = if dir.dot(n) >= 0.0 { n } else { -n };
     Ray {
-        origin: p + side * spawn_offset(p) * n,
+        origin: spawn_origin(p, side),
         dir,
     }
 }

@@ -1,7 +1,7 @@
 //! The recursive Whitted `trace`: Phong lighting from every light with tinted shadows,
 //! reflection, transparency, Snell refraction through objects, and fog with the vignette.
 
-use crate::math::{reflect, refract, spawn_offset, spawn_ray, Color, Ray, Real, Vec3};
+use crate::math::{reflect, refract, spawn_origin, spawn_ray, Color, Ray, Real, Vec3};
 use crate::plan::{Plan, Receiver};
 use crate::scene::{Hit, Scene};
 use std::borrow::Cow;
@@ -407,9 +407,8 @@ impl<'a> Tracer<'a> {
     ) -> Color {
         let m = &hit.object.material;
         let mut color = m.ambient * self.scene.ambient * base;
-        // Every shadow ray leaves on the lit side, the side `n` faces, so they all share the
-        // origin that `spawn_ray` would give each of them.
-        let shadow_origin = hit.point + spawn_offset(hit.point) * n;
+        // Every shadow ray leaves on the lit side, the side `n` faces: one origin for all.
+        let shadow_origin = spawn_origin(hit.point, n);
         for (i, light) in self.scene.lights.iter().enumerate() {
             // None also when the light is behind the surface: then there is nothing to shadow.
             let Some(sample) = light.sample_facing(hit.point, Some(n)) else {

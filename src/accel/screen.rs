@@ -85,18 +85,22 @@ impl ScreenTiles {
     /// The primary ray through image position (`x`, `y`) and the objects it may hit.
     #[inline]
     pub fn sample(&self, x: Real, y: Real) -> (Ray, &[u32]) {
-        let candidates = self.grid.at(x - self.centre.0, y - self.centre.1);
-        (self.projection.ray(x, y), candidates)
+        (self.projection.ray(x, y), self.candidates_at(x, y))
+    }
+
+    /// The objects a primary ray through image position (`x`, `y`) may hit: its tile's list.
+    /// Positions in one tile get the same slice, so comparing slices by address tells whether
+    /// two positions share a tile.
+    #[inline]
+    pub fn candidates_at(&self, x: Real, y: Real) -> &[u32] {
+        self.grid.at(x - self.centre.0, y - self.centre.1)
     }
 
     /// The objects the primary rays through pixel (`x`, `y`) may hit: the list of its tile,
     /// looked up once for all its samples.
     #[inline]
     pub fn pixel_candidates(&self, x: u32, y: u32) -> &[u32] {
-        self.grid.at(
-            x as Real + 0.5 - self.centre.0,
-            y as Real + 0.5 - self.centre.1,
-        )
+        self.candidates_at(x as Real + 0.5, y as Real + 0.5)
     }
 
     /// The mean number of candidates per tile.

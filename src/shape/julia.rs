@@ -53,15 +53,12 @@ impl JuliaPlane {
 
     /// Iterations before z escapes |z| > r, starting from z = (re, im); `max_iterations` if never.
     pub fn escape_time(&self, re: Real, im: Real) -> u32 {
-        let (mut x, mut y) = (re, im);
-        let r2 = self.r * self.r;
-        for i in 0..self.max_iterations {
-            if x * x + y * y > r2 {
-                return i;
-            }
-            (x, y) = (x * x - y * y + self.c.0, 2.0 * x * y + self.c.1);
-        }
-        self.max_iterations
+        self.escape_times([(re, im)])[0]
+    }
+
+    /// The colour of escape count `n`, and the count as the pattern cell.
+    fn cell(&self, n: u32) -> (Color, u32) {
+        (self.colors[n as usize], n)
     }
 
     /// [`Self::escape_time`] of `LANES` starting points at once. Each lane's orbit is a chain
@@ -161,13 +158,27 @@ impl JuliaPlane {
                 let gap = m2.sqrt() - self.r;
                 radius2 = radius2.min(gap * gap / (dx[l] * dx[l] + dy[l] * dy[l]));
             }
-            let count = counts[l];
-            (
-                self.colors[count as usize],
-                count,
-                radius2.sqrt() / per_world,
-            )
+            let (color, count) = self.cell(counts[l]);
+            (color, count, radius2.sqrt() / per_world)
         })
+    }
+}
+
+/// `out[k] = one(points[k])` for every point, four at a time through `four` (whose lanes answer
+/// as `one` does, only side by side), the one to three left over one by one.
+fn in_fours<T: Copy>(
+    points: &[Vec3],
+    out: &mut [T],
+    four: impl Fn([Vec3; 4]) -> [T; 4],
+    one: impl Fn(Vec3) -> T,
+) {
+    let mut groups = points.chunks_exact(4);
+    let mut outs = out.chunks_exact_mut(4);
+    for (p, o) in (&mut groups).zip(&mut outs) {
+        o.copy_from_slice(&four([p[0], p[1], p[2], p[3]]));
+    }
+    for (p, o) in groups.remainder().iter().zip(outs.into_remainder()) {
+        *o = one(*p);
     }
 }
 
@@ -225,39 +236,32 @@ impl Shape for JuliaPlane {
         self.surface_with_radius(p)
     }
 
-    /// Four orbits at a time ([`JuliaPlane::surfaces_with_radius`]), the rest one by one.
+    /// Four orbits at a time ([`JuliaPlane::surfaces_with_radius`]).
     fn surfaces_and_radii(&self, points: &[Vec3], _base: Color, out: &mut [(Color, u32, Real)]) {
-        const LANES: usize = 4;
-        let mut points = points.chunks_exact(LANES);
-        let mut outs = out.chunks_exact_mut(LANES);
-        for (p, o) in (&mut points).zip(&mut outs) {
-            o.copy_from_slice(&self.surfaces_with_radius([p[0], p[1], p[2], p[3]]));
-        }
-        for (p, o) in points.remainder().iter().zip(outs.into_remainder()) {
-            *o = self.surface_with_radius(*p);
-        }
+        in_fours(
+            points,
+            out,
+            |p| self.surfaces_with_radius(p),
+            |p| self.surface_with_radius(p),
+        );
     }
 
     fn surface(&self, p: Vec3, _base: Color) -> (Color, u32) {
         let (re, im) = self.start(p);
-        let n = self.escape_time(re, im);
-        (self.colors[n as usize], n)
+        self.cell(self.escape_time(re, im))
     }
 
-    /// Four orbits at a time ([`JuliaPlane::escape_times`]), the rest one by one.
-    fn surfaces(&self, points: &[Vec3], _base: Color, out: &mut [(Color, u32)]) {
-        const LANES: usize = 4;
-        let mut points = points.chunks_exact(LANES);
-        let mut outs = out.chunks_exact_mut(LANES);
-        for (p, o) in (&mut points).zip(&mut outs) {
-            let counts = self.escape_times([0, 1, 2, 3].map(|l| self.start(p[l])));
-            for (o, n) in o.iter_mut().zip(counts) {
-                *o = (self.colors[n as usize], n);
-            }
-        }
-        for (p, o) in points.remainder().iter().zip(outs.into_remainder()) {
-            *o = self.surface(*p, Color::ZERO);
-        }
+    /// Four orbits at a time ([`JuliaPlane::escape_times`]).
+    fn surfaces(&self, points: &[Vec3], base: Color, out: &mut [(Color, u32)]) {
+        in_fours(
+            points,
+            out,
+            |p| {
+                self.escape_times(p.map(|q| self.start(q)))
+                    .map(|n| self.cell(n))
+            },
+            |p| self.surface(p, base),
+        );
     }
 }
 
@@ -339,7 +343,7 @@ mod tests {
         // Lanes that escape at once, late and never, side by side.
         let starts = [(1.3, 0.1), (0.0, 0.0), (0.5, 0.5), (0.1, -0.2)];
         let counts = j.escape_times(starts);
-        assert_eq!(counts.map(|c| c), starts.map(|(x, y)| j.escape_time(x, y)));
+        assert_eq!(counts, starts.map(|(x, y)| j.escape_time(x, y)));
         let spread: std::collections::HashSet<u32> = out.iter().map(|o| o.1).collect();
         assert!(
             spread.len() > 5,

@@ -40,15 +40,13 @@ impl Plane {
     pub fn new(a: Vec3, b: Vec3, c: Vec3, d: Vec3) -> Self {
         let (ab, ad) = (b - a, d - a);
         let scale = ab.length().max(ad.length());
+        let (s_axis, t_axis) = (ab / ab.length_squared(), ad / ad.length_squared());
         Self {
             corners: [a, b, c, d],
             normal: ab.cross(ad).normalize(),
-            s_axis: ab / ab.length_squared(),
-            t_axis: ad / ad.length_squared(),
-            axes_lengths: [
-                (ab / ab.length_squared()).length(),
-                (ad / ad.length_squared()).length(),
-            ],
+            s_axis,
+            t_axis,
+            axes_lengths: [s_axis.length(), t_axis.length()],
             parallelogram: (c - (b + ad)).length() <= 1e-12 * scale,
             checker: None,
         }
