@@ -149,9 +149,8 @@ fn measure(
             });
         }
     }
-    for (row, mut times) in rows.iter_mut().zip(times) {
-        times.sort_by(f64::total_cmp);
-        row.seconds = times[RUNS / 2];
+    for (row, times) in rows.iter_mut().zip(times) {
+        row.seconds = common::median(times);
     }
     rows
 }

@@ -29,9 +29,18 @@ fn side() -> u32 {
     common::side_from_env("WHITTED_SPEED_SIZE")
 }
 
-fn median(mut xs: Vec<f64>) -> f64 {
-    xs.sort_by(f64::total_cmp);
-    xs[xs.len() / 2]
+use common::median;
+
+/// A renderer of `scene` at the benchmark's size, 2×2 samples, on `threads` threads.
+fn frame_renderer(scene: &Scene, threads: usize) -> Renderer<'_> {
+    let n = side();
+    let settings = RenderSettings {
+        width: n,
+        height: n,
+        samples: 2,
+        threads,
+    };
+    Renderer::new(scene, settings).expect("settings")
 }
 
 fn peak_memory_mib() -> Option<f64> {
@@ -51,16 +60,7 @@ const ROUNDS: usize = 5;
 fn whole_frames_and_povray() {
     let scene = default_scene();
     let n = side();
-    let renderer = |threads| {
-        let settings = RenderSettings {
-            width: n,
-            height: n,
-            samples: 2,
-            threads,
-        };
-        Renderer::new(&scene, settings).expect("settings")
-    };
-    let (one, two) = (renderer(1), renderer(2));
+    let (one, two) = (frame_renderer(&scene, 1), frame_renderer(&scene, 2));
     let variants = [
         ("built-in julia pattern", "1"),
         ("exact Julia (function chain)", "0"),
@@ -227,15 +227,7 @@ fn feature_costs() {
     // all of them alike; the median of each over the rounds.
     let renderers: Vec<Renderer> = variants
         .iter()
-        .map(|(_, scene)| {
-            let settings = RenderSettings {
-                width: n,
-                height: n,
-                samples: 2,
-                threads: 2,
-            };
-            Renderer::new(scene, settings).expect("settings")
-        })
+        .map(|(_, scene)| frame_renderer(scene, 2))
         .collect();
     let mut times = vec![Vec::new(); variants.len()];
     let mut stats = vec![None; variants.len()];
