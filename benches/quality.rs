@@ -12,14 +12,16 @@
 //! - a table on stdout, `target/quality/<scene>.csv`, and `target/quality/<scene>.png`: error
 //!   against time on log–log axes, one line per mode, the Pareto front marked;
 //! - for each uniform point from N = 2 up, whether an adaptive point beats it in both time and
-//!   RMSE (the dominance target), and if not, the best adaptive point within its time.
+//!   RMSE (the dominance target), and if not, the best adaptive point within its time;
+//! - how much of uniform N×N's error lies in pixels with pattern detail finer than the pixel,
+//!   and the floor that puts on the samples of any sampler at uniform 4×4's RMSE.
 
 mod common;
 
 use plotters::prelude::*;
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
-use whitted::metrics::{compare, ImageError};
+use whitted::metrics::{compare, split_error, ErrorSplit, ImageError};
 use whitted::render::{Image, RenderSettings, RenderStats, Renderer};
 use whitted::scene::{parse, Scene};
 
@@ -65,15 +67,17 @@ fn fnv(bytes: &[u8], mut h: u64) -> u64 {
     h
 }
 
-fn render(scene: &Scene, n: u32, adaptive: Option<f64>) -> (Image, RenderStats) {
-    let side = side();
-    let settings = RenderSettings {
-        width: side,
-        height: side,
+fn settings(n: u32) -> RenderSettings {
+    RenderSettings {
+        width: side(),
+        height: side(),
         samples: n,
         threads: 0,
-    };
-    let mut renderer = Renderer::new(scene, settings).expect("settings");
+    }
+}
+
+fn render(scene: &Scene, n: u32, adaptive: Option<f64>) -> (Image, RenderStats) {
+    let mut renderer = Renderer::new(scene, settings(n)).expect("settings");
     if let Some(t) = adaptive {
         renderer = renderer.adaptive(t);
     }
@@ -122,6 +126,7 @@ fn measure(
     scene: &Scene,
     reference: &Image,
     configs: &[(u32, Option<f64>)],
+    mut inspect: impl FnMut(&Row, &Image),
 ) -> Vec<Row> {
     let mut rows = Vec::new();
     let mut times = vec![Vec::new(); configs.len()];
@@ -147,12 +152,44 @@ fn measure(
                 rays_per_pixel: stats.rays.total() as f64 / pixels,
                 error: compare(&image, reference).expect("same size"),
             });
+            if let Some(row) = rows.last() {
+                inspect(row, &image);
+            }
         }
     }
     for (row, times) in rows.iter_mut().zip(times) {
         row.seconds = common::median(times);
     }
     rows
+}
+
+/// Where uniform N×N's error lies: in the pixels whose pattern has detail finer than the pixel
+/// ([`Renderer::pattern_limited_pixels`]), a mean of corners cannot stand for the pixel, so no
+/// adaptive sampler can save samples there. If their squared error falls as 1/samples (the
+/// printed (SE inside)·N² stays level if so) and every other pixel were exact at one shared
+/// corner each, reaching uniform 4×4's RMSE still takes 16·(their share of its squared error)
+/// samples in each of them: a floor on any sampler's samples per pixel at that RMSE.
+fn error_floor(share: f64, splits: &[(u32, ErrorSplit)]) -> Vec<String> {
+    let mut lines = vec![format!(
+        "pattern-limited pixels (detail finer than the pixel): {:.1}% of the image",
+        100.0 * share
+    )];
+    for (n, split) in splits {
+        lines.push(format!(
+            "uniform {n}x{n}: {:.1}% of its squared error is in them; (SE inside)*N^2 = {:.0}",
+            100.0 * split.share_inside(),
+            split.inside * (n * n) as f64
+        ));
+    }
+    if let Some((_, four)) = splits.iter().find(|(n, _)| *n == 4) {
+        let per_pixel = 16.0 * four.share_inside();
+        let spp = share * per_pixel + (1.0 - share);
+        lines.push(format!(
+            "floor at uniform 4x4's RMSE: {per_pixel:.1} samples in each of them, {spp:.2} samples per pixel in all ({:.0}% of uniform 4x4's 16)",
+            100.0 * spp / 16.0
+        ));
+    }
+    lines
 }
 
 /// Rows no other row beats in both time and RMSE.
@@ -346,7 +383,19 @@ fn main() {
         for finest in ADAPTIVE_FINEST {
             configs.extend(ADAPTIVE_THRESHOLDS.iter().map(|&t| (finest, Some(t))));
         }
-        let rows = measure(name, &scene, &reference, &configs);
+        let mask = Renderer::new(&scene, settings(16))
+            .expect("settings")
+            .pattern_limited_pixels();
+        let share = mask.iter().filter(|&&m| m).count() as f64 / mask.len().max(1) as f64;
+        let mut splits = Vec::new();
+        let rows = measure(name, &scene, &reference, &configs, |row, image| {
+            if row.mode == "uniform" && row.n >= 2 {
+                splits.push((
+                    row.n,
+                    split_error(image, &reference, &mask).expect("same size"),
+                ));
+            }
+        });
         let front = pareto(&rows);
         println!(
             "  {:<9} {:>6} {:>3} {:>8} {:>7} {:>7} {:>9} {:>7} {:>7} {:>7} {:>8} front",
@@ -371,6 +420,9 @@ fn main() {
             );
         }
         for line in dominance(&rows) {
+            println!("  {line}");
+        }
+        for line in error_floor(share, &splits) {
             println!("  {line}");
         }
         let csv_path = dir.join(format!("{name}.csv"));

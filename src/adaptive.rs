@@ -360,8 +360,7 @@ fn subdivide(
     }
     // Pattern detail finer than a finest cell at some corner (deep in a fractal): splitting
     // step by step would only add corners, so take every cell centre at once.
-    let spread = (corners[0].point - corners[3].point).length();
-    if corners[0].first.object != 0 && corners.iter().any(|c| c.radius * (size as Real) < spread) {
+    if finer_pattern(&corners, size as Real) {
         return sampler.centres(i, j, size);
     }
     let half = size / 2;
@@ -370,4 +369,42 @@ fn subdivide(
         + subdivide(adaptive, view, sampler, i, j + half, half)
         + subdivide(adaptive, view, sampler, i + half, j + half, half))
         / 4.0
+}
+
+/// Whether, at some corner of a square whose first corner hit an object, the pattern cell
+/// ends within 1/`cells` of the square's diagonal: detail finer than `cells` cells a side,
+/// which corners alone cannot resolve.
+fn finer_pattern(corners: &[Sample; 4], cells: Real) -> bool {
+    let spread = (corners[0].point - corners[3].point).length();
+    corners[0].first.object != 0 && corners.iter().any(|c| c.radius * cells < spread)
+}
+
+/// For each pixel of a `width`×`height` image in row order, whether its four corners lie on
+/// one object whose pattern has detail finer than the pixel ([`finer_pattern`]): pixels whose
+/// value no mean of corners can give, where any sampler must spend samples inside. The quality
+/// benchmark measures how much of the error lies there.
+pub(crate) fn pattern_limited(
+    tiles: &ScreenTiles,
+    tracer: &mut Tracer<'_>,
+    (width, height): (u32, u32),
+) -> Vec<bool> {
+    let corner_row = |tracer: &mut Tracer<'_>, y: u32| -> Vec<Sample> {
+        (0..=width)
+            .map(|x| sample(tiles, tracer, x as Real, y as Real))
+            .collect()
+    };
+    let mut mask = Vec::with_capacity(width as usize * height as usize);
+    let mut top = corner_row(tracer, 0);
+    for y in 0..height {
+        let bottom = corner_row(tracer, y + 1);
+        for x in 0..width as usize {
+            let corners = [top[x], top[x + 1], bottom[x], bottom[x + 1]];
+            let one_object = corners
+                .iter()
+                .all(|c| c.first.object == corners[0].first.object);
+            mask.push(one_object && finer_pattern(&corners, 1.0));
+        }
+        top = bottom;
+    }
+    mask
 }

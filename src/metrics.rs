@@ -76,6 +76,77 @@ pub fn compare(image: &Image, reference: &Image) -> Result<ImageError, SizeMisma
     })
 }
 
+/// An image's squared error against a reference, split between the pixels a mask selects and
+/// the rest: sums over channels of (difference / 255)².
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct ErrorSplit {
+    /// The squared error of the selected pixels.
+    pub inside: f64,
+    /// The squared error of the others.
+    pub outside: f64,
+}
+
+impl ErrorSplit {
+    /// The selected pixels' share of the whole squared error (0 for identical images).
+    pub fn share_inside(&self) -> f64 {
+        let total = self.inside + self.outside;
+        if total == 0.0 {
+            0.0
+        } else {
+            self.inside / total
+        }
+    }
+}
+
+/// Splits `image`'s squared error against `reference` by `selected`, one flag per pixel in
+/// row order. A mask of the wrong length is reported as a mismatch of a `len`×1 image.
+pub fn split_error(
+    image: &Image,
+    reference: &Image,
+    selected: &[bool],
+) -> Result<ErrorSplit, SizeMismatch> {
+    let pixels = (image.width as usize) * (image.height as usize);
+    if (image.width, image.height) != (reference.width, reference.height) {
+        return Err(SizeMismatch(
+            image.width,
+            image.height,
+            reference.width,
+            reference.height,
+        ));
+    }
+    if selected.len() != pixels {
+        return Err(SizeMismatch(
+            selected.len() as u32,
+            1,
+            image.width,
+            image.height,
+        ));
+    }
+    let (mut inside, mut outside) = (0u64, 0u64);
+    for ((a, b), &sel) in image
+        .pixels
+        .chunks_exact(3)
+        .zip(reference.pixels.chunks_exact(3))
+        .zip(selected)
+    {
+        let se: u64 = a
+            .iter()
+            .zip(b)
+            .map(|(x, y)| u64::from(x.abs_diff(*y)).pow(2))
+            .sum();
+        if sel {
+            inside += se;
+        } else {
+            outside += se;
+        }
+    }
+    let scale = 255.0 * 255.0;
+    Ok(ErrorSplit {
+        inside: inside as f64 / scale,
+        outside: outside as f64 / scale,
+    })
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -111,6 +182,28 @@ mod tests {
         );
         assert_eq!(e.frac_over_4, 0.5);
         assert!((e.psnr_db - 20.0 * (1.0 / e.rmse).log10()).abs() < 1e-12);
+    }
+
+    #[test]
+    fn split_error_puts_each_pixels_error_on_its_side() {
+        let a = image(vec![0; 9]);
+        // Pixel 0 off by 51 in one channel (0.04), pixel 2 by 102 in two (2 × 0.16).
+        let b = image(vec![51, 0, 0, 0, 0, 0, 102, 0, 102]);
+        let split = split_error(&b, &a, &[true, false, false]).unwrap();
+        assert!((split.inside - 0.04).abs() < 1e-12);
+        assert!((split.outside - 0.32).abs() < 1e-12);
+        assert!((split.share_inside() - 0.04 / 0.36).abs() < 1e-12);
+        let total = split.inside + split.outside;
+        let rmse = compare(&b, &a).unwrap().rmse;
+        assert!(
+            (total / 9.0 - rmse * rmse).abs() < 1e-12,
+            "the split sums to the MSE"
+        );
+        assert_eq!(split_error(&a, &a, &[true; 3]).unwrap().share_inside(), 0.0);
+        assert!(
+            split_error(&a, &a, &[true; 2]).is_err(),
+            "one flag per pixel"
+        );
     }
 
     #[test]

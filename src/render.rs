@@ -265,6 +265,20 @@ impl<'a> Renderer<'a> {
         })
     }
 
+    /// For each pixel in row order, whether its four corners lie on one object whose pattern has
+    /// detail finer than the pixel (deep in a Julia set, far checkers): where a mean of corners
+    /// cannot stand for the pixel, so every sampler must spend samples inside. Traced on the
+    /// calling thread, for measurements such as the quality benchmark's.
+    pub fn pattern_limited_pixels(&self) -> Vec<bool> {
+        let plan = Plan::new(self.scene);
+        let mut tracer = Tracer::with_plan(self.scene, &plan);
+        adaptive::pattern_limited(
+            &self.tiles,
+            &mut tracer,
+            (self.settings.width, self.settings.height),
+        )
+    }
+
     /// Renders the whole image, calling `on_row(y)` after each row (for progress).
     pub fn render(&self, on_row: impl Fn(u32) + Sync) -> Result<(Image, RenderStats), RenderError> {
         let (width, height) = (self.settings.width, self.settings.height);

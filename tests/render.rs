@@ -271,3 +271,52 @@ fn batched_primary_samples_equal_one_by_one() {
         assert_eq!(batched.counts, alone.counts, "{name}");
     }
 }
+
+/// Two checkered walls side by side across the view at z = −100, meeting at x = 0 (image
+/// column 20 of 40): the left one's squares are far larger than a pixel there, the right one's
+/// far smaller.
+fn coarse_and_fine_checkers() -> Scene {
+    use whitted::shape::{Checker, Plane};
+    let wall = |x0: Real, x1: Real, size: Real| {
+        let z = -100.0;
+        let plane = Plane::new(
+            Vec3::new(x0, -100.0, z),
+            Vec3::new(x1, -100.0, z),
+            Vec3::new(x1, 100.0, z),
+            Vec3::new(x0, 100.0, z),
+        )
+        .with_checker(Checker {
+            size,
+            colors: [Color::ONE, Color::ZERO],
+        });
+        Object::new(plane, Material::default())
+    };
+    Scene {
+        objects: vec![wall(-100.0, 0.0, 1e6), wall(0.0, 100.0, 1e-6)],
+        ..Scene::default()
+    }
+}
+
+#[test]
+fn pattern_limited_pixels_are_those_with_detail_finer_than_the_pixel() {
+    let scene = coarse_and_fine_checkers();
+    let mask = whitted::render::Renderer::new(&scene, settings(40, 30, 4, 1))
+        .unwrap()
+        .pattern_limited_pixels();
+    assert_eq!(mask.len(), 40 * 30);
+    for y in 0..30 {
+        for x in 0..40 {
+            let flagged = mask[y * 40 + x];
+            // Column 20's left corners lie on the seam, on either wall.
+            match x {
+                0..=19 => assert!(!flagged, "coarse squares flagged at ({x}, {y})"),
+                21.. => assert!(flagged, "fine squares not flagged at ({x}, {y})"),
+                _ => {}
+            }
+        }
+    }
+    let plain = whitted::render::Renderer::new(&ambient_enclosure(), settings(40, 30, 4, 1))
+        .unwrap()
+        .pattern_limited_pixels();
+    assert!(plain.iter().all(|&m| !m), "a plain sphere has no pattern");
+}
