@@ -195,6 +195,43 @@ impl Plan {
         nearest.map(|(t, i)| scene.hit(ray, t, i))
     }
 
+    /// [`Self::nearest_among`] for each of `rays`, pushed to `hits` in order: the same hits,
+    /// found candidate by candidate over the whole batch ([`Shape::intersect_each`]) where the
+    /// candidates are few enough to search linearly. `t_max` and `nearest` are scratch space.
+    ///
+    /// [`Shape::intersect_each`]: crate::shape::Shape::intersect_each
+    #[allow(clippy::too_many_arguments)]
+    pub fn nearest_among_each<'s>(
+        &self,
+        scene: &'s Scene,
+        rays: &[Ray],
+        candidates: &[u32],
+        counts: &mut RayCounts,
+        t_max: &mut Vec<Real>,
+        nearest: &mut Vec<u32>,
+        hits: &mut Vec<Option<Hit<'s>>>,
+    ) {
+        if candidates.len() > LINEAR_SEARCH_MAX && self.bvh.is_some() {
+            hits.extend(rays.iter().map(|ray| self.nearest_hit(scene, ray, counts)));
+            return;
+        }
+        t_max.clear();
+        t_max.resize(rays.len(), Real::INFINITY);
+        nearest.clear();
+        nearest.resize(rays.len(), u32::MAX);
+        for &i in candidates {
+            counts.intersection_tests += rays.len() as u64;
+            scene.objects[i as usize]
+                .shape
+                .intersect_each(rays, i, t_max, nearest);
+        }
+        hits.extend(
+            rays.iter()
+                .zip(t_max.iter().zip(nearest.iter()))
+                .map(|(ray, (&t, &i))| (i != u32::MAX).then(|| scene.hit(ray, t, i as usize))),
+        );
+    }
+
     /// The nearest object `ray` hits.
     #[inline]
     pub fn nearest_hit<'s>(

@@ -31,6 +31,19 @@ pub trait Shape: Send + Sync + Debug {
     /// before solving for `t`.
     fn intersect(&self, ray: &Ray, t_range: Range<Real>) -> Option<Real>;
 
+    /// [`Self::intersect`] of each of `rays` in `0..t_max[k]`: where ray k hits, `t_max[k]`
+    /// becomes the hit's `t` and `nearest[k]` becomes `index`. One candidate tested against a
+    /// whole batch in one call: the rays' tests are independent, so, unlike a ray's tests of one
+    /// candidate after another (each bounded by the last hit), they overlap in the pipeline.
+    fn intersect_each(&self, rays: &[Ray], index: u32, t_max: &mut [Real], nearest: &mut [u32]) {
+        for ((ray, t), n) in rays.iter().zip(t_max).zip(nearest) {
+            if let Some(hit) = self.intersect(ray, 0.0..*t) {
+                *t = hit;
+                *n = index;
+            }
+        }
+    }
+
     /// The outward unit normal at `p`, a point on the surface.
     fn normal(&self, p: Vec3) -> Vec3;
 

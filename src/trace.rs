@@ -113,6 +113,8 @@ struct PixelScratch<'a> {
     found: Vec<(Color, u32)>,
     found_judged: Vec<(Color, u32, Real)>,
     radii: Vec<Real>,
+    t_max: Vec<Real>,
+    nearest: Vec<u32>,
 }
 
 impl<'a> Tracer<'a> {
@@ -228,12 +230,15 @@ impl<'a> Tracer<'a> {
         each: &mut impl FnMut(Color, Real, FirstHit, Vec3),
     ) {
         scratch.hits.clear();
-        for ray in &scratch.rays {
-            let hit = self
-                .plan
-                .nearest_among(self.scene, ray, candidates, &mut self.counts);
-            scratch.hits.push(hit);
-        }
+        self.plan.nearest_among_each(
+            self.scene,
+            &scratch.rays,
+            candidates,
+            &mut self.counts,
+            &mut scratch.t_max,
+            &mut scratch.nearest,
+            &mut scratch.hits,
+        );
         let count = scratch.rays.len();
         scratch.surfaces.clear();
         scratch.surfaces.resize(count, None);
