@@ -23,8 +23,7 @@ pub struct ImageError {
 #[error("images differ in size: {0}x{1} against {2}x{3}")]
 pub struct SizeMismatch(pub u32, pub u32, pub u32, pub u32);
 
-/// Compares `image` with `reference`.
-pub fn compare(image: &Image, reference: &Image) -> Result<ImageError, SizeMismatch> {
+fn same_size(image: &Image, reference: &Image) -> Result<(), SizeMismatch> {
     if (image.width, image.height) != (reference.width, reference.height) {
         return Err(SizeMismatch(
             image.width,
@@ -33,6 +32,12 @@ pub fn compare(image: &Image, reference: &Image) -> Result<ImageError, SizeMisma
             reference.height,
         ));
     }
+    Ok(())
+}
+
+/// Compares `image` with `reference`.
+pub fn compare(image: &Image, reference: &Image) -> Result<ImageError, SizeMismatch> {
+    same_size(image, reference)?;
     let mut squared = 0u64;
     // Histogram of per-pixel errors in 8-bit steps: percentiles without sorting.
     let mut histogram = [0u64; 256];
@@ -106,14 +111,7 @@ pub fn split_error(
     selected: &[bool],
 ) -> Result<ErrorSplit, SizeMismatch> {
     let pixels = (image.width as usize) * (image.height as usize);
-    if (image.width, image.height) != (reference.width, reference.height) {
-        return Err(SizeMismatch(
-            image.width,
-            image.height,
-            reference.width,
-            reference.height,
-        ));
-    }
+    same_size(image, reference)?;
     if selected.len() != pixels {
         return Err(SizeMismatch(
             selected.len() as u32,
