@@ -259,8 +259,10 @@ impl Adaptive {
                 .length()
                 .max((corners[1].point - corners[2].point).length())
         };
+        // Past `differ`, the corners met one object, or all missed: then there is no pattern
+        // (and no hit points to measure a spread between: theirs are NaN).
         !self.differ(corners)
-            && corners.iter().all(|c| c.radius >= spread())
+            && (corners[0].first.object == 0 || corners.iter().all(|c| c.radius >= spread()))
             && !view.tiles.outline_crosses(
                 (square.x, square.x + square.side),
                 (square.y, square.y + square.side),
