@@ -98,6 +98,8 @@ pub(crate) struct Buffers {
     /// The (N+1)² lattice of the pixel being refined; `None` where not sampled yet.
     lattice: Vec<Option<Sample>>,
     row: Vec<u8>,
+    /// Primary samples per pixel of the row (see [`render_band`]).
+    spent: Vec<u32>,
 }
 
 impl Buffers {
@@ -107,12 +109,15 @@ impl Buffers {
             corners: vec![Sample::default(); (BAND as usize + 1) * (width as usize + 1)],
             lattice: vec![None; side * side],
             row: vec![0; width as usize * 3],
+            spent: vec![0; width as usize],
         }
     }
 }
 
 /// Renders the band of rows from `y0` (at most [`BAND`], fewer at the bottom), calling
-/// `on_row(y, bytes)` for each in order. Returns `false` if `cancel` was raised.
+/// `on_row(y, bytes, samples)` for each in order, where `samples[x]` counts the primary samples
+/// pixel x took: one for its share of the corners that neighbours share, plus every sample
+/// its refinement traced. Returns `false` if `cancel` was raised.
 #[allow(clippy::too_many_arguments)]
 pub(crate) fn render_band(
     adaptive: &Adaptive,
@@ -123,7 +128,7 @@ pub(crate) fn render_band(
     y0: u32,
     buffers: &mut Buffers,
     cancel: &AtomicBool,
-    on_row: &(impl Fn(u32, &[u8]) + Sync),
+    on_row: &(impl Fn(u32, &[u8], &[u32]) + Sync),
 ) -> bool {
     let rows = BAND.min(height - y0);
     let stride = width as usize + 1;
@@ -169,6 +174,7 @@ pub(crate) fn render_band(
                 y: y as Real,
                 side: 1.0,
             };
+            let before = tracer.counts.primary;
             let value = if n == 1 || adaptive.flat(&corners, &view, pixel) {
                 mean(&corners)
             } else {
@@ -197,10 +203,11 @@ pub(crate) fn render_band(
                     sampler.centres(0, 0, n)
                 }
             };
+            buffers.spent[x as usize] = 1 + (tracer.counts.primary - before) as u32;
             let px = &mut buffers.row[x as usize * 3..x as usize * 3 + 3];
             px.copy_from_slice(&(value * 255.0).round().to_array().map(|c| c as u8));
         }
-        on_row(y, &buffers.row);
+        on_row(y, &buffers.row, &buffers.spent);
     }
     true
 }

@@ -44,6 +44,11 @@ pub struct Args {
           default_missing_value = DEFAULT_ADAPTIVE_THRESHOLD, value_parser = parse_threshold)]
     pub adaptive: Option<Real>,
 
+    /// With --output: also write a grey map of the primary samples each pixel took to this PNG
+    /// (white = the most any pixel took), to see where adaptive sampling spent them
+    #[arg(long, value_name = "FILE.png", requires = "output")]
+    pub sample_map: Option<PathBuf>,
+
     /// Worker threads [default: one per core]
     #[arg(long, value_name = "K", value_parser = clap::value_parser!(u16).range(1..=1024))]
     pub threads: Option<u16>,
@@ -225,7 +230,7 @@ pub fn run(args: &Args) -> Result<(), CliError> {
     if let Some(path) = &args.output {
         output::check_writable(path)?;
     }
-    if let Some(path) = &args.stats_json {
+    for path in [&args.stats_json, &args.sample_map].into_iter().flatten() {
         output::check_writable(path)?;
     }
 
@@ -236,9 +241,27 @@ pub fn run(args: &Args) -> Result<(), CliError> {
                 renderer = renderer.adaptive(threshold);
             }
             let progress = Progress::new(settings.height);
-            let (image, stats) = renderer.render(|_| progress.row_done())?;
+            let (image, map, stats) = match &args.sample_map {
+                Some(_) => {
+                    let (image, map, stats) =
+                        renderer.render_with_sample_map(|_| progress.row_done())?;
+                    (image, Some(map), stats)
+                }
+                None => {
+                    let (image, stats) = renderer.render(|_| progress.row_done())?;
+                    (image, None, stats)
+                }
+            };
             progress.finish();
             output::write_png(path, &image)?;
+            if let (Some(map_path), Some(map)) = (&args.sample_map, map) {
+                output::write_png(map_path, &map.to_image())?;
+                eprintln!(
+                    "sample map: {} (black = 0, white = {} samples per pixel)",
+                    map_path.display(),
+                    map.max()
+                );
+            }
             println!("{}", summary_line(&settings, &stats));
             stats
         }

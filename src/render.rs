@@ -52,6 +52,41 @@ pub struct Image {
     pub pixels: Vec<u8>,
 }
 
+/// How many primary samples each pixel of a render took, rows top to bottom: N² everywhere for
+/// uniform N×N; for adaptive sampling, one for the pixel's share of the corners it shares with
+/// its neighbours plus whatever its refinement traced, so that flat pixels show 1 and edges,
+/// shadows and fine patterns show where the samples went.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct SampleMap {
+    /// Width in pixels.
+    pub width: u32,
+    /// Height in pixels.
+    pub height: u32,
+    /// `width * height` counts.
+    pub samples: Vec<u32>,
+}
+
+impl SampleMap {
+    /// The most samples any pixel took (0 for an empty map).
+    pub fn max(&self) -> u32 {
+        self.samples.iter().copied().max().unwrap_or(0)
+    }
+
+    /// The map as a grey image: black for no samples, white for [`Self::max`], linear between.
+    pub fn to_image(&self) -> Image {
+        let max = self.max().max(1) as f64;
+        Image {
+            width: self.width,
+            height: self.height,
+            pixels: self
+                .samples
+                .iter()
+                .flat_map(|&n| [(n as f64 / max * 255.0).round() as u8; 3])
+                .collect(),
+        }
+    }
+}
+
 /// What a finished render measured.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct RenderStats {
@@ -206,6 +241,16 @@ impl<'a> Renderer<'a> {
         cancel: &AtomicBool,
         on_row: impl Fn(u32, &[u8]) + Sync,
     ) -> Result<RenderStats, RenderError> {
+        self.render_streaming_counted(cancel, |y, row, _| on_row(y, row))
+    }
+
+    /// [`Self::render_streaming`], also handing on each row's primary samples per pixel (as in
+    /// [`SampleMap`]): `on_row(y, bytes, samples)`.
+    pub fn render_streaming_counted(
+        &self,
+        cancel: &AtomicBool,
+        on_row: impl Fn(u32, &[u8], &[u32]) + Sync,
+    ) -> Result<RenderStats, RenderError> {
         let threads = self.settings.threads;
         let pool = rayon::ThreadPoolBuilder::new()
             .num_threads(threads)
@@ -245,12 +290,14 @@ impl<'a> Renderer<'a> {
                 return;
             }
             let mut row = vec![0u8; width as usize * 3];
+            let n = self.settings.samples;
+            let spent = vec![n * n; width as usize];
             loop {
                 let y = next_row.fetch_add(1, Ordering::Relaxed);
                 if y >= height || !self.render_row(y, &mut row, &mut tracer, cancel) {
                     break;
                 }
-                on_row(y, &row);
+                on_row(y, &row, &spent);
             }
             *totals.lock().unwrap_or_else(|e| e.into_inner()) += tracer.counts;
         });
@@ -281,23 +328,59 @@ impl<'a> Renderer<'a> {
 
     /// Renders the whole image, calling `on_row(y)` after each row (for progress).
     pub fn render(&self, on_row: impl Fn(u32) + Sync) -> Result<(Image, RenderStats), RenderError> {
+        let (image, _, stats) = self.render_collected(on_row, false)?;
+        Ok((image, stats))
+    }
+
+    /// [`Self::render`], and the primary samples each pixel took.
+    pub fn render_with_sample_map(
+        &self,
+        on_row: impl Fn(u32) + Sync,
+    ) -> Result<(Image, SampleMap, RenderStats), RenderError> {
+        let (image, samples, stats) = self.render_collected(on_row, true)?;
+        let map = SampleMap {
+            width: image.width,
+            height: image.height,
+            samples,
+        };
+        Ok((image, map, stats))
+    }
+
+    /// The whole image, and the samples per pixel if `count` (empty otherwise).
+    fn render_collected(
+        &self,
+        on_row: impl Fn(u32) + Sync,
+        count: bool,
+    ) -> Result<(Image, Vec<u32>, RenderStats), RenderError> {
         let (width, height) = (self.settings.width, self.settings.height);
         let stride = width as usize * 3;
         let pixels = Mutex::new(vec![0u8; stride * height as usize]);
+        let counts = Mutex::new(if count {
+            vec![0u32; width as usize * height as usize]
+        } else {
+            Vec::new()
+        });
         let never = AtomicBool::new(false);
-        let stats = self.render_streaming(&never, |y, row| {
+        let stats = self.render_streaming_counted(&never, |y, row, spent| {
             let start = y as usize * stride;
             pixels.lock().unwrap_or_else(|e| e.into_inner())[start..start + stride]
                 .copy_from_slice(row);
+            if count {
+                let start = y as usize * width as usize;
+                counts.lock().unwrap_or_else(|e| e.into_inner())[start..start + spent.len()]
+                    .copy_from_slice(spent);
+            }
             on_row(y);
         })?;
         let pixels = pixels.into_inner().unwrap_or_else(|e| e.into_inner());
+        let counts = counts.into_inner().unwrap_or_else(|e| e.into_inner());
         Ok((
             Image {
                 width,
                 height,
                 pixels,
             },
+            counts,
             stats,
         ))
     }

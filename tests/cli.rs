@@ -214,3 +214,36 @@ fn adaptive_flag_renders_and_reports_its_sampling() {
         assert_eq!(o.status.code(), Some(2), "--adaptive {bad}");
     }
 }
+
+#[test]
+fn sample_map_is_written_beside_the_image_and_needs_output() {
+    let dir = scratch("sample-map");
+    let (out, map) = (dir.join("a.png"), dir.join("map.png"));
+    let o = whitted(&[
+        "4",
+        "--adaptive",
+        "--size",
+        "40x30",
+        "--output",
+        out.to_str().unwrap(),
+        "--sample-map",
+        map.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", text(&o.stderr));
+    assert!(
+        text(&o.stderr).contains("sample map: "),
+        "{}",
+        text(&o.stderr)
+    );
+    let grey = image::open(&map).unwrap().to_rgb8();
+    assert_eq!(grey.dimensions(), (40, 30));
+    assert!(grey.pixels().all(|p| p[0] == p[1] && p[1] == p[2]), "grey");
+    assert!(
+        grey.pixels().any(|p| p[0] == 255),
+        "white where the most samples went"
+    );
+    // A window shows no map: the flag needs --output.
+    let o = whitted(&["--sample-map", map.to_str().unwrap()]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(text(&o.stderr).contains("--output"), "{}", text(&o.stderr));
+}

@@ -320,3 +320,44 @@ fn pattern_limited_pixels_are_those_with_detail_finer_than_the_pixel() {
         .pattern_limited_pixels();
     assert!(plain.iter().all(|&m| !m), "a plain sphere has no pattern");
 }
+
+#[test]
+fn sample_map_counts_every_primary_sample_where_it_was_spent() {
+    let scene = thin_bar_scene();
+    let renderer = whitted::render::Renderer::new(&scene, settings(100, 100, 4, 2))
+        .unwrap()
+        .adaptive(0.05);
+    let (image, map, stats) = renderer.render_with_sample_map(|_| {}).unwrap();
+    assert_eq!(
+        image,
+        renderer.render(|_| {}).unwrap().0,
+        "the map changes nothing"
+    );
+    assert_eq!(
+        (map.width, map.height, map.samples.len()),
+        (100, 100, 10_000)
+    );
+    // Each pixel shows one for its corner share plus what its refinement traced; the corners
+    // themselves are 101 a row, 5 rows a band of 4 (the band's last row is the next one's first).
+    let corners = 101 * 5 * (100 / whitted::adaptive::BAND as u64);
+    let refined: u64 = map.samples.iter().map(|&n| u64::from(n) - 1).sum();
+    assert_eq!(stats.rays.primary, corners + refined);
+    let at = |x: usize, y: usize| map.samples[y * 100 + x];
+    // The bar's row is refined down to the finest cells; far from it pixels are flat.
+    assert!(
+        (25..75).all(|x| at(x, 40) > 1),
+        "{:?}",
+        &map.samples[4000..4100]
+    );
+    assert!((25..75).all(|x| at(x, 20) == 1 && at(x, 60) == 1));
+    assert_eq!(map.max(), *map.samples.iter().max().unwrap());
+    let grey = map.to_image();
+    assert_eq!(grey.pixels[(40 * 100 + 50) * 3], {
+        (at(50, 40) as f64 / map.max() as f64 * 255.0).round() as u8
+    });
+
+    // Uniform N×N: N² everywhere.
+    let uniform = whitted::render::Renderer::new(&scene, settings(30, 20, 3, 1)).unwrap();
+    let (_, map, _) = uniform.render_with_sample_map(|_| {}).unwrap();
+    assert!(map.samples.iter().all(|&n| n == 9));
+}
