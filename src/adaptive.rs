@@ -123,6 +123,7 @@ pub(crate) fn render_band(
     adaptive: &Adaptive,
     tiles: &ScreenTiles,
     plan: &Plan,
+    shadows_only_others: &[bool],
     tracer: &mut Tracer<'_>,
     (width, height): (u32, u32),
     y0: u32,
@@ -159,7 +160,11 @@ pub(crate) fn render_band(
     }
     let n = adaptive.finest.max(1);
     let side = n as usize + 1;
-    let view = View { tiles, plan };
+    let view = View {
+        tiles,
+        plan,
+        shadows_only_others,
+    };
     for r in 0..rows {
         let y = y0 + r;
         for x in 0..width {
@@ -216,6 +221,9 @@ pub(crate) fn render_band(
 struct View<'a> {
     tiles: &'a ScreenTiles,
     plan: &'a Plan,
+    /// Per object, whether it cannot shadow itself where the eye sees it
+    /// ([`Plan::shadows_only_others`]): its own outline from a light marks no shadow edge.
+    shadows_only_others: &'a [bool],
 }
 
 /// A square of the image: top-left corner and side, in pixels.
@@ -274,10 +282,13 @@ impl Adaptive {
                 (square.x, square.x + square.side),
                 (square.y, square.y + square.side),
             )
-            && (corners[0].first.object == 0
-                || !view
+            && (corners[0].first.object == 0 || {
+                let index = corners[0].first.object - 1;
+                let own = view.shadows_only_others[index as usize].then_some(index);
+                !view
                     .plan
-                    .shadow_edge_between(&corners.map(|c: Sample| c.point)))
+                    .shadow_edge_between(&corners.map(|c: Sample| c.point), own)
+            })
     }
 }
 

@@ -65,6 +65,11 @@ impl Camera {
 }
 
 impl Projection {
+    /// Where every ray of the projection starts.
+    pub fn eye(&self) -> Vec3 {
+        self.eye
+    }
+
     /// The primary ray through image position (`x`, `y`), in pixels from the top-left corner
     /// (x to the right, y down); pixel centres are at half-integers.
     #[inline]

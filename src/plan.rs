@@ -153,9 +153,32 @@ impl Plan {
     }
 
     /// Whether, from some light, an object's outline may pass between the surface points `at`
-    /// (see [`LightBuffer::outline_between`]): where a shadow edge may run between them.
-    pub fn shadow_edge_between(&self, at: &[Vec3; 4]) -> bool {
-        self.light_buffers.iter().any(|b| b.outline_between(at))
+    /// (see [`LightBuffer::outline_between`]): where a shadow edge may run between them. The
+    /// outline of object `except` is left out.
+    pub fn shadow_edge_between(&self, at: &[Vec3; 4], except: Option<u32>) -> bool {
+        self.light_buffers
+            .iter()
+            .any(|b| b.outline_between(at, except))
+    }
+
+    /// Per object, whether it cannot shadow any point of itself that is seen from `eye`: a flat
+    /// sheet never can; a closed convex solid can only shadow points that face away from the
+    /// light, which are unlit anyway, as long as the eye is outside it (its bounds), so that
+    /// every point seen is on its outside. (An open cone, seen through its base, can.)
+    pub fn shadows_only_others(&self, scene: &Scene, eye: Vec3) -> Vec<bool> {
+        scene
+            .objects
+            .iter()
+            .zip(&self.reentry)
+            .map(|(o, reentry)| match reentry {
+                Reentry::Never => true,
+                Reentry::Inwards => {
+                    let b = o.shape.bounds();
+                    o.shape.encloses_volume() && (eye.cmplt(b.min).any() || eye.cmpgt(b.max).any())
+                }
+                Reentry::Always => false,
+            })
+            .collect()
     }
 
     /// Whether a ray leaving object `index` with cosine `outward_dot_dir` to its outward normal

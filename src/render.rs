@@ -262,6 +262,8 @@ impl<'a> Renderer<'a> {
         let totals = Mutex::new(RayCounts::default());
         let (width, height) = (self.settings.width, self.settings.height);
         let plan = Plan::new(self.scene);
+        let shadows_only_others =
+            plan.shadows_only_others(self.scene, self.tiles.projection().eye());
         pool.broadcast(|_| {
             let mut tracer = Tracer::with_plan(self.scene, &plan);
             if let Some(adaptive) = &self.adaptive {
@@ -276,6 +278,7 @@ impl<'a> Renderer<'a> {
                         adaptive,
                         &self.tiles,
                         &plan,
+                        &shadows_only_others,
                         &mut tracer,
                         (width, height),
                         y0,

@@ -202,3 +202,94 @@ fn light_buffers_hold_every_occluder() {
     assert!(shadowed > 5_000, "only {shadowed} shadow rays were blocked");
     println!("{shadowed} shadow rays blocked or tinted");
 }
+
+/// `Plan::shadows_only_others` claims that a flagged object never shadows a point of itself
+/// that the eye sees. Check the claim where it is used: for every example scene, from the eye,
+/// the shadow ray of each lit visible point of a flagged object never meets that object.
+#[test]
+fn objects_that_shadow_only_others_never_shadow_what_the_eye_sees_of_them() {
+    let mut flagged = 0;
+    let mut checked = 0;
+    for (name, scene) in common::example_scenes() {
+        let plan = Plan::new(&scene);
+        let only_others = plan.shadows_only_others(&scene, scene.camera.eye);
+        flagged += only_others.iter().filter(|&&f| f).count();
+        for ray in rays(&scene, 4000)
+            .iter()
+            .filter(|r| r.origin == scene.camera.eye)
+        {
+            let Some(hit) = scene.nearest_hit(ray) else {
+                continue;
+            };
+            if !only_others[hit.index] {
+                continue;
+            }
+            // The side the eye sees is the side that is lit.
+            let n = if ray.dir.dot(hit.normal) > 0.0 {
+                -hit.normal
+            } else {
+                hit.normal
+            };
+            for light in &scene.lights {
+                let Some(sample) = light.sample_facing(hit.point, Some(n)) else {
+                    continue;
+                };
+                if n.dot(sample.to_light) <= 0.0 {
+                    continue;
+                }
+                let shadow = Ray::new(whitted::math::spawn_origin(hit.point, n), sample.to_light);
+                checked += 1;
+                assert!(
+                    hit.object
+                        .shape
+                        .intersect(&shadow, 0.0..sample.distance)
+                        .is_none(),
+                    "{name}: object {} shadows itself at {:?}",
+                    hit.index,
+                    hit.point
+                );
+            }
+        }
+    }
+    assert!(
+        flagged > 0 && checked > 1000,
+        "{flagged} flagged, {checked} checked"
+    );
+}
+
+#[test]
+fn an_eye_inside_a_solid_or_an_open_cone_keeps_their_own_outlines() {
+    use whitted::material::Material;
+    use whitted::scene::Object;
+    use whitted::shape::{Cone, Plane, Sphere};
+    let scene = Scene {
+        objects: vec![
+            Object::new(
+                Sphere::new(Vec3::new(0.0, 0.0, -20.0), 5.0),
+                Material::default(),
+            ),
+            Object::new(Sphere::new(Vec3::ZERO, 50.0), Material::default()),
+            Object::new(
+                Cone::new(Vec3::new(5.0, -5.0, -30.0), 2.0, 4.0),
+                Material::default(),
+            ),
+            Object::new(
+                Plane::new(
+                    Vec3::new(-1.0, -9.0, -1.0),
+                    Vec3::new(1.0, -9.0, -1.0),
+                    Vec3::new(1.0, -9.0, -3.0),
+                    Vec3::new(-1.0, -9.0, -3.0),
+                ),
+                Material::default(),
+            ),
+        ],
+        ..Scene::default()
+    };
+    let plan = Plan::new(&scene);
+    // Outside the small sphere, inside the big one; the cone is open; a sheet never shadows
+    // itself.
+    assert_eq!(
+        plan.shadows_only_others(&scene, Vec3::ZERO),
+        vec![true, false, false, true]
+    );
+}

@@ -124,8 +124,9 @@ impl LightBuffer {
     /// Whether, seen from the light, some object's outline may pass between the points `at`
     /// (the hit points of neighbouring samples on one surface): then a shadow edge, however
     /// thin the shadow, may cross the surface between them. Points seen on different faces of
-    /// the cube count as crossed.
-    pub fn outline_between(&self, at: &[Vec3; 4]) -> bool {
+    /// the cube count as crossed. The outline of object `except`, if given, is not asked
+    /// about (the surface the points lie on, when it cannot shadow itself there).
+    pub fn outline_between(&self, at: &[Vec3; 4], except: Option<u32>) -> bool {
         let mut face = None;
         let (mut lo, mut hi) = ([Real::INFINITY; 2], [Real::NEG_INFINITY; 2]);
         for p in at {
@@ -147,9 +148,10 @@ impl LightBuffer {
         }
         let outlines = &self.outlines[face];
         self.edges[face].in_rect(lo, hi).any(|i| {
-            outlines[i as usize]
-                .as_ref()
-                .is_some_and(|p| p.boundary_meets((lo[0], hi[0]), (lo[1], hi[1]), 1e-9))
+            Some(i) != except
+                && outlines[i as usize]
+                    .as_ref()
+                    .is_some_and(|p| p.boundary_meets((lo[0], hi[0]), (lo[1], hi[1]), 1e-9))
         })
     }
 
