@@ -325,12 +325,67 @@ impl PixelSampler<'_, '_, '_> {
             .clamp(Color::ZERO, Color::ONE)
     }
 
-    /// The mean of the centres of the `size`×`size` cells from cell (`i`, `j`), traced row by
-    /// row as batches ([`Tracer::primary_pixel`]).
+    /// Samples those of the lattice points `points` that are not sampled yet as one batch
+    /// ([`Tracer::primary_judged_batch`]: side by side Julia orbits), if they lie in one screen
+    /// tile; otherwise [`Self::corner`] samples each when it is asked for. Every sample is what
+    /// it would be alone, so the image does not change.
+    fn corners_ahead(&mut self, points: [(u32, u32); 5]) {
+        let (tiles, grid, side) = (self.tiles, self.grid, self.side);
+        let mut todo = [(0, 0); 5];
+        let mut count = 0;
+        for p in points {
+            if self.lattice[p.1 as usize * side + p.0 as usize].is_none() {
+                todo[count] = p;
+                count += 1;
+            }
+        }
+        let todo = &todo[..count];
+        let at = |&(i, j): &(u32, u32)| grid.at(i as Real, j as Real);
+        let Some((first, rest)) = todo.split_first() else {
+            return;
+        };
+        let (x, y) = at(first);
+        let candidates = tiles.candidates_at(x, y);
+        if rest.is_empty()
+            || !rest.iter().all(|p| {
+                let (x, y) = at(p);
+                std::ptr::eq(tiles.candidates_at(x, y), candidates)
+            })
+        {
+            return;
+        }
+        let rays = todo.iter().map(|p| {
+            let (x, y) = at(p);
+            tiles.projection().ray(x, y)
+        });
+        let (lattice, mut out) = (&mut *self.lattice, todo.iter());
+        self.tracer
+            .primary_judged_batch(rays, candidates, |color, radius, first, point| {
+                if let Some(&(i, j)) = out.next() {
+                    lattice[j as usize * side + i as usize] =
+                        Some(Sample::judged(color, radius, first, point));
+                }
+            });
+    }
+
+    /// The mean of the centres of the `size`×`size` cells from cell (`i`, `j`), traced as one
+    /// batch if they lie in one screen tile, else row by row ([`Tracer::primary_pixel`]), in
+    /// row order either way.
     fn centres(&mut self, i: u32, j: u32, size: u32) -> Color {
         let (tiles, grid) = (self.tiles, self.grid);
         let centre = |di: u32, dj: u32| grid.at((i + di) as Real + 0.5, (j + dj) as Real + 0.5);
         let mut sum = Color::ZERO;
+        let ((x0, y0), (x1, y1)) = (centre(0, 0), centre(size - 1, size - 1));
+        let first = tiles.candidates_at(x0, y0);
+        // Tiles are rectangles: cells whose opposite corners share a tile lie in that tile.
+        if std::ptr::eq(first, tiles.candidates_at(x1, y1)) {
+            let rays = (0..size * size).map(|k| {
+                let (x, y) = centre(k % size, k / size);
+                tiles.projection().ray(x, y)
+            });
+            self.tracer.primary_pixel(rays, first, &mut sum);
+            return sum / (size * size) as Real;
+        }
         for dj in 0..size {
             let ((x0, sy), (x1, _)) = (centre(0, dj), centre(size - 1, dj));
             // Tiles are rectangles: a row whose ends share a tile lies in that tile.
@@ -384,6 +439,18 @@ fn subdivide(
         return sampler.centres(i, j, size);
     }
     let half = size / 2;
+    if half == 1 {
+        // The four cell centres, in the order the four calls below would take them.
+        return sampler.centres(i, j, 2);
+    }
+    // The corners the four quarters add, as one batch where they can be.
+    sampler.corners_ahead([
+        (i + half, j),
+        (i, j + half),
+        (i + half, j + half),
+        (i + size, j + half),
+        (i + half, j + size),
+    ]);
     (subdivide(adaptive, view, sampler, i, j, half)
         + subdivide(adaptive, view, sampler, i + half, j, half)
         + subdivide(adaptive, view, sampler, i, j + half, half)
