@@ -21,6 +21,11 @@
 //! or a pattern cell (detail seen in a mirror or through glass, fractal detail inside a Julia
 //! cell).
 //!
+//! The same outlines let a split square hand its corners' shadow answers on to the samples
+//! inside it, where the corners lie on one flat sheet and agree about a light
+//! ([`crate::trace::ShadowHint`]): those samples trace what they would anyway, minus the
+//! shadow rays whose answer is known.
+//!
 //! Every sample is a pure function of its position, so the image is the same for any thread
 //! count; rows are rendered in bands of [`BAND`] so that the corner rows are shared, and handed
 //! on row by row, top to bottom.
@@ -28,7 +33,7 @@
 use crate::accel::screen::ScreenTiles;
 use crate::math::{Color, Real, Vec3};
 use crate::plan::Plan;
-use crate::trace::{FirstHit, Tracer};
+use crate::trace::{FirstHit, ShadowBits, ShadowHint, Tracer};
 use std::sync::atomic::{AtomicBool, Ordering};
 
 /// Rows rendered together, sharing their corner rows.
@@ -53,17 +58,26 @@ struct Sample {
     point: Vec3,
     /// How far from it the pattern cell stays the same ([`crate::shape::Shape::pattern_radius`]).
     radius: Real,
+    /// What its shadow rays found.
+    shadows: ShadowBits,
 }
 
 impl Sample {
     /// The sample from what the tracer reports of a judged primary ray
     /// ([`Tracer::primary_judged_batch`]).
-    fn judged(color: Color, radius: Real, first: FirstHit, point: Vec3) -> Self {
+    fn judged(
+        color: Color,
+        radius: Real,
+        first: FirstHit,
+        point: Vec3,
+        shadows: ShadowBits,
+    ) -> Self {
         Self {
             color: color.clamp(Color::ZERO, Color::ONE),
             first,
             point,
             radius,
+            shadows,
         }
     }
 }
@@ -74,7 +88,13 @@ impl Sample {
 fn sample(tiles: &ScreenTiles, tracer: &mut Tracer<'_>, x: Real, y: Real) -> Sample {
     let (ray, candidates) = tiles.sample(x, y);
     let (color, radius) = tracer.primary_judged(&ray, candidates);
-    Sample::judged(color, radius, tracer.first_hit, tracer.first_point)
+    Sample::judged(
+        color,
+        radius,
+        tracer.first_hit,
+        tracer.first_point,
+        tracer.shadows,
+    )
 }
 
 impl Adaptive {
@@ -150,11 +170,15 @@ pub(crate) fn render_band(
             }
             let rays = (x0..x1).map(|x| tiles.projection().ray(x as Real, y));
             let mut out = row[x0 as usize..x1 as usize].iter_mut();
-            tracer.primary_judged_batch(rays, candidates, |color, radius, first, point| {
-                if let Some(s) = out.next() {
-                    *s = Sample::judged(color, radius, first, point);
-                }
-            });
+            tracer.primary_judged_batch(
+                rays,
+                candidates,
+                |color, radius, first, point, shadows| {
+                    if let Some(s) = out.next() {
+                        *s = Sample::judged(color, radius, first, point, shadows);
+                    }
+                },
+            );
             x0 = x1;
         }
     }
@@ -205,7 +229,9 @@ pub(crate) fn render_band(
                     subdivide(adaptive, &view, &mut sampler, 0, 0, n)
                 } else {
                     // Grids that do not halve evenly are sampled whole, as uniform N×N does.
-                    sampler.centres(0, 0, n)
+                    with_shadow_hint(&corners, &view, &mut sampler, |sampler| {
+                        sampler.centres(0, 0, n)
+                    })
                 }
             };
             buffers.spent[x as usize] = 1 + (tracer.counts.primary - before) as u32;
@@ -359,13 +385,16 @@ impl PixelSampler<'_, '_, '_> {
             tiles.projection().ray(x, y)
         });
         let (lattice, mut out) = (&mut *self.lattice, todo.iter());
-        self.tracer
-            .primary_judged_batch(rays, candidates, |color, radius, first, point| {
+        self.tracer.primary_judged_batch(
+            rays,
+            candidates,
+            |color, radius, first, point, shadows| {
                 if let Some(&(i, j)) = out.next() {
                     lattice[j as usize * side + i as usize] =
-                        Some(Sample::judged(color, radius, first, point));
+                        Some(Sample::judged(color, radius, first, point, shadows));
                 }
-            });
+            },
+        );
     }
 
     /// The mean of the centres of the `size`×`size` cells from cell (`i`, `j`), traced as one
@@ -433,9 +462,77 @@ fn subdivide(
     if adaptive.flat(&corners, view, sampler.grid.square(i, j, size)) {
         return mean(&corners);
     }
+    with_shadow_hint(&corners, view, sampler, |sampler| {
+        split(adaptive, view, sampler, &corners, (i, j), size)
+    })
+}
+
+/// Runs `f` with the shadow answers that the square with `corners` hands on to the samples
+/// inside it set in the tracer ([`ShadowHint`]), unless a larger square's are set already.
+fn with_shadow_hint<R>(
+    corners: &[Sample; 4],
+    view: &View<'_>,
+    sampler: &mut PixelSampler<'_, '_, '_>,
+    f: impl FnOnce(&mut PixelSampler<'_, '_, '_>) -> R,
+) -> R {
+    if sampler.tracer.shadow_hint().is_some() {
+        return f(sampler);
+    }
+    let hint = shadow_hint(corners, view.plan);
+    let before = sampler.tracer.set_shadow_hint(hint);
+    let value = f(sampler);
+    sampler.tracer.set_shadow_hint(before);
+    value
+}
+
+/// The shadow answers a square's corners give every sample inside it that hits their object:
+/// the lights for which all four agree (the way clear, or stopped) and no object's outline,
+/// seen from the light, passes between their hit points. Only for a flat sheet, where the
+/// samples inside hit the quad of the corners' hit points and so lie between them seen from
+/// the light too (a curved surface can bulge beyond them), and which cannot shadow itself.
+fn shadow_hint(corners: &[Sample; 4], plan: &Plan) -> Option<ShadowHint> {
+    let object = corners[0].first.object;
+    if object == 0
+        || corners.iter().any(|c| c.first.object != object)
+        || !plan.is_sheet(object as usize - 1)
+    {
+        return None;
+    }
+    let (mut clear, mut blocked) = (u32::MAX, u32::MAX);
+    for c in corners {
+        clear &= c.shadows.clear;
+        blocked &= c.shadows.blocked;
+    }
+    let points = corners.map(|c| c.point);
+    let own = Some(object - 1);
+    // The lights all four corners agree about (only bits of the scene's lights are ever set).
+    let mut agreed = clear | blocked;
+    while agreed != 0 {
+        let i = agreed.trailing_zeros();
+        agreed &= agreed - 1;
+        if plan.light_buffer(i as usize).outline_between(&points, own) {
+            clear &= !(1 << i);
+            blocked &= !(1 << i);
+        }
+    }
+    (clear | blocked != 0).then_some(ShadowHint {
+        object,
+        bits: ShadowBits { clear, blocked },
+    })
+}
+
+/// [`subdivide`] for a square that is not flat.
+fn split(
+    adaptive: &Adaptive,
+    view: &View<'_>,
+    sampler: &mut PixelSampler<'_, '_, '_>,
+    corners: &[Sample; 4],
+    (i, j): (u32, u32),
+    size: u32,
+) -> Color {
     // Pattern detail finer than a finest cell at some corner (deep in a fractal): splitting
     // step by step would only add corners, so take every cell centre at once.
-    if finer_pattern(&corners, size as Real) {
+    if finer_pattern(corners, size as Real) {
         return sampler.centres(i, j, size);
     }
     let half = size / 2;
@@ -494,4 +591,71 @@ pub(crate) fn pattern_limited(
         top = bottom;
     }
     mask
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::scene::load_file;
+    use std::path::Path;
+
+    /// Over squares of `side` pixels tiling a `size`² image of `scene`, takes each square's
+    /// shadow hint from its corners and traces 4×4 samples inside it with and without the
+    /// hint. Returns (squares with a hint, shadow rays the hint saved).
+    fn sweep(scene: &str, size: u32, side: u32) -> (u32, u64) {
+        let path = Path::new(env!("CARGO_MANIFEST_DIR"))
+            .join("assets/scenes")
+            .join(scene);
+        let scene = load_file(&path).expect("example scene loads");
+        let plan = Plan::new(&scene);
+        let projection = scene.camera.projection(size, size);
+        let tiles = ScreenTiles::new(&scene.objects, projection, (size, size));
+        let mut judge = Tracer::with_plan(&scene, &plan);
+        let mut plain = Tracer::with_plan(&scene, &plan);
+        let mut hinted = Tracer::with_plan(&scene, &plan);
+        let mut squares = 0;
+        for y in (0..size).step_by(side as usize) {
+            for x in (0..size).step_by(side as usize) {
+                let (x0, y0, s) = (x as Real, y as Real, side as Real);
+                let corners = [(0.0, 0.0), (s, 0.0), (0.0, s), (s, s)]
+                    .map(|(dx, dy)| sample(&tiles, &mut judge, x0 + dx, y0 + dy));
+                let Some(hint) = shadow_hint(&corners, &plan) else {
+                    continue;
+                };
+                squares += 1;
+                hinted.set_shadow_hint(Some(hint));
+                for k in 0..16 {
+                    let (sx, sy) = (
+                        x0 + (k % 4) as Real * s / 3.0,
+                        y0 + (k / 4) as Real * s / 3.0,
+                    );
+                    let (ray, candidates) = tiles.sample(sx, sy);
+                    let want = plain.primary_among(&ray, candidates);
+                    let got = hinted.primary_among(&ray, candidates);
+                    assert_eq!(got, want, "colour at ({sx}, {sy}) with {hint:?}");
+                    assert_eq!(hinted.shadows, plain.shadows, "at ({sx}, {sy})");
+                }
+                hinted.set_shadow_hint(None);
+            }
+        }
+        let saved = hinted.counts.shadow_rays_reused;
+        assert_eq!(plain.counts.shadow, hinted.counts.shadow + saved);
+        (squares, saved)
+    }
+
+    #[test]
+    fn samples_inside_a_hinted_square_see_what_their_own_shadow_rays_would() {
+        // Squares of 3 and 7 pixels at 120x120 span shadow edges, thin shadows and the
+        // spotlight's cone; samples on their borders (k % 4 == 0 or 3) lie between corners too.
+        for scene in ["default.ron", "thin.ron", "spotlight.ron", "julia.ron"] {
+            for side in [3, 7] {
+                let (squares, saved) = sweep(scene, 120, side);
+                assert!(
+                    squares > 20,
+                    "{scene}, side {side}: only {squares} hinted squares"
+                );
+                assert!(saved > 0, "{scene}, side {side}: no shadow ray saved");
+            }
+        }
+    }
 }

@@ -190,6 +190,7 @@ fn stats_json(settings: &RenderSettings, stats: &RenderStats) -> String {
         "intersection_tests": r.intersection_tests,
         "shadow_rays_skipped": r.shadow_rays_skipped,
         "rays_cut": r.rays_cut,
+        "shadow_rays_reused": r.shadow_rays_reused,
     });
     format!("{value:#}\n")
 }

@@ -188,6 +188,12 @@ impl Plan {
         self.reentry[index].allows(outward_dot_dir)
     }
 
+    /// Whether object `index` is a flat sheet ([`Reentry::Never`]): a plane, a quad.
+    #[inline]
+    pub fn is_sheet(&self, index: usize) -> bool {
+        self.reentry[index] == Reentry::Never
+    }
+
     /// The light buffer of light `index`.
     pub fn light_buffer(&self, index: usize) -> &LightBuffer {
         &self.light_buffers[index]

@@ -25,6 +25,9 @@ pub struct RayCounts {
     /// Reflected and transmitted rays not cast because their weight could no longer change
     /// the pixel.
     pub rays_cut: u64,
+    /// Shadow rays of primary samples not cast because adaptive sampling knew their answer
+    /// from the corners of the square the sample lies in ([`ShadowHint`]).
+    pub shadow_rays_reused: u64,
 }
 
 impl RayCounts {
@@ -43,6 +46,7 @@ impl std::ops::AddAssign for RayCounts {
         self.intersection_tests += o.intersection_tests;
         self.shadow_rays_skipped += o.shadow_rays_skipped;
         self.rays_cut += o.rays_cut;
+        self.shadow_rays_reused += o.shadow_rays_reused;
     }
 }
 
@@ -82,6 +86,30 @@ pub struct FirstHit {
     pub pattern: u32,
 }
 
+/// What the shadow rays of the last primary sample found, for lights 0 to 31 (later lights
+/// are never handed on).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct ShadowBits {
+    /// Bit i set: light i's shadow ray met nothing on its way (its filter was exactly one).
+    pub clear: u32,
+    /// Bit i set: light i's shadow ray was stopped (its filter was zero).
+    pub blocked: u32,
+}
+
+/// Shadow answers known in advance for primary samples that hit one object: adaptive sampling
+/// sets it inside a square whose corners lie on one flat sheet and agree about a light, with
+/// no object's outline from that light between them (Haines and Greenberg's shadow cache,
+/// 1986, at the scale of a square). A sample inside hits the sheet within the quad of the
+/// corners' hit points, whose outline seen from the light is the convex hull of theirs, which
+/// no occluder's outline crosses: its shadow ray meets what theirs met.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct ShadowHint {
+    /// 1 + the index of the object; samples that hit another object cast their rays.
+    pub object: u32,
+    /// The lights whose answer is known.
+    pub bits: ShadowBits,
+}
+
 /// Traces rays through one scene, counting them.
 pub struct Tracer<'a> {
     scene: &'a Scene,
@@ -94,6 +122,10 @@ pub struct Tracer<'a> {
     /// earlier sample, which would depend on the order samples ran in, can leak into a
     /// decision).
     pub first_point: Vec3,
+    /// What the shadow rays of the last primary sample found.
+    pub shadows: ShadowBits,
+    /// Shadow answers for the primary samples being traced ([`Self::set_shadow_hint`]).
+    shadow_hint: Option<ShadowHint>,
     /// Reused by [`Self::primary_pixel`], so that a pixel allocates nothing.
     scratch: PixelScratch<'a>,
 }
@@ -135,8 +167,22 @@ impl<'a> Tracer<'a> {
             counts: RayCounts::default(),
             first_hit: FirstHit::default(),
             first_point: Vec3::NAN,
+            shadows: ShadowBits::default(),
+            shadow_hint: None,
             scratch: PixelScratch::default(),
         }
+    }
+
+    /// Lets the primary samples traced from now on that hit `hint.object` take the shadow
+    /// answers of `hint` instead of casting those rays (`None`: cast them all). Returns the
+    /// hint it replaces.
+    pub fn set_shadow_hint(&mut self, hint: Option<ShadowHint>) -> Option<ShadowHint> {
+        std::mem::replace(&mut self.shadow_hint, hint)
+    }
+
+    /// The shadow answers primary samples are taking now.
+    pub fn shadow_hint(&self) -> Option<ShadowHint> {
+        self.shadow_hint
     }
 
     /// The colour seen along a primary ray from the eye, fog included.
@@ -150,6 +196,7 @@ impl<'a> Tracer<'a> {
         self.counts.primary += 1;
         self.first_hit = FirstHit::default();
         self.first_point = Vec3::NAN;
+        self.shadows = ShadowBits::default();
     }
 
     /// [`Self::primary`] for a ray from the eye that can only hit objects among `candidates`
@@ -168,7 +215,7 @@ impl<'a> Tracer<'a> {
     /// adaptive sampling judges.
     pub fn primary_judged(&mut self, ray: &Ray, candidates: &[u32]) -> (Color, Real) {
         let mut seen = (Color::ZERO, Real::NAN);
-        self.primary_judged_batch([*ray], candidates, |color, radius, _, _| {
+        self.primary_judged_batch([*ray], candidates, |color, radius, _, _, _| {
             seen = (color, radius)
         });
         seen
@@ -187,18 +234,19 @@ impl<'a> Tracer<'a> {
         candidates: &[u32],
         sum: &mut Color,
     ) {
-        self.batches::<false>(rays, candidates, &mut |color, _, _, _| {
+        self.batches::<false>(rays, candidates, &mut |color, _, _, _, _| {
             *sum += color.clamp(Color::ZERO, Color::ONE);
         });
     }
 
     /// [`Self::primary_judged`] for each of `rays`, batched as in [`Self::primary_pixel`]:
-    /// calls `each(colour, pattern radius, first hit, first point)` for each ray in order.
+    /// calls `each(colour, pattern radius, first hit, first point, shadow answers)` for each
+    /// ray in order.
     pub fn primary_judged_batch(
         &mut self,
         rays: impl IntoIterator<Item = Ray>,
         candidates: &[u32],
-        mut each: impl FnMut(Color, Real, FirstHit, Vec3),
+        mut each: impl FnMut(Color, Real, FirstHit, Vec3, ShadowBits),
     ) {
         self.batches::<true>(rays, candidates, &mut each);
     }
@@ -209,7 +257,7 @@ impl<'a> Tracer<'a> {
         &mut self,
         rays: impl IntoIterator<Item = Ray>,
         candidates: &[u32],
-        each: &mut impl FnMut(Color, Real, FirstHit, Vec3),
+        each: &mut impl FnMut(Color, Real, FirstHit, Vec3, ShadowBits),
     ) {
         let mut scratch = std::mem::take(&mut self.scratch);
         let mut rays = rays.into_iter().peekable();
@@ -227,7 +275,7 @@ impl<'a> Tracer<'a> {
         &mut self,
         scratch: &mut PixelScratch<'a>,
         candidates: &[u32],
-        each: &mut impl FnMut(Color, Real, FirstHit, Vec3),
+        each: &mut impl FnMut(Color, Real, FirstHit, Vec3, ShadowBits),
     ) {
         scratch.hits.clear();
         self.plan.nearest_among_each(
@@ -290,7 +338,13 @@ impl<'a> Tracer<'a> {
             let (ray, hit, surface) = (scratch.rays[k], scratch.hits[k], scratch.surfaces[k]);
             let color = self.follow(&ray, hit, 0, 0.0, 1.0, surface);
             let radius = if JUDGED { scratch.radii[k] } else { Real::NAN };
-            each(color, radius, self.first_hit, self.first_point);
+            each(
+                color,
+                radius,
+                self.first_hit,
+                self.first_point,
+                self.shadows,
+            );
         }
     }
 
@@ -412,6 +466,10 @@ impl<'a> Tracer<'a> {
     ) -> Color {
         let m = &hit.object.material;
         let mut color = m.ambient * self.scene.ambient * base;
+        let hint = match self.shadow_hint {
+            Some(h) if primary && h.object == hit.index as u32 + 1 => h.bits,
+            _ => ShadowBits::default(),
+        };
         // Every shadow ray leaves on the lit side, the side `n` faces: one origin for all.
         let shadow_origin = spawn_origin(hit.point, n);
         for (i, light) in self.scene.lights.iter().enumerate() {
@@ -425,25 +483,41 @@ impl<'a> Tracer<'a> {
                 self.counts.shadow_rays_skipped += 1;
                 continue; // the same test after rounding, for the last ulp
             }
-            self.counts.shadow += 1;
-            let shadow_ray = Ray {
-                origin: shadow_origin,
-                dir: sample.to_light,
+            let bit = if i < 32 { 1 << i } else { 0 };
+            let filter = if hint.clear & bit != 0 {
+                self.counts.shadow_rays_reused += 1;
+                Color::ONE
+            } else if hint.blocked & bit != 0 {
+                self.counts.shadow_rays_reused += 1;
+                Color::ZERO
+            } else {
+                self.counts.shadow += 1;
+                let shadow_ray = Ray {
+                    origin: shadow_origin,
+                    dir: sample.to_light,
+                };
+                let receiver = Receiver {
+                    index: hit.index,
+                    test: self
+                        .plan
+                        .may_reenter(hit.index, hit.normal.dot(sample.to_light)),
+                };
+                self.plan.light_transmittance(
+                    self.scene,
+                    i,
+                    &shadow_ray,
+                    sample.distance,
+                    receiver,
+                    &mut self.counts,
+                )
             };
-            let receiver = Receiver {
-                index: hit.index,
-                test: self
-                    .plan
-                    .may_reenter(hit.index, hit.normal.dot(sample.to_light)),
-            };
-            let filter = self.plan.light_transmittance(
-                self.scene,
-                i,
-                &shadow_ray,
-                sample.distance,
-                receiver,
-                &mut self.counts,
-            );
+            if primary {
+                if filter == Color::ONE {
+                    self.shadows.clear |= bit;
+                } else if filter == Color::ZERO {
+                    self.shadows.blocked |= bit;
+                }
+            }
             if filter == Color::ZERO {
                 continue;
             }

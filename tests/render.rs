@@ -255,11 +255,19 @@ fn batched_primary_samples_equal_one_by_one() {
                 batched.primary_judged_batch(
                     rays.iter().copied(),
                     candidates,
-                    |color, radius, first, point| judged.push((color, radius, first, point)),
+                    |color, radius, first, point, shadows| {
+                        judged.push((color, radius, first, point, shadows))
+                    },
                 );
                 for (ray, got) in rays.iter().zip(&judged) {
                     let (color, radius) = alone.primary_judged(ray, candidates);
-                    let want = (color, radius, alone.first_hit, alone.first_point);
+                    let want = (
+                        color,
+                        radius,
+                        alone.first_hit,
+                        alone.first_point,
+                        alone.shadows,
+                    );
                     assert_eq!(
                         format!("{got:?}"),
                         format!("{want:?}"),
