@@ -630,8 +630,8 @@ mod tests {
                         y0 + (k / 4) as Real * s / 3.0,
                     );
                     let (ray, candidates) = tiles.sample(sx, sy);
-                    let want = plain.primary_among(&ray, candidates);
-                    let got = hinted.primary_among(&ray, candidates);
+                    let want = plain.primary_judged(&ray, candidates);
+                    let got = hinted.primary_judged(&ray, candidates);
                     assert_eq!(got, want, "colour at ({sx}, {sy}) with {hint:?}");
                     assert_eq!(hinted.shadows, plain.shadows, "at ({sx}, {sy})");
                 }

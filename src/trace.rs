@@ -96,6 +96,32 @@ pub struct ShadowBits {
     pub blocked: u32,
 }
 
+impl ShadowBits {
+    /// The filter of light `i` if known: one if clear, zero if blocked.
+    #[inline]
+    fn known(&self, i: usize) -> Option<Color> {
+        let bit = if i < 32 { 1 << i } else { 0 };
+        if self.clear & bit != 0 {
+            Some(Color::ONE)
+        } else if self.blocked & bit != 0 {
+            Some(Color::ZERO)
+        } else {
+            None
+        }
+    }
+
+    /// Notes light `i`'s filter, if it is one or zero.
+    #[inline]
+    fn record(&mut self, i: usize, filter: Color) {
+        let bit = if i < 32 { 1 << i } else { 0 };
+        if filter == Color::ONE {
+            self.clear |= bit;
+        } else if filter == Color::ZERO {
+            self.blocked |= bit;
+        }
+    }
+}
+
 /// Shadow answers known in advance for primary samples that hit one object: adaptive sampling
 /// sets it inside a square whose corners lie on one flat sheet and agree about a light, with
 /// no object's outline from that light between them (Haines and Greenberg's shadow cache,
@@ -122,8 +148,12 @@ pub struct Tracer<'a> {
     /// earlier sample, which would depend on the order samples ran in, can leak into a
     /// decision).
     pub first_point: Vec3,
-    /// What the shadow rays of the last primary sample found.
+    /// What the shadow rays of the last judged primary sample found ([`Self::primary_judged`],
+    /// [`Self::primary_judged_batch`]; other samples leave it empty, so that the plain path
+    /// does not pay for it).
     pub shadows: ShadowBits,
+    /// Whether the samples being traced are judged ones, which record [`Self::shadows`].
+    judging: bool,
     /// Shadow answers for the primary samples being traced ([`Self::set_shadow_hint`]).
     shadow_hint: Option<ShadowHint>,
     /// Reused by [`Self::primary_pixel`], so that a pixel allocates nothing.
@@ -168,6 +198,7 @@ impl<'a> Tracer<'a> {
             first_hit: FirstHit::default(),
             first_point: Vec3::NAN,
             shadows: ShadowBits::default(),
+            judging: false,
             shadow_hint: None,
             scratch: PixelScratch::default(),
         }
@@ -261,11 +292,13 @@ impl<'a> Tracer<'a> {
     ) {
         let mut scratch = std::mem::take(&mut self.scratch);
         let mut rays = rays.into_iter().peekable();
+        self.judging = JUDGED;
         while rays.peek().is_some() {
             scratch.rays.clear();
             scratch.rays.extend(rays.by_ref().take(PIXEL_BATCH));
             self.batch::<JUDGED>(&mut scratch, candidates, each);
         }
+        self.judging = false;
         self.scratch = scratch;
     }
 
@@ -455,7 +488,9 @@ impl<'a> Tracer<'a> {
     }
 
     /// Ambient plus, for each light that reaches the point, Phong diffuse and specular scaled by
-    /// the filter of whatever transparent objects the shadow ray crossed.
+    /// the filter of whatever transparent objects the shadow ray crossed. For primary samples
+    /// of adaptive sampling, shadow answers are taken from the hint where it has them and, for
+    /// judged samples, recorded in [`Self::shadows`].
     fn direct_light(
         &mut self,
         ray: &Ray,
@@ -466,8 +501,10 @@ impl<'a> Tracer<'a> {
     ) -> Color {
         let m = &hit.object.material;
         let mut color = m.ambient * self.scene.ambient * base;
+        // Decided once here, so that the plain path costs a predictable branch a light.
+        let track = primary && (self.judging || self.shadow_hint.is_some());
         let hint = match self.shadow_hint {
-            Some(h) if primary && h.object == hit.index as u32 + 1 => h.bits,
+            Some(h) if track && h.object == hit.index as u32 + 1 => h.bits,
             _ => ShadowBits::default(),
         };
         // Every shadow ray leaves on the lit side, the side `n` faces: one origin for all.
@@ -483,13 +520,10 @@ impl<'a> Tracer<'a> {
                 self.counts.shadow_rays_skipped += 1;
                 continue; // the same test after rounding, for the last ulp
             }
-            let bit = if i < 32 { 1 << i } else { 0 };
-            let filter = if hint.clear & bit != 0 {
+            let known = if track { hint.known(i) } else { None };
+            let filter = if let Some(filter) = known {
                 self.counts.shadow_rays_reused += 1;
-                Color::ONE
-            } else if hint.blocked & bit != 0 {
-                self.counts.shadow_rays_reused += 1;
-                Color::ZERO
+                filter
             } else {
                 self.counts.shadow += 1;
                 let shadow_ray = Ray {
@@ -511,12 +545,8 @@ impl<'a> Tracer<'a> {
                     &mut self.counts,
                 )
             };
-            if primary {
-                if filter == Color::ONE {
-                    self.shadows.clear |= bit;
-                } else if filter == Color::ZERO {
-                    self.shadows.blocked |= bit;
-                }
+            if track && self.judging {
+                self.shadows.record(i, filter);
             }
             if filter == Color::ZERO {
                 continue;
