@@ -37,11 +37,7 @@ fn self_hits() {
                 let Some(hit) = scene.nearest_hit(&ray) else {
                     continue;
                 };
-                let n = if ray.dir.dot(hit.normal) > 0.0 {
-                    -hit.normal
-                } else {
-                    hit.normal
-                };
+                let n = hit.normal_facing(ray.dir);
                 for light in &scene.lights {
                     let Some(sample) = light.sample(hit.point) else {
                         continue;

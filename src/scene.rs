@@ -142,6 +142,17 @@ impl Hit<'_> {
     pub fn spawn_ray(&self, dir: Vec3) -> Ray {
         spawn_ray(self.point, self.normal, dir)
     }
+
+    /// The unit normal on the side a ray along `dir` sees: the side that is lit (the inside of
+    /// an open cone, the back of a quad).
+    #[inline]
+    pub fn normal_facing(&self, dir: Vec3) -> Vec3 {
+        if dir.dot(self.normal) > 0.0 {
+            -self.normal
+        } else {
+            self.normal
+        }
+    }
 }
 
 impl Scene {

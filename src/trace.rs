@@ -444,11 +444,7 @@ impl<'a> Tracer<'a> {
             self.first_hit.pattern = pattern;
         }
         // Light the side the ray sees: the inside of an open cone, the back of a quad.
-        let n = if ray.dir.dot(hit.normal) > 0.0 {
-            -hit.normal
-        } else {
-            hit.normal
-        };
+        let n = hit.normal_facing(ray.dir);
 
         let mut color = self.direct_light(ray, hit, n, base, depth == 0);
         if let Some(fog) = &self.scene.fog {

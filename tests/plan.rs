@@ -225,11 +225,7 @@ fn objects_that_shadow_only_others_never_shadow_what_the_eye_sees_of_them() {
                 continue;
             }
             // The side the eye sees is the side that is lit.
-            let n = if ray.dir.dot(hit.normal) > 0.0 {
-                -hit.normal
-            } else {
-                hit.normal
-            };
+            let n = hit.normal_facing(ray.dir);
             for light in &scene.lights {
                 let Some(sample) = light.sample_facing(hit.point, Some(n)) else {
                     continue;
