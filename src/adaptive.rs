@@ -84,7 +84,7 @@ impl Sample {
 
 /// The sample at image position (`x`, `y`). Every sample kept is a corner of a square that is
 /// judged flat or not, so it comes with its pattern radius (from the same orbit as the colour,
-/// on a Julia plane); cell centres are never kept ([`PixelSampler::centre`]).
+/// on a Julia plane); cell centres are never kept ([`PixelSampler::centres`]).
 fn sample(tiles: &ScreenTiles, tracer: &mut Tracer<'_>, x: Real, y: Real) -> Sample {
     let (ray, candidates) = tiles.sample(x, y);
     let (color, radius) = tracer.primary_judged(&ray, candidates);
@@ -158,18 +158,11 @@ pub(crate) fn render_band(
         if cancel.load(Ordering::Relaxed) {
             return false;
         }
-        // Runs of corners in one screen tile are traced as batches (side by side Julia orbits).
         let y = (y0 + r) as Real;
         let row = &mut buffers.corners[r as usize * stride..(r as usize + 1) * stride];
-        let mut x0 = 0;
-        while x0 <= width {
-            let candidates = tiles.candidates_at(x0 as Real, y);
-            let mut x1 = x0 + 1;
-            while x1 <= width && std::ptr::eq(tiles.candidates_at(x1 as Real, y), candidates) {
-                x1 += 1;
-            }
-            let rays = (x0..x1).map(|x| tiles.projection().ray(x as Real, y));
-            let mut out = row[x0 as usize..x1 as usize].iter_mut();
+        let mut out = row.iter_mut();
+        let corners = (0..=width).map(|x| (x as Real, y));
+        for_each_tile_run(tiles, corners, |rays, candidates| {
             tracer.primary_judged_batch(
                 rays,
                 candidates,
@@ -179,8 +172,7 @@ pub(crate) fn render_band(
                     }
                 },
             );
-            x0 = x1;
-        }
+        });
     }
     let n = adaptive.finest.max(1);
     let side = n as usize + 1;
@@ -225,14 +217,14 @@ pub(crate) fn render_band(
                         n,
                     },
                 };
-                if n.is_power_of_two() {
-                    subdivide(adaptive, &view, &mut sampler, 0, 0, n)
-                } else {
-                    // Grids that do not halve evenly are sampled whole, as uniform N×N does.
-                    with_shadow_hint(&corners, &view, &mut sampler, |sampler| {
+                with_shadow_hint(&corners, &view, &mut sampler, |sampler| {
+                    if n.is_power_of_two() {
+                        split(adaptive, &view, sampler, &corners, (0, 0), n)
+                    } else {
+                        // Grids that do not halve evenly are sampled whole, as uniform N×N does.
                         sampler.centres(0, 0, n)
-                    })
-                }
+                    }
+                })
             };
             buffers.spent[x as usize] = 1 + (tracer.counts.primary - before) as u32;
             let px = &mut buffers.row[x as usize * 3..x as usize * 3 + 3];
@@ -341,20 +333,9 @@ impl PixelSampler<'_, '_, '_> {
         s
     }
 
-    /// The colour at the centre of cell (`i`, `j`). Centres are never judged, so they need no
-    /// pattern radius, and each is sampled once.
-    fn centre(&mut self, i: u32, j: u32) -> Color {
-        let (sx, sy) = self.grid.at(i as Real + 0.5, j as Real + 0.5);
-        let (ray, candidates) = self.tiles.sample(sx, sy);
-        self.tracer
-            .primary_among(&ray, candidates)
-            .clamp(Color::ZERO, Color::ONE)
-    }
-
-    /// Samples those of the lattice points `points` that are not sampled yet as one batch
-    /// ([`Tracer::primary_judged_batch`]: side by side Julia orbits), if they lie in one screen
-    /// tile; otherwise [`Self::corner`] samples each when it is asked for. Every sample is what
-    /// it would be alone, so the image does not change.
+    /// Samples those of the lattice points `points` that are not sampled yet, in batches of
+    /// those that lie in one screen tile ([`for_each_tile_run`]), for [`Self::corner`] to find.
+    /// Every sample is what it would be alone, so the image does not change.
     fn corners_ahead(&mut self, points: [(u32, u32); 5]) {
         let (tiles, grid, side) = (self.tiles, self.grid, self.side);
         let mut todo = [(0, 0); 5];
@@ -366,69 +347,75 @@ impl PixelSampler<'_, '_, '_> {
             }
         }
         let todo = &todo[..count];
-        let at = |&(i, j): &(u32, u32)| grid.at(i as Real, j as Real);
-        let Some((first, rest)) = todo.split_first() else {
-            return;
-        };
-        let (x, y) = at(first);
-        let candidates = tiles.candidates_at(x, y);
-        if rest.is_empty()
-            || !rest.iter().all(|p| {
-                let (x, y) = at(p);
-                std::ptr::eq(tiles.candidates_at(x, y), candidates)
-            })
-        {
-            return;
-        }
-        let rays = todo.iter().map(|p| {
-            let (x, y) = at(p);
-            tiles.projection().ray(x, y)
+        let positions = todo.iter().map(|&(i, j)| grid.at(i as Real, j as Real));
+        let (lattice, tracer, mut out) = (&mut *self.lattice, &mut *self.tracer, todo.iter());
+        for_each_tile_run(tiles, positions, |rays, candidates| {
+            tracer.primary_judged_batch(
+                rays,
+                candidates,
+                |color, radius, first, point, shadows| {
+                    if let Some(&(i, j)) = out.next() {
+                        lattice[j as usize * side + i as usize] =
+                            Some(Sample::judged(color, radius, first, point, shadows));
+                    }
+                },
+            );
         });
-        let (lattice, mut out) = (&mut *self.lattice, todo.iter());
-        self.tracer.primary_judged_batch(
-            rays,
-            candidates,
-            |color, radius, first, point, shadows| {
-                if let Some(&(i, j)) = out.next() {
-                    lattice[j as usize * side + i as usize] =
-                        Some(Sample::judged(color, radius, first, point, shadows));
-                }
-            },
-        );
     }
 
-    /// The mean of the centres of the `size`×`size` cells from cell (`i`, `j`), traced as one
-    /// batch if they lie in one screen tile, else row by row ([`Tracer::primary_pixel`]), in
-    /// row order either way.
+    /// The mean of the centres of the `size`×`size` cells from cell (`i`, `j`), in row order,
+    /// in batches of those that lie in one screen tile ([`Tracer::primary_pixel`]). Centres
+    /// are never judged, so they need no pattern radius, and each is sampled once.
     fn centres(&mut self, i: u32, j: u32, size: u32) -> Color {
-        let (tiles, grid) = (self.tiles, self.grid);
-        let centre = |di: u32, dj: u32| grid.at((i + di) as Real + 0.5, (j + dj) as Real + 0.5);
+        let (tiles, grid, tracer) = (self.tiles, self.grid, &mut *self.tracer);
+        let positions = (0..size * size)
+            .map(|k| grid.at((i + k % size) as Real + 0.5, (j + k / size) as Real + 0.5));
         let mut sum = Color::ZERO;
-        let ((x0, y0), (x1, y1)) = (centre(0, 0), centre(size - 1, size - 1));
-        let first = tiles.candidates_at(x0, y0);
-        // Tiles are rectangles: cells whose opposite corners share a tile lie in that tile.
-        if std::ptr::eq(first, tiles.candidates_at(x1, y1)) {
-            let rays = (0..size * size).map(|k| {
-                let (x, y) = centre(k % size, k / size);
-                tiles.projection().ray(x, y)
-            });
-            self.tracer.primary_pixel(rays, first, &mut sum);
-            return sum / (size * size) as Real;
-        }
-        for dj in 0..size {
-            let ((x0, sy), (x1, _)) = (centre(0, dj), centre(size - 1, dj));
-            // Tiles are rectangles: a row whose ends share a tile lies in that tile.
-            let first = tiles.candidates_at(x0, sy);
-            if std::ptr::eq(first, tiles.candidates_at(x1, sy)) {
-                let rays = (0..size).map(|di| tiles.projection().ray(centre(di, dj).0, sy));
-                self.tracer.primary_pixel(rays, first, &mut sum);
-            } else {
-                for di in 0..size {
-                    sum += self.centre(i + di, j + dj);
-                }
-            }
-        }
+        for_each_tile_run(tiles, positions, |rays, candidates| {
+            tracer.primary_pixel(rays, candidates, &mut sum)
+        });
         sum / (size * size) as Real
+    }
+}
+
+/// Calls `each(rays, candidates)` for each run of consecutive image positions among `points`
+/// that lie in one screen tile, in order, with the primary rays through them and the tile's
+/// candidates: the batches [`Tracer::primary_pixel`] and [`Tracer::primary_judged_batch`]
+/// trace side by side. `each` must use up its rays.
+fn for_each_tile_run<P: Iterator<Item = (Real, Real)>>(
+    tiles: &ScreenTiles,
+    points: P,
+    mut each: impl FnMut(TileRun<'_, '_, P>, &[u32]),
+) {
+    let mut points = points.peekable();
+    while let Some(&(x, y)) = points.peek() {
+        let candidates = tiles.candidates_at(x, y);
+        let run = TileRun {
+            tiles,
+            candidates,
+            points: &mut points,
+        };
+        each(run, candidates);
+    }
+}
+
+/// The primary rays of one run of [`for_each_tile_run`].
+struct TileRun<'t, 'p, P: Iterator<Item = (Real, Real)>> {
+    tiles: &'t ScreenTiles,
+    candidates: &'t [u32],
+    points: &'p mut std::iter::Peekable<P>,
+}
+
+impl<P: Iterator<Item = (Real, Real)>> Iterator for TileRun<'_, '_, P> {
+    type Item = crate::math::Ray;
+
+    fn next(&mut self) -> Option<Self::Item> {
+        // Tile lists are shared slices: the same address is the same tile.
+        let (tiles, candidates) = (self.tiles, self.candidates);
+        let (x, y) = self
+            .points
+            .next_if(|&(x, y)| std::ptr::eq(tiles.candidates_at(x, y), candidates))?;
+        Some(tiles.projection().ray(x, y))
     }
 }
 
@@ -450,9 +437,8 @@ fn subdivide(
     j: u32,
     size: u32,
 ) -> Color {
-    if size == 1 {
-        return sampler.centre(i, j);
-    }
+    // A square of 2×2 cells is valued by its four centres ([`split`]): no square is smaller.
+    debug_assert!(size >= 2);
     let corners = [
         sampler.corner(i, j),
         sampler.corner(i + size, j),
@@ -521,7 +507,7 @@ fn shadow_hint(corners: &[Sample; 4], plan: &Plan) -> Option<ShadowHint> {
     })
 }
 
-/// [`subdivide`] for a square that is not flat.
+/// [`subdivide`] for a square already judged not flat: a refined pixel, or a square inside one.
 fn split(
     adaptive: &Adaptive,
     view: &View<'_>,
