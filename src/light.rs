@@ -35,6 +35,9 @@ pub struct LightSample {
     pub to_light: Vec3,
     /// Distance from the point to the light.
     pub distance: Real,
+    /// The point minus the light's position, unnormalised: the direction the light sees the
+    /// point in, known before the square root that `to_light` waits for.
+    pub from_light: Vec3,
 }
 
 impl Light {
@@ -114,6 +117,7 @@ impl Light {
             color,
             to_light,
             distance,
+            from_light: -offset,
         })
     }
 }

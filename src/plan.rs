@@ -306,18 +306,24 @@ impl Plan {
 
     /// [`Self::transmittance`] of the shadow ray `ray` towards light `light` at `distance`,
     /// leaving `receiver`: only the light buffer's candidates in the ray's direction are tested.
+    /// `from_light` is that direction reversed, of any length: the receiving point minus the
+    /// light's position will do. The buffer's cell depends only on the ratios of its
+    /// components, so the lookup need not wait for the square root and the division that
+    /// normalise the ray, and the cells' margins absorb the last-bit difference from `-ray.dir`.
     #[inline]
+    #[allow(clippy::too_many_arguments)]
     pub fn light_transmittance(
         &self,
         scene: &Scene,
         light: usize,
         ray: &Ray,
+        from_light: Vec3,
         distance: Real,
         receiver: Receiver,
         counts: &mut RayCounts,
     ) -> Color {
         let buffer = &self.light_buffers[light];
-        let candidates = buffer.candidates(-ray.dir);
+        let candidates = buffer.candidates(from_light);
         if candidates.is_empty() {
             return Color::ONE; // most shadow rays: nothing is seen from the light that way
         }

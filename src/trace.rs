@@ -237,7 +237,7 @@ impl<'a> Tracer<'a> {
         let hit = self
             .plan
             .nearest_among(self.scene, ray, candidates, &mut self.counts);
-        self.follow(ray, hit, 0, 0.0, 1.0, None)
+        self.follow(ray, hit.as_ref(), 0, 0.0, 1.0, None)
     }
 
     /// [`Self::primary_among`], and also the pattern radius at the hit
@@ -368,8 +368,11 @@ impl<'a> Tracer<'a> {
         }
         for k in 0..count {
             self.start_primary();
-            let (ray, hit, surface) = (scratch.rays[k], scratch.hits[k], scratch.surfaces[k]);
-            let color = self.follow(&ray, hit, 0, 0.0, 1.0, surface);
+            // Read in place: copies of the ray and hit to the stack were read back across the
+            // seams of the 16-byte stores that made them, which store forwarding cannot serve
+            // (an eighth of the render's time stalled there).
+            let (ray, hit) = (&scratch.rays[k], scratch.hits[k].as_ref());
+            let color = self.follow(ray, hit, 0, 0.0, 1.0, scratch.surfaces[k].as_ref());
             let radius = if JUDGED { scratch.radii[k] } else { Real::NAN };
             each(
                 color,
@@ -396,7 +399,7 @@ impl<'a> Tracer<'a> {
     /// how far the light really travelled, and an index-1 sphere is invisible.
     fn trace_path(&mut self, ray: &Ray, depth: u32, travelled: Real, weight: Real) -> Color {
         let hit = self.plan.nearest_hit(self.scene, ray, &mut self.counts);
-        self.follow(ray, hit, depth, travelled, weight, None)
+        self.follow(ray, hit.as_ref(), depth, travelled, weight, None)
     }
 
     /// The colour along `ray`, which meets `hit` first, whose [`Shape::surface`] is `surface`
@@ -406,11 +409,11 @@ impl<'a> Tracer<'a> {
     fn follow(
         &mut self,
         ray: &Ray,
-        hit: Option<Hit<'a>>,
+        hit: Option<&Hit<'a>>,
         depth: u32,
         travelled: Real,
         weight: Real,
-        surface: Option<(Color, u32)>,
+        surface: Option<&(Color, u32)>,
     ) -> Color {
         let scene = self.scene;
         let Some(hit) = hit else {
@@ -425,7 +428,7 @@ impl<'a> Tracer<'a> {
             self.first_hit.object = hit.index as u32 + 1;
             self.first_point = hit.point;
         }
-        self.shade(ray, &hit, depth, travelled, weight, surface)
+        self.shade(ray, hit, depth, travelled, weight, surface)
     }
 
     fn shade(
@@ -435,11 +438,12 @@ impl<'a> Tracer<'a> {
         depth: u32,
         travelled: Real,
         weight: Real,
-        surface: Option<(Color, u32)>,
+        surface: Option<&(Color, u32)>,
     ) -> Color {
         let m = &hit.object.material;
-        let (base, pattern) =
-            surface.unwrap_or_else(|| hit.object.shape.surface(hit.point, m.color));
+        let (base, pattern) = surface
+            .copied()
+            .unwrap_or_else(|| hit.object.shape.surface(hit.point, m.color));
         if depth == 0 {
             self.first_hit.pattern = pattern;
         }
@@ -536,6 +540,7 @@ impl<'a> Tracer<'a> {
                     self.scene,
                     i,
                     &shadow_ray,
+                    sample.from_light,
                     sample.distance,
                     receiver,
                     &mut self.counts,

@@ -177,8 +177,15 @@ fn light_buffers_hold_every_occluder() {
                     test: hit.object.shape.may_reenter(hit.normal.dot(dir)),
                 };
                 let reference = scene.transmittance(&shadow, distance);
-                let planned =
-                    plan.light_transmittance(&scene, l, &shadow, distance, receiver, &mut counts);
+                let planned = plan.light_transmittance(
+                    &scene,
+                    l,
+                    &shadow,
+                    -offset,
+                    distance,
+                    receiver,
+                    &mut counts,
+                );
                 assert_eq!(
                     reference, planned,
                     "{name}: light {l}, hit at {}",

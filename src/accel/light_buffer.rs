@@ -112,8 +112,8 @@ impl LightBuffer {
         }
     }
 
-    /// The objects that may lie along unit direction `from_light` from the light, in object
-    /// order.
+    /// The objects that may lie along direction `from_light` from the light, in object order.
+    /// Its length does not matter.
     #[inline]
     pub fn candidates(&self, from_light: Vec3) -> &[u32] {
         let (face, [depth, u, v]) = face_of(from_light);
