@@ -11,7 +11,7 @@ use crate::camera::Camera;
 use crate::math::{Color, Real};
 use crate::plan::Plan;
 use crate::scene::Scene;
-use crate::trace::{RayCounts, Tracer};
+use crate::trace::{RayCounts, Tracer, PIXEL_BATCH};
 use std::sync::atomic::{AtomicBool, AtomicU32, Ordering};
 use std::sync::Mutex;
 use std::time::Instant;
@@ -193,28 +193,43 @@ impl<'a> Renderer<'a> {
     /// first so that an over-bright highlight cannot bleed into its neighbours. No gamma is
     /// applied: colours are shown as the report's program showed them.
     pub fn pixel(&self, x: u32, y: u32, tracer: &mut Tracer<'_>) -> [u8; 3] {
-        let n = self.settings.samples;
-        let step = 1.0 / n as Real;
-        let mut sum = Color::ZERO;
-        // Every sample of the pixel lies in the pixel's tile.
+        let mut px = [0; 3];
         let candidates = self.tiles.pixel_candidates(x, y);
-        // In row order, the order of the sum: the Julia orbits of a pixel's samples run side by
-        // side ([`Tracer::primary_pixel`]).
+        self.pixels(x, y, candidates, tracer, &mut px);
+        px
+    }
+
+    /// [`Self::pixel`] for the pixels from (`x`, `y`) on that `out` (3 bytes a pixel) has
+    /// room for, all of which lie in tiles with the same `candidates`. Their samples go to the
+    /// tracer as one batch, so that the hit search and the Julia orbits of several pixels run
+    /// side by side; each pixel's samples are still summed in row order, the order of the sum.
+    fn pixels(&self, x: u32, y: u32, candidates: &[u32], tracer: &mut Tracer<'_>, out: &mut [u8]) {
+        let n = self.settings.samples;
+        let per_pixel = (n * n) as usize;
+        let step = 1.0 / n as Real;
         let projection = self.tiles.projection();
-        let rays = (0..n * n).map(|k| {
+        let count = out.len() / 3;
+        // One flat range rather than nested iterators, which did not inline (a tenth of the
+        // time went to `FlatMap::next`).
+        let rays = (0..count as u32 * n * n).map(|k| {
+            let (dx, k) = (k / (n * n), k % (n * n));
             let (i, j) = (k % n, k / n);
-            let sx = x as Real + (i as Real + 0.5) * step;
+            let sx = (x + dx) as Real + (i as Real + 0.5) * step;
             let sy = y as Real + (j as Real + 0.5) * step;
             projection.ray(sx, sy)
         });
-        tracer.primary_pixel(rays, candidates, &mut sum);
-        let mean = sum / (n * n) as Real;
-        (mean * 255.0).round().to_array().map(|c| c as u8)
+        let mut sums = [Color::ZERO; PIXEL_BATCH];
+        tracer.primary_pixels(rays, candidates, per_pixel, &mut sums[..count]);
+        for (px, sum) in out.chunks_exact_mut(3).zip(&sums) {
+            let mean = *sum / per_pixel as Real;
+            px.copy_from_slice(&(mean * 255.0).round().to_array().map(|c| c as u8));
+        }
     }
 
     /// Renders row `y` into `row` (`width * 3` bytes). Returns `false`, leaving the row partly
-    /// written, if `cancel` was raised: it is checked per pixel, so that even a 16×16 row of a
-    /// large image stops within a few milliseconds.
+    /// written, if `cancel` was raised: it is checked per run of pixels batched together (at
+    /// most [`PIXEL_BATCH`] samples), so that even a 16×16 row of a large image stops within a
+    /// few milliseconds.
     pub fn render_row(
         &self,
         y: u32,
@@ -222,11 +237,26 @@ impl<'a> Renderer<'a> {
         tracer: &mut Tracer<'_>,
         cancel: &AtomicBool,
     ) -> bool {
-        for (x, px) in row.chunks_exact_mut(3).enumerate() {
+        let n = self.settings.samples as usize;
+        let per_batch = (PIXEL_BATCH / (n * n)).max(1);
+        let width = (row.len() / 3) as u32;
+        let mut x = 0;
+        while x < width {
             if cancel.load(Ordering::Relaxed) {
                 return false;
             }
-            px.copy_from_slice(&self.pixel(x as u32, y, tracer));
+            // The run of pixels from x on whose tiles list the same objects.
+            let candidates = self.tiles.pixel_candidates(x, y);
+            let mut end = x + 1;
+            while end < width
+                && ((end - x) as usize) < per_batch
+                && self.tiles.pixel_candidates(end, y) == candidates
+            {
+                end += 1;
+            }
+            let out = &mut row[3 * x as usize..3 * end as usize];
+            self.pixels(x, y, candidates, tracer, out);
+            x = end;
         }
         true
     }

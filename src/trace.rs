@@ -270,6 +270,22 @@ impl<'a> Tracer<'a> {
         });
     }
 
+    /// [`Self::primary_pixel`] for several pixels of `per_pixel` rays each, one after the
+    /// other in `rays`, batched together: pixel k's colours are added, in order, to `sums[k]`.
+    pub fn primary_pixels(
+        &mut self,
+        rays: impl IntoIterator<Item = Ray>,
+        candidates: &[u32],
+        per_pixel: usize,
+        sums: &mut [Color],
+    ) {
+        let mut k = 0;
+        self.batches::<false>(rays, candidates, &mut |color, _, _, _, _| {
+            sums[k / per_pixel] += color.clamp(Color::ZERO, Color::ONE);
+            k += 1;
+        });
+    }
+
     /// [`Self::primary_judged`] for each of `rays`, batched as in [`Self::primary_pixel`]:
     /// calls `each(colour, pattern radius, first hit, first point, shadow answers)` for each
     /// ray in order.
