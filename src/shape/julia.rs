@@ -68,24 +68,25 @@ impl JuliaPlane {
     pub fn escape_times<const LANES: usize>(&self, starts: [(Real, Real); LANES]) -> [u32; LANES] {
         let (mut x, mut y) = (starts.map(|s| s.0), starts.map(|s| s.1));
         let r2 = self.r * self.r;
-        let mut counts = [self.max_iterations; LANES];
-        let mut running = LANES;
-        for i in 0..self.max_iterations {
+        // Branch-free across lanes, so that they fill vector registers: a lane stays alive
+        // until its first |z|² > r² and counts the iterations it was alive after that test,
+        // which is its escape count. An escaped lane goes on iterating (towards ∞, then NaN)
+        // unseen, as it is never alive again.
+        let mut alive = [true; LANES];
+        let mut counts = [0u32; LANES];
+        for _ in 0..self.max_iterations {
             for l in 0..LANES {
-                if counts[l] != self.max_iterations {
-                    continue; // escaped already
-                }
-                if x[l] * x[l] + y[l] * y[l] > r2 {
-                    counts[l] = i;
-                    running -= 1;
-                    continue;
-                }
+                // "Not escaped" is !(|z|² > r²), which a NaN |z|² (an orbit from a NaN
+                // start) passes, as in a plain loop.
+                let m2 = x[l] * x[l] + y[l] * y[l];
+                alive[l] &= m2 <= r2 || m2.is_nan();
+                counts[l] += u32::from(alive[l]);
                 (x[l], y[l]) = (
                     x[l] * x[l] - y[l] * y[l] + self.c.0,
                     2.0 * x[l] * y[l] + self.c.1,
                 );
             }
-            if running == 0 {
+            if !alive.contains(&true) {
                 break;
             }
         }
@@ -251,11 +252,21 @@ impl Shape for JuliaPlane {
         self.cell(self.escape_time(re, im))
     }
 
-    /// Four orbits at a time ([`JuliaPlane::escape_times`]).
+    /// Eight orbits at a time ([`JuliaPlane::escape_times`]), then four, then one by one.
+    /// Each orbit is a chain of dependent products: eight side by side fill four vector
+    /// registers, enough to hide the latency of each product.
     fn surfaces(&self, points: &[Vec3], base: Color, out: &mut [(Color, u32)]) {
+        let eights = points.len() / 8 * 8;
+        let (head, tail) = points.split_at(eights);
+        let (out_head, out_tail) = out.split_at_mut(eights);
+        for (p, o) in head.chunks_exact(8).zip(out_head.chunks_exact_mut(8)) {
+            let starts = std::array::from_fn(|l| self.start(p[l]));
+            let cells = self.escape_times::<8>(starts).map(|n| self.cell(n));
+            o.copy_from_slice(&cells);
+        }
         in_fours(
-            points,
-            out,
+            tail,
+            out_tail,
             |p| {
                 self.escape_times(p.map(|q| self.start(q)))
                     .map(|n| self.cell(n))
@@ -312,6 +323,18 @@ mod tests {
         }
     }
 
+    /// One orbit with an early exit, as the report writes the recurrence: the reference for
+    /// the branch-free lanes of [`JuliaPlane::escape_times`].
+    fn plain_escape_time(j: &JuliaPlane, (mut x, mut y): (Real, Real)) -> u32 {
+        for i in 0..j.max_iterations {
+            if x * x + y * y > j.r * j.r {
+                return i;
+            }
+            (x, y) = (x * x - y * y + j.c.0, 2.0 * x * y + j.c.1);
+        }
+        j.max_iterations
+    }
+
     #[test]
     fn side_by_side_orbits_and_batches_answer_as_one_at_a_time() {
         let j = julia();
@@ -328,6 +351,7 @@ mod tests {
             j.surfaces(&points[..len], Color::ONE, &mut out);
             for (p, o) in points.iter().zip(&out) {
                 assert_eq!(*o, one(*p), "batch of {len}");
+                assert_eq!(o.1, plain_escape_time(&j, j.start(*p)), "batch of {len}");
             }
             let mut judged = vec![(Color::ZERO, 0, 0.0); len];
             j.surfaces_and_radii(&points[..len], Color::ONE, &mut judged);
@@ -344,6 +368,22 @@ mod tests {
         let starts = [(1.3, 0.1), (0.0, 0.0), (0.5, 0.5), (0.1, -0.2)];
         let counts = j.escape_times(starts);
         assert_eq!(counts, starts.map(|(x, y)| j.escape_time(x, y)));
+        assert_eq!(counts, starts.map(|s| plain_escape_time(&j, s)));
+        // A NaN start never escapes, in a lane as in the plain loop.
+        let eight = [
+            starts[0],
+            starts[1],
+            (Real::NAN, 0.0),
+            starts[2],
+            starts[3],
+            (2.0, 2.0),
+            (0.3, 0.0),
+            (-0.4, 0.6),
+        ];
+        assert_eq!(
+            j.escape_times(eight),
+            eight.map(|s| plain_escape_time(&j, s))
+        );
         let spread: std::collections::HashSet<u32> = out.iter().map(|o| o.1).collect();
         assert!(
             spread.len() > 5,
