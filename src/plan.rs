@@ -254,11 +254,28 @@ impl Plan {
                 .shape
                 .intersect_each(rays, i, t_max, nearest);
         }
-        hits.extend(
-            rays.iter()
-                .zip(t_max.iter().zip(nearest.iter()))
-                .map(|(ray, (&t, &i))| (i != u32::MAX).then(|| scene.hit(ray, t, i as usize))),
-        );
+        // Each hit is written in its slot, field by field: a hit built on the stack and copied
+        // at once was read back across the seams of the stores that built it, which store
+        // forwarding cannot serve (over half of this function's time).
+        let first = hits.len();
+        hits.resize(first + rays.len(), None);
+        for (k, slot) in hits[first..].iter_mut().enumerate() {
+            let i = nearest[k];
+            if i == u32::MAX {
+                continue;
+            }
+            let (ray, t, index) = (&rays[k], t_max[k], i as usize);
+            let object = &scene.objects[index];
+            let point = ray.at(t);
+            let hit = slot.insert(Hit {
+                t,
+                point,
+                normal: Vec3::ZERO,
+                object,
+                index,
+            });
+            hit.normal = object.shape.normal(point);
+        }
     }
 
     /// The nearest object `ray` hits.
