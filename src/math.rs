@@ -71,7 +71,12 @@ const SPAWN_OFFSET: Real = 1e-4;
 /// Origins", which bounds the error per coordinate; we take one conservative bound).
 #[inline]
 pub fn spawn_offset(p: Vec3) -> Real {
-    SPAWN_OFFSET * (1.0 + p.abs().max_element())
+    // A plain comparison rather than `max_element`, whose NaN-ignoring max costs a compare and
+    // a blend per pair on the shadow path's chain; for a point with a NaN coordinate the
+    // origin is NaN either way.
+    let max = |u: Real, v: Real| if u > v { u } else { v };
+    let a = p.abs();
+    SPAWN_OFFSET * (1.0 + max(max(a.x, a.y), a.z))
 }
 
 /// The origin of a ray leaving the surface point `p` on the side the unit normal `n` faces:
