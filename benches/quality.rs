@@ -296,6 +296,7 @@ fn chart(name: &str, rows: &[Row], path: &Path) -> Result<(), Box<dyn std::error
         )?;
     chart
         .configure_mesh()
+        .x_label_formatter(&|t| log_axis_label(*t))
         .x_desc("wall time (s), median of 3 rounds")
         .y_desc("RMSE")
         .label_style(("sans-serif", 14))
@@ -433,4 +434,21 @@ fn main() {
         }
         println!("  wrote {} and {}", csv_path.display(), png_path.display());
     }
+}
+
+/// A log axis's label at `v`, or none: only 1, 2 and 5 times a power of ten are labelled (a
+/// range across a power of ten gives plotters a key point at every tenth, whose labels ran
+/// into each other), written with the digits they need (not 0.30000000000000004).
+fn log_axis_label(v: f64) -> String {
+    if v.is_nan() || v <= 0.0 {
+        return String::new();
+    }
+    let exponent = v.log10().floor();
+    let mantissa = v / 10f64.powf(exponent);
+    let nearest = mantissa.round();
+    if (mantissa - nearest).abs() > 1e-6 || ![1.0, 2.0, 5.0, 10.0].contains(&nearest) {
+        return String::new();
+    }
+    let decimals = (-exponent).max(0.0) as usize;
+    format!("{v:.decimals$}")
 }
