@@ -156,12 +156,12 @@ pub struct Tracer<'a> {
     judging: bool,
     /// Shadow answers for the primary samples being traced ([`Self::set_shadow_hint`]).
     shadow_hint: Option<ShadowHint>,
-    /// Reused by [`Self::primary_pixel`], so that a pixel allocates nothing.
+    /// Reused by every batch of primary samples, so that a pixel allocates nothing.
     scratch: PixelScratch<'a>,
 }
 
 /// Most primary samples [`Tracer::primary_pixel`] traces as one batch: a whole pixel up to
-/// 8×8.
+/// 8×8, or a run of neighbouring pixels ([`Tracer::primary_pixels`]: 16 at 2×2).
 pub const PIXEL_BATCH: usize = 64;
 
 /// The samples of one pixel between finding their hits and shading them.
