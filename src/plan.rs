@@ -254,27 +254,13 @@ impl Plan {
                 .shape
                 .intersect_each(rays, i, t_max, nearest);
         }
-        // Each hit is written in its slot, field by field: a hit built on the stack and copied
-        // at once was read back across the seams of the stores that built it, which store
-        // forwarding cannot serve (over half of this function's time).
+        // In place ([`Scene::hit_into`]), not built on the stack and copied.
         let first = hits.len();
         hits.resize(first + rays.len(), None);
         for (k, slot) in hits[first..].iter_mut().enumerate() {
-            let i = nearest[k];
-            if i == u32::MAX {
-                continue;
+            if nearest[k] != u32::MAX {
+                scene.hit_into(slot, &rays[k], t_max[k], nearest[k] as usize);
             }
-            let (ray, t, index) = (&rays[k], t_max[k], i as usize);
-            let object = &scene.objects[index];
-            let point = ray.at(t);
-            let hit = slot.insert(Hit {
-                t,
-                point,
-                normal: Vec3::ZERO,
-                object,
-                index,
-            });
-            hit.normal = object.shape.normal(point);
         }
     }
 
