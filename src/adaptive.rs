@@ -464,10 +464,11 @@ fn with_shadow_hint<R>(
     if sampler.tracer.shadow_hint().is_some() {
         return f(sampler);
     }
-    let hint = shadow_hint(corners, view.plan);
-    let before = sampler.tracer.set_shadow_hint(hint);
+    sampler
+        .tracer
+        .set_shadow_hint(shadow_hint(corners, view.plan));
     let value = f(sampler);
-    sampler.tracer.set_shadow_hint(before);
+    sampler.tracer.set_shadow_hint(None);
     value
 }
 
@@ -517,15 +518,13 @@ fn split(
     size: u32,
 ) -> Color {
     // Pattern detail finer than a finest cell at some corner (deep in a fractal): splitting
-    // step by step would only add corners, so take every cell centre at once.
-    if finer_pattern(corners, size as Real) {
+    // step by step would only add corners, so take every cell centre at once. A square of
+    // 2×2 cells is valued by its four centres either way, in the order four quarters would
+    // take them.
+    if size == 2 || finer_pattern(corners, size as Real) {
         return sampler.centres(i, j, size);
     }
     let half = size / 2;
-    if half == 1 {
-        // The four cell centres, in the order the four calls below would take them.
-        return sampler.centres(i, j, 2);
-    }
     // The corners the four quarters add, as one batch where they can be.
     sampler.corners_ahead([
         (i + half, j),

@@ -205,10 +205,9 @@ impl<'a> Tracer<'a> {
     }
 
     /// Lets the primary samples traced from now on that hit `hint.object` take the shadow
-    /// answers of `hint` instead of casting those rays (`None`: cast them all). Returns the
-    /// hint it replaces.
-    pub fn set_shadow_hint(&mut self, hint: Option<ShadowHint>) -> Option<ShadowHint> {
-        std::mem::replace(&mut self.shadow_hint, hint)
+    /// answers of `hint` instead of casting those rays (`None`: cast them all).
+    pub fn set_shadow_hint(&mut self, hint: Option<ShadowHint>) {
+        self.shadow_hint = hint;
     }
 
     /// The shadow answers primary samples are taking now.
