@@ -97,10 +97,20 @@ pub struct ShadowBits {
 }
 
 impl ShadowBits {
+    /// Light `i`'s bit; none for lights past 31.
+    #[inline]
+    fn bit(i: usize) -> u32 {
+        if i < 32 {
+            1 << i
+        } else {
+            0
+        }
+    }
+
     /// The filter of light `i` if known: one if clear, zero if blocked.
     #[inline]
     fn known(&self, i: usize) -> Option<Color> {
-        let bit = if i < 32 { 1 << i } else { 0 };
+        let bit = Self::bit(i);
         if self.clear & bit != 0 {
             Some(Color::ONE)
         } else if self.blocked & bit != 0 {
@@ -113,7 +123,7 @@ impl ShadowBits {
     /// Notes light `i`'s filter, if it is one or zero.
     #[inline]
     fn record(&mut self, i: usize, filter: Color) {
-        let bit = if i < 32 { 1 << i } else { 0 };
+        let bit = Self::bit(i);
         if filter == Color::ONE {
             self.clear |= bit;
         } else if filter == Color::ZERO {
