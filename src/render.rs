@@ -136,6 +136,12 @@ pub struct Renderer<'a> {
     adaptive: Option<Adaptive>,
 }
 
+/// A pixel's mean colour (each sample already clamped to [0, 1]) as 8-bit RGB, rounded, with
+/// no gamma: colours are shown as the report's program showed them.
+pub(crate) fn to_bytes(mean: Color) -> [u8; 3] {
+    (mean * 255.0).round().to_array().map(|c| c as u8)
+}
+
 impl<'a> Renderer<'a> {
     /// Prepares `scene` for rendering with `settings`.
     pub fn new(scene: &'a Scene, settings: RenderSettings) -> Result<Self, RenderError> {
@@ -221,8 +227,7 @@ impl<'a> Renderer<'a> {
         let mut sums = [Color::ZERO; PIXEL_BATCH];
         tracer.primary_pixels(rays, candidates, per_pixel, &mut sums[..count]);
         for (px, sum) in out.chunks_exact_mut(3).zip(&sums) {
-            let mean = *sum / per_pixel as Real;
-            px.copy_from_slice(&(mean * 255.0).round().to_array().map(|c| c as u8));
+            px.copy_from_slice(&to_bytes(*sum / per_pixel as Real));
         }
     }
 
