@@ -274,9 +274,8 @@ impl<'a> Tracer<'a> {
         candidates: &[u32],
         sum: &mut Color,
     ) {
-        self.batches::<false>(rays, candidates, &mut |color, _, _, _, _| {
-            *sum += color.clamp(Color::ZERO, Color::ONE);
-        });
+        // One pixel of any number of rays.
+        self.primary_pixels(rays, candidates, usize::MAX, std::slice::from_mut(sum));
     }
 
     /// [`Self::primary_pixel`] for several pixels of `per_pixel` rays each, one after the
