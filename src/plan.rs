@@ -16,6 +16,7 @@
 
 use crate::accel::light_buffer::LightBuffer;
 use crate::accel::{Aabb, Bvh};
+use crate::light::LightSample;
 use crate::math::{spawn_offset, Color, Ray, Real, Vec3};
 use crate::scene::{Hit, Scene};
 use crate::shape::Reentry;
@@ -307,26 +308,25 @@ impl Plan {
         filter
     }
 
-    /// [`Self::transmittance`] of the shadow ray `ray` towards light `light` at `distance`,
-    /// leaving `receiver`: only the light buffer's candidates in the ray's direction are tested.
-    /// `from_light` is that direction reversed, of any length: the receiving point minus the
-    /// light's position will do. The buffer's cell depends only on the ratios of its
-    /// components, so the lookup need not wait for the square root and the division that
-    /// normalise the ray, and the cells' margins absorb the last-bit difference from `-ray.dir`.
+    /// [`Self::transmittance`] of the shadow ray `ray` towards light `light`, which `sample`
+    /// describes, leaving `receiver`: only the light buffer's candidates in the ray's direction
+    /// are tested. The cell is found from `sample.from_light`, unnormalised: it depends only on
+    /// the ratios of its components, so the lookup need not wait for the square root and the
+    /// division that normalise the ray, and the cells' margins absorb the last-bit difference
+    /// from `-ray.dir`.
     #[inline]
-    #[allow(clippy::too_many_arguments)]
     pub fn light_transmittance(
         &self,
         scene: &Scene,
         light: usize,
         ray: &Ray,
-        from_light: Vec3,
-        distance: Real,
+        sample: &LightSample,
         receiver: Receiver,
         counts: &mut RayCounts,
     ) -> Color {
         let buffer = &self.light_buffers[light];
-        let candidates = buffer.candidates(from_light);
+        let distance = sample.distance;
+        let candidates = buffer.candidates(sample.from_light);
         if candidates.is_empty() {
             return Color::ONE; // most shadow rays: nothing is seen from the light that way
         }

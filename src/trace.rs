@@ -564,8 +564,7 @@ impl<'a> Tracer<'a> {
                     self.scene,
                     i,
                     &shadow_ray,
-                    sample.from_light,
-                    sample.distance,
+                    &sample,
                     receiver,
                     &mut self.counts,
                 )

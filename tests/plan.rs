@@ -6,7 +6,7 @@ mod common;
 
 use std::path::Path;
 use whitted::accel::screen::ScreenTiles;
-use whitted::light::Light;
+use whitted::light::{Light, LightSample};
 use whitted::math::{Ray, Real, Vec3};
 use whitted::plan::{Plan, Receiver};
 use whitted::scene::{default_scene, load_file, Scene};
@@ -177,15 +177,14 @@ fn light_buffers_hold_every_occluder() {
                     test: hit.object.shape.may_reenter(hit.normal.dot(dir)),
                 };
                 let reference = scene.transmittance(&shadow, distance);
-                let planned = plan.light_transmittance(
-                    &scene,
-                    l,
-                    &shadow,
-                    -offset,
+                let sample = LightSample {
+                    color: light.color(),
+                    to_light: dir,
                     distance,
-                    receiver,
-                    &mut counts,
-                );
+                    from_light: -offset,
+                };
+                let planned =
+                    plan.light_transmittance(&scene, l, &shadow, &sample, receiver, &mut counts);
                 assert_eq!(
                     reference, planned,
                     "{name}: light {l}, hit at {}",
