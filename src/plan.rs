@@ -327,18 +327,20 @@ impl Plan {
         let buffer = &self.light_buffers[light];
         let distance = sample.distance;
         let candidates = buffer.candidates(sample.from_light);
-        if candidates.is_empty() {
-            return Color::ONE; // most shadow rays: nothing is seen from the light that way
-        }
         if candidates.len() > LINEAR_SEARCH_MAX && self.bvh.is_some() {
             return self.transmittance(scene, ray, distance, counts);
         }
+        // Most shadow rays see nothing from the light but their receiver (whose list then
+        // holds only it), so the bounds below wait for the first candidate to be tested.
+        let mut candidates = candidates.iter().map(|&i| i as usize);
+        let Some(first) = candidates.find(|&i| i != receiver.index || receiver.test) else {
+            return Color::ONE;
+        };
         let t_max = distance - spawn_offset(ray.at(distance));
         // An object wholly farther from the light than the ray's origin cannot be in the way.
         let reach = distance + 2.0 * spawn_offset(ray.origin);
         let mut filter = Color::ONE;
-        for &i in candidates {
-            let i = i as usize;
+        for i in std::iter::once(first).chain(candidates) {
             if (i == receiver.index && !receiver.test) || buffer.min_distance(i) > reach {
                 continue;
             }
