@@ -121,7 +121,10 @@ impl CandidateGrid {
         // `as i32` saturates and maps NaN to 0; the integer clamp then keeps it in the grid.
         // (Clamping the real first and converting to usize costs several times the
         // instructions: a range check, NaN handling and an unsigned 64-bit conversion.)
-        (((v - self.origin[axis]) * self.per_unit[axis]) as i32).clamp(0, self.last[axis]) as usize
+        // `max` then `min`, not `clamp`, which checks its bounds' order and so may panic.
+        (((v - self.origin[axis]) * self.per_unit[axis]) as i32)
+            .max(0)
+            .min(self.last[axis]) as usize
     }
 
     /// The lists of every cell that the rectangle from `lo` to `hi` touches, concatenated (an
