@@ -341,7 +341,10 @@ impl Plan {
         let reach = distance + 2.0 * spawn_offset(ray.origin);
         let mut filter = Color::ONE;
         for i in std::iter::once(first).chain(candidates) {
-            if (i == receiver.index && !receiver.test) || buffer.min_distance(i) > reach {
+            if (i == receiver.index && !receiver.test)
+                || buffer.min_distance(i) > reach
+                || buffer.sheet_beside(i, ray.origin)
+            {
                 continue;
             }
             if !self.pass(scene, i, ray, t_max, &mut filter, counts) {

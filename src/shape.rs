@@ -108,6 +108,12 @@ pub trait Shape: Send + Sync + Debug {
         self.bounds().padded().corners().to_vec()
     }
 
+    /// The plane a flat sheet lies in, as a point on it and its unit normal; `None` for a
+    /// surface that is not flat (the default).
+    fn plane(&self) -> Option<(Vec3, Vec3)> {
+        None
+    }
+
     /// When a ray leaving the surface can meet it again. The default claims nothing; the plan
     /// asks once per render, and shadow rays skip the surface they start from where it says
     /// they cannot.

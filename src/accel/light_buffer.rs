@@ -7,7 +7,7 @@
 use super::footprint::{ConvexPolygon, Footprint, View};
 use super::grid::CandidateGrid;
 use crate::accel::Aabb;
-use crate::math::{Real, Vec3};
+use crate::math::{spawn_offset, Real, Vec3};
 use crate::scene::Object;
 
 /// Cells along each side of a cube face.
@@ -25,6 +25,16 @@ pub struct LightBuffer {
     outlines: Vec<Vec<Option<ConvexPolygon>>>,
     /// Per object, its least distance from the light (0 if the light is inside its box).
     min_distance: Vec<Real>,
+    /// Per object, for a flat sheet the light is clearly off: its plane, facing the light.
+    sheets: Vec<Option<Sheet>>,
+}
+
+/// The plane of a flat sheet as seen from a light: `normal · p − offset` is positive on the
+/// light's side.
+#[derive(Clone, Copy, Debug)]
+struct Sheet {
+    point: Vec3,
+    normal: Vec3,
 }
 
 /// The cube face a direction falls on (index into the faces), with the direction's components
@@ -103,12 +113,27 @@ impl LightBuffer {
                 grid
             })
             .collect();
+        let sheets = objects
+            .iter()
+            .map(|o| {
+                let (point, normal) = o.shape.plane()?;
+                // The light must be well off the plane, so that where a shadow ray from the
+                // light's side would meet the plane (past the light) is far beyond rounding.
+                let side = (position - point).dot(normal);
+                let clear = 1e3 * spawn_offset(position);
+                (side.abs() > clear).then(|| Sheet {
+                    point,
+                    normal: normal * side.signum(),
+                })
+            })
+            .collect();
         Self {
             position,
             faces,
             edges,
             outlines,
             min_distance,
+            sheets,
         }
     }
 
@@ -161,6 +186,15 @@ impl LightBuffer {
         self.min_distance[index]
     }
 
+    /// Whether object `index` is a flat sheet that a shadow ray from `origin` to the light
+    /// cannot cross: `origin` lies on the light's side of its plane by more than the spawn
+    /// offset there (far more than the rounding of that side's sign). Both ends of the ray
+    /// then lie on one side, and the sheet's own test would find the plane only past the light.
+    #[inline]
+    pub fn sheet_beside(&self, index: usize, origin: Vec3) -> bool {
+        self.sheets[index].is_some_and(|s| (origin - s.point).dot(s.normal) > spawn_offset(origin))
+    }
+
     /// The mean number of candidates per cell, over all faces.
     pub fn mean_candidates(&self) -> Real {
         self.faces.iter().map(|f| f.mean_candidates()).sum::<Real>() / 6.0
@@ -171,7 +205,7 @@ impl LightBuffer {
 mod tests {
     use super::*;
     use crate::material::Material;
-    use crate::shape::Sphere;
+    use crate::shape::{Plane, Sphere};
 
     fn boxes(objects: &[Object]) -> Vec<Aabb> {
         objects.iter().map(|o| o.shape.bounds().padded()).collect()
@@ -197,6 +231,33 @@ mod tests {
         let inside = Vec3::new(0.0995, -1.0, 0.0).normalize();
         assert_eq!(buffer.candidates(inside), &[0]);
         assert!((buffer.min_distance(0) - 9.0).abs() < 1e-6);
+    }
+
+    #[test]
+    fn a_sheet_shields_only_points_across_it_from_the_light() {
+        let floor = || {
+            let c = [(-5.0, -5.0), (5.0, -5.0), (5.0, 5.0), (-5.0, 5.0)]
+                .map(|(x, z)| Vec3::new(x, 0.0, z));
+            Object::new(Plane::new(c[0], c[1], c[2], c[3]), Material::default())
+        };
+        let objects = vec![floor()];
+        let buffer = LightBuffer::new(Vec3::new(0.0, 10.0, 0.0), &objects, &boxes(&objects), 1e-9);
+        assert!(buffer.sheet_beside(0, Vec3::new(1.0, 1.0, 1.0)));
+        assert!(buffer.sheet_beside(0, Vec3::new(100.0, 1e-6, 0.0)));
+        assert!(!buffer.sheet_beside(0, Vec3::new(1.0, -1.0, 1.0)));
+        // On the plane (or within rounding of it) the sheet's own test must decide.
+        assert!(!buffer.sheet_beside(0, Vec3::new(1.0, 0.0, 1.0)));
+        assert!(!buffer.sheet_beside(0, Vec3::new(1.0, 1e-12, 1.0)));
+        // A light in the sheet's plane: no side to trust.
+        let level = LightBuffer::new(Vec3::new(20.0, 0.0, 0.0), &objects, &boxes(&objects), 1e-9);
+        assert!(!level.sheet_beside(0, Vec3::new(1.0, 1.0, 1.0)));
+        // Not a sheet: a sphere is never skipped this way.
+        let ball = vec![Object::new(
+            Sphere::new(Vec3::ZERO, 1.0),
+            Material::default(),
+        )];
+        let buffer = LightBuffer::new(Vec3::new(0.0, 10.0, 0.0), &ball, &boxes(&ball), 1e-9);
+        assert!(!buffer.sheet_beside(0, Vec3::new(0.0, 5.0, 0.0)));
     }
 
     #[test]

@@ -218,6 +218,10 @@ impl Shape for JuliaPlane {
         self.plane.hull(viewpoint)
     }
 
+    fn plane(&self) -> Option<(Vec3, Vec3)> {
+        self.plane.plane()
+    }
+
     fn reentry(&self) -> Reentry {
         self.plane.reentry()
     }

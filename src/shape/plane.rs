@@ -118,6 +118,10 @@ impl Shape for Plane {
         self.corners.to_vec()
     }
 
+    fn plane(&self) -> Option<(Vec3, Vec3)> {
+        Some((self.corners[0], self.normal))
+    }
+
     /// A flat sheet: a ray leaving it never meets it again.
     fn reentry(&self) -> Reentry {
         Reentry::Never
