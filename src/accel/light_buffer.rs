@@ -18,7 +18,7 @@ const RESOLUTION: u32 = 32;
 pub struct LightBuffer {
     position: Vec3,
     /// Faces +x, −x, +y, −y, +z, −z.
-    faces: Vec<CandidateGrid>,
+    faces: [CandidateGrid; 6],
     /// Per face, the cells that object outlines' boundaries pass through.
     edges: Vec<CandidateGrid>,
     /// Per face and object, the outline (`None` where the object is seen everywhere).
@@ -72,47 +72,46 @@ impl LightBuffer {
         let hulls: Vec<Vec<Vec3>> = objects.iter().map(|o| o.shape.hull(position)).collect();
         let e = [Vec3::X, Vec3::Y, Vec3::Z];
         let (mut edges, mut outlines) = (Vec::new(), Vec::new());
-        let faces = (0..6)
-            .map(|face| {
-                let axis = face / 2;
-                let sign = if face % 2 == 0 { 1.0 } else { -1.0 };
-                let view = View {
-                    origin: position,
-                    axes: [e[(axis + 1) % 3], e[(axis + 2) % 3], sign * e[axis]],
-                    window: (1.0, 1.0),
-                };
-                let footprints: Vec<(u32, Footprint, Real)> = hulls
-                    .iter()
-                    .zip(&min_distance)
-                    .enumerate()
-                    .map(|(i, (hull, &distance))| {
-                        if distance <= 0.0 {
-                            return (i as u32, Footprint::Everywhere, 0.0);
-                        }
-                        // A ray origin lifted by `spawn_slack` sees the object at most
-                        // slack / distance radians off the direction from the light; a face
-                        // coordinate moves at most twice as much.
-                        let margin = 1e-9 + 4.0 * spawn_slack / distance;
-                        (i as u32, view.footprint(hull), margin)
+        // An array, so that the face index needs no bounds check.
+        let faces = std::array::from_fn(|face| {
+            let axis = face / 2;
+            let sign = if face % 2 == 0 { 1.0 } else { -1.0 };
+            let view = View {
+                origin: position,
+                axes: [e[(axis + 1) % 3], e[(axis + 2) % 3], sign * e[axis]],
+                window: (1.0, 1.0),
+            };
+            let footprints: Vec<(u32, Footprint, Real)> = hulls
+                .iter()
+                .zip(&min_distance)
+                .enumerate()
+                .map(|(i, (hull, &distance))| {
+                    if distance <= 0.0 {
+                        return (i as u32, Footprint::Everywhere, 0.0);
+                    }
+                    // A ray origin lifted by `spawn_slack` sees the object at most
+                    // slack / distance radians off the direction from the light; a face
+                    // coordinate moves at most twice as much.
+                    let margin = 1e-9 + 4.0 * spawn_slack / distance;
+                    (i as u32, view.footprint(hull), margin)
+                })
+                .collect();
+            let cell = 2.0 / RESOLUTION as Real;
+            let (origin, size) = ([-1.0, -1.0], [cell, cell]);
+            let dims = (RESOLUTION, RESOLUTION);
+            edges.push(CandidateGrid::boundaries(origin, size, dims, &footprints));
+            let grid = CandidateGrid::new(origin, size, dims, &footprints);
+            outlines.push(
+                footprints
+                    .into_iter()
+                    .map(|(_, f, _)| match f {
+                        Footprint::Polygon(p) => Some(p),
+                        Footprint::Everywhere => None,
                     })
-                    .collect();
-                let cell = 2.0 / RESOLUTION as Real;
-                let (origin, size) = ([-1.0, -1.0], [cell, cell]);
-                let dims = (RESOLUTION, RESOLUTION);
-                edges.push(CandidateGrid::boundaries(origin, size, dims, &footprints));
-                let grid = CandidateGrid::new(origin, size, dims, &footprints);
-                outlines.push(
-                    footprints
-                        .into_iter()
-                        .map(|(_, f, _)| match f {
-                            Footprint::Polygon(p) => Some(p),
-                            Footprint::Everywhere => None,
-                        })
-                        .collect(),
-                );
-                grid
-            })
-            .collect();
+                    .collect(),
+            );
+            grid
+        });
         let sheets = objects
             .iter()
             .map(|o| {
