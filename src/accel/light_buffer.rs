@@ -29,7 +29,7 @@ pub struct LightBuffer {
     sheets: Vec<Option<Sheet>>,
 }
 
-/// The plane of a flat sheet as seen from a light: `normal · p − offset` is positive on the
+/// The plane of a flat sheet as seen from a light: `(p − point) · normal` is positive on the
 /// light's side.
 #[derive(Clone, Copy, Debug)]
 struct Sheet {
