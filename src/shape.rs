@@ -114,11 +114,16 @@ pub trait Shape: Send + Sync + Debug {
         None
     }
 
-    /// When a ray leaving the surface can meet it again. The default claims nothing; the plan
-    /// asks once per render, and shadow rays skip the surface they start from where it says
-    /// they cannot.
+    /// When a ray leaving the surface can meet it again. The default knows only flat sheets
+    /// ([`Self::plane`]), which a ray leaving them never meets again, and claims nothing for
+    /// other surfaces; the plan asks once per render, and shadow rays skip the surface they
+    /// start from where it says they cannot.
     fn reentry(&self) -> Reentry {
-        Reentry::Always
+        if self.plane().is_some() {
+            Reentry::Never
+        } else {
+            Reentry::Always
+        }
     }
 
     /// Whether a ray leaving the surface, with `outward_dot_dir` the cosine between its

@@ -1,7 +1,7 @@
 //! The Julia-set plane (report section 3.7): a quad whose colour is the escape time of the Julia
 //! set z ← z² + c at the hit point.
 
-use super::{Plane, Reentry, Shape};
+use super::{Plane, Shape};
 use crate::accel::Aabb;
 use crate::math::{Color, Ray, Real, Vec3};
 use std::ops::Range;
@@ -220,10 +220,6 @@ impl Shape for JuliaPlane {
 
     fn plane(&self) -> Option<(Vec3, Vec3)> {
         self.plane.plane()
-    }
-
-    fn reentry(&self) -> Reentry {
-        self.plane.reentry()
     }
 
     /// First order: a disc of radius ρ around z₀ maps after k steps into one of radius

@@ -1,7 +1,7 @@
 //! Bounded planar quad given by four corners (the course template's `Plane`), with s,t texture
 //! coordinates and an optional two-colour checker pattern.
 
-use super::{Reentry, Shape};
+use super::Shape;
 use crate::accel::Aabb;
 use crate::math::{Color, Ray, Real, Vec3};
 use std::ops::Range;
@@ -120,11 +120,6 @@ impl Shape for Plane {
 
     fn plane(&self) -> Option<(Vec3, Vec3)> {
         Some((self.corners[0], self.normal))
-    }
-
-    /// A flat sheet: a ray leaving it never meets it again.
-    fn reentry(&self) -> Reentry {
-        Reentry::Never
     }
 
     /// The side of a checker square. A square of the image smaller than that cannot hold a
