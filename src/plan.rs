@@ -337,13 +337,14 @@ impl Plan {
             return Color::ONE;
         };
         let t_max = distance - spawn_offset(ray.at(distance));
+        let lift = spawn_offset(ray.origin);
         // An object wholly farther from the light than the ray's origin cannot be in the way.
-        let reach = distance + 2.0 * spawn_offset(ray.origin);
+        let reach = distance + 2.0 * lift;
         let mut filter = Color::ONE;
         for i in std::iter::once(first).chain(candidates) {
             if (i == receiver.index && !receiver.test)
                 || buffer.min_distance(i) > reach
-                || buffer.sheet_beside(i, ray.origin)
+                || buffer.sheet_beside(i, ray.origin, lift)
             {
                 continue;
             }

@@ -186,12 +186,13 @@ impl LightBuffer {
     }
 
     /// Whether object `index` is a flat sheet that a shadow ray from `origin` to the light
-    /// cannot cross: `origin` lies on the light's side of its plane by more than the spawn
-    /// offset there (far more than the rounding of that side's sign). Both ends of the ray
-    /// then lie on one side, and the sheet's own test would find the plane only past the light.
+    /// cannot cross: `origin` lies on the light's side of its plane by more than `lift`, its
+    /// [`spawn_offset`] (far more than the rounding of that side's sign; the caller has it
+    /// already). Both ends of the ray then lie on one side, and the sheet's own test would find
+    /// the plane only past the light.
     #[inline]
-    pub fn sheet_beside(&self, index: usize, origin: Vec3) -> bool {
-        self.sheets[index].is_some_and(|s| (origin - s.point).dot(s.normal) > spawn_offset(origin))
+    pub fn sheet_beside(&self, index: usize, origin: Vec3, lift: Real) -> bool {
+        self.sheets[index].is_some_and(|s| (origin - s.point).dot(s.normal) > lift)
     }
 
     /// The mean number of candidates per cell, over all faces.
@@ -234,6 +235,8 @@ mod tests {
 
     #[test]
     fn a_sheet_shields_only_points_across_it_from_the_light() {
+        // As the shadow loop asks: lifted by the origin's own spawn offset.
+        let beside = |b: &LightBuffer, p: Vec3| b.sheet_beside(0, p, spawn_offset(p));
         let floor = || {
             let c = [(-5.0, -5.0), (5.0, -5.0), (5.0, 5.0), (-5.0, 5.0)]
                 .map(|(x, z)| Vec3::new(x, 0.0, z));
@@ -241,22 +244,22 @@ mod tests {
         };
         let objects = vec![floor()];
         let buffer = LightBuffer::new(Vec3::new(0.0, 10.0, 0.0), &objects, &boxes(&objects), 1e-9);
-        assert!(buffer.sheet_beside(0, Vec3::new(1.0, 1.0, 1.0)));
-        assert!(buffer.sheet_beside(0, Vec3::new(100.0, 1e-6, 0.0)));
-        assert!(!buffer.sheet_beside(0, Vec3::new(1.0, -1.0, 1.0)));
+        assert!(beside(&buffer, Vec3::new(1.0, 1.0, 1.0)));
+        assert!(beside(&buffer, Vec3::new(100.0, 1e-6, 0.0)));
+        assert!(!beside(&buffer, Vec3::new(1.0, -1.0, 1.0)));
         // On the plane (or within rounding of it) the sheet's own test must decide.
-        assert!(!buffer.sheet_beside(0, Vec3::new(1.0, 0.0, 1.0)));
-        assert!(!buffer.sheet_beside(0, Vec3::new(1.0, 1e-12, 1.0)));
+        assert!(!beside(&buffer, Vec3::new(1.0, 0.0, 1.0)));
+        assert!(!beside(&buffer, Vec3::new(1.0, 1e-12, 1.0)));
         // A light in the sheet's plane: no side to trust.
         let level = LightBuffer::new(Vec3::new(20.0, 0.0, 0.0), &objects, &boxes(&objects), 1e-9);
-        assert!(!level.sheet_beside(0, Vec3::new(1.0, 1.0, 1.0)));
+        assert!(!beside(&level, Vec3::new(1.0, 1.0, 1.0)));
         // Not a sheet: a sphere is never skipped this way.
         let ball = vec![Object::new(
             Sphere::new(Vec3::ZERO, 1.0),
             Material::default(),
         )];
         let buffer = LightBuffer::new(Vec3::new(0.0, 10.0, 0.0), &ball, &boxes(&ball), 1e-9);
-        assert!(!buffer.sheet_beside(0, Vec3::new(0.0, 5.0, 0.0)));
+        assert!(!beside(&buffer, Vec3::new(0.0, 5.0, 0.0)));
     }
 
     #[test]
