@@ -93,6 +93,13 @@ impl JuliaPlane {
         counts
     }
 
+    /// The colours and escape counts at `LANES` points, their orbits side by side
+    /// ([`Self::escape_times`]).
+    fn cells<const LANES: usize>(&self, points: [Vec3; LANES]) -> [(Color, u32); LANES] {
+        self.escape_times(points.map(|p| self.start(p)))
+            .map(|n| self.cell(n))
+    }
+
     /// The point of the complex plane that surface point `p` maps to.
     fn start(&self, p: Vec3) -> (Real, Real) {
         let (s, t) = self.plane.st(p);
@@ -165,22 +172,34 @@ impl JuliaPlane {
     }
 }
 
-/// `out[k] = one(points[k])` for every point, four at a time through `four` (whose lanes answer
-/// as `one` does, only side by side), the one to three left over one by one.
+/// `out[k] = one(points[k])` for every point, `N` at a time through `many` (whose lanes answer
+/// as `one` does, only side by side); the points left over (fewer than `N`) go to `rest`.
+fn in_lanes<T: Copy, const N: usize>(
+    points: &[Vec3],
+    out: &mut [T],
+    many: impl Fn([Vec3; N]) -> [T; N],
+    rest: impl FnOnce(&[Vec3], &mut [T]),
+) {
+    let mut groups = points.chunks_exact(N);
+    let mut outs = out.chunks_exact_mut(N);
+    for (p, o) in (&mut groups).zip(&mut outs) {
+        o.copy_from_slice(&many(std::array::from_fn(|l| p[l])));
+    }
+    rest(groups.remainder(), outs.into_remainder());
+}
+
+/// [`in_lanes`] four at a time, the one to three left over one by one.
 fn in_fours<T: Copy>(
     points: &[Vec3],
     out: &mut [T],
     four: impl Fn([Vec3; 4]) -> [T; 4],
     one: impl Fn(Vec3) -> T,
 ) {
-    let mut groups = points.chunks_exact(4);
-    let mut outs = out.chunks_exact_mut(4);
-    for (p, o) in (&mut groups).zip(&mut outs) {
-        o.copy_from_slice(&four([p[0], p[1], p[2], p[3]]));
-    }
-    for (p, o) in groups.remainder().iter().zip(outs.into_remainder()) {
-        *o = one(*p);
-    }
+    in_lanes(points, out, four, |points, out| {
+        for (p, o) in points.iter().zip(out) {
+            *o = one(*p);
+        }
+    });
 }
 
 /// Points that never escape: near-black.
@@ -256,22 +275,11 @@ impl Shape for JuliaPlane {
     /// Each orbit is a chain of dependent products: eight side by side fill four vector
     /// registers, enough to hide the latency of each product.
     fn surfaces(&self, points: &[Vec3], base: Color, out: &mut [(Color, u32)]) {
-        let eights = points.len() / 8 * 8;
-        let (head, tail) = points.split_at(eights);
-        let (out_head, out_tail) = out.split_at_mut(eights);
-        for (p, o) in head.chunks_exact(8).zip(out_head.chunks_exact_mut(8)) {
-            let starts = std::array::from_fn(|l| self.start(p[l]));
-            let cells = self.escape_times::<8>(starts).map(|n| self.cell(n));
-            o.copy_from_slice(&cells);
-        }
-        in_fours(
-            tail,
-            out_tail,
-            |p| {
-                self.escape_times(p.map(|q| self.start(q)))
-                    .map(|n| self.cell(n))
-            },
-            |p| self.surface(p, base),
+        in_lanes(
+            points,
+            out,
+            |p| self.cells::<8>(p),
+            |points, out| in_fours(points, out, |p| self.cells(p), |p| self.surface(p, base)),
         );
     }
 }
