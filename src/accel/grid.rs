@@ -118,10 +118,10 @@ impl CandidateGrid {
     /// The column (`axis` 0) or row (1) of window coordinate `v`, clamped to the grid.
     #[inline]
     fn cell(&self, v: Real, axis: usize) -> usize {
-        // `as i32` saturates and maps NaN to 0; the integer clamp then keeps it in the grid.
-        // (Clamping the real first and converting to usize costs several times the
-        // instructions: a range check, NaN handling and an unsigned 64-bit conversion.)
-        // `max` then `min`, not `clamp`, which checks its bounds' order and so may panic.
+        // `as i32` saturates and maps NaN to 0; `max` then `min` keep it in the grid (not
+        // `clamp`, which checks its bounds' order and so carries a panic branch). Clamping the
+        // real first and converting to usize costs several times the instructions: a range
+        // check, NaN handling and an unsigned 64-bit conversion.
         (((v - self.origin[axis]) * self.per_unit[axis]) as i32)
             .max(0)
             .min(self.last[axis]) as usize
