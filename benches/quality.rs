@@ -21,6 +21,7 @@ mod common;
 use plotters::prelude::*;
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
+use whitted::math::Real;
 use whitted::metrics::{compare, split_error, ErrorSplit, ImageError};
 use whitted::render::{Image, RenderSettings, RenderStats, Renderer};
 use whitted::scene::{parse, Scene};
@@ -32,7 +33,7 @@ const SCENES: [(&str, &str); 3] = [
 ];
 
 const UNIFORM: [u32; 6] = [1, 2, 3, 4, 6, 8];
-const ADAPTIVE_THRESHOLDS: [f64; 5] = [0.005, 0.01, 0.02, 0.05, 0.2];
+const ADAPTIVE_THRESHOLDS: [Real; 5] = [0.005, 0.01, 0.02, 0.05, 0.2];
 const ADAPTIVE_FINEST: [u32; 6] = [2, 3, 4, 5, 8, 10];
 const RUNS: usize = 3;
 
@@ -76,7 +77,7 @@ fn settings(n: u32) -> RenderSettings {
     }
 }
 
-fn render(scene: &Scene, n: u32, adaptive: Option<f64>) -> (Image, RenderStats) {
+fn render(scene: &Scene, n: u32, adaptive: Option<Real>) -> (Image, RenderStats) {
     let mut renderer = Renderer::new(scene, settings(n)).expect("settings");
     if let Some(t) = adaptive {
         renderer = renderer.adaptive(t);
@@ -125,7 +126,7 @@ fn measure(
     name: &str,
     scene: &Scene,
     reference: &Image,
-    configs: &[(u32, Option<f64>)],
+    configs: &[(u32, Option<Real>)],
     mut inspect: impl FnMut(&Row, &Image),
 ) -> Vec<Row> {
     let mut rows = Vec::new();
@@ -380,7 +381,7 @@ fn main() {
         let scene = parse(text, name).expect("example scenes are valid");
         println!("== {name}, {0}x{0}", side());
         let reference = reference(name, text, &scene);
-        let mut configs: Vec<(u32, Option<f64>)> = UNIFORM.iter().map(|&n| (n, None)).collect();
+        let mut configs: Vec<(u32, Option<Real>)> = UNIFORM.iter().map(|&n| (n, None)).collect();
         for finest in ADAPTIVE_FINEST {
             configs.extend(ADAPTIVE_THRESHOLDS.iter().map(|&t| (finest, Some(t))));
         }

@@ -3,7 +3,7 @@
 
 use whitted::light::Light;
 use whitted::material::Material;
-use whitted::math::{Color, Ray, Vec3};
+use whitted::math::{consts, Color, Ray, Real, Vec3};
 use whitted::scene::{Fog, Object, Scene};
 use whitted::shape::{Plane, Sphere};
 use whitted::trace::Tracer;
@@ -25,7 +25,7 @@ fn floor() -> Object {
 }
 
 /// A ray straight down onto the floor at (x, 0, z).
-fn down_at(x: f64, z: f64) -> Ray {
+fn down_at(x: Real, z: Real) -> Ray {
     Ray::new(Vec3::new(x, 10.0, z), -Vec3::Y)
 }
 
@@ -102,7 +102,7 @@ fn two_lights_add_and_each_casts_its_own_shadow() {
     let ray = Ray::new(Vec3::new(0.0, 0.5, 10.0), Vec3::new(0.0, -0.5, -10.0));
     let c = Tracer::new(&s).trace(&ray, 1);
     // The overhead light is blocked; the other arrives at 45°.
-    let lambert = 0.5 * std::f64::consts::FRAC_1_SQRT_2;
+    let lambert = 0.5 * consts::FRAC_1_SQRT_2;
     assert_close(c, Color::splat(0.2 + lambert));
 }
 

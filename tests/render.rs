@@ -105,7 +105,7 @@ fn adaptive_image(
     scene: &Scene,
     size: u32,
     finest: u32,
-    threshold: f64,
+    threshold: Real,
     threads: usize,
 ) -> whitted::render::Image {
     whitted::render::Renderer::new(scene, settings(size, size, finest, threads))

@@ -108,7 +108,7 @@ impl Shape for Cube {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::math::consts::FRAC_PI_4;
+    use crate::math::consts::{FRAC_PI_4, SQRT_2};
 
     const ALL: Range<Real> = 0.0..Real::INFINITY;
 
@@ -164,7 +164,7 @@ mod tests {
         let c = Cube::new(Vec3::new(0.0, 0.0, -10.0), Vec3::ONE, FRAC_PI_4);
         let ray = Ray::new(Vec3::ZERO, -Vec3::Z);
         let t = c.intersect(&ray, ALL).unwrap();
-        assert!((t - (10.0 - 2f64.sqrt())).abs() < 1e-12, "t = {t}");
+        assert!((t - (10.0 - SQRT_2)).abs() < 1e-12, "t = {t}");
         // Slightly to the right the face normal is a 45° diagonal, unit length, facing the ray.
         let ray = Ray::new(Vec3::new(0.2, 0.0, 0.0), -Vec3::Z);
         let n = c.normal(ray.at(c.intersect(&ray, ALL).unwrap()));
