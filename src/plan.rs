@@ -54,6 +54,14 @@ pub struct Receiver {
     pub test: bool,
 }
 
+impl Receiver {
+    /// Whether a shadow ray leaving this receiver skips object `i` untested.
+    #[inline]
+    fn skips(&self, i: usize) -> bool {
+        i == self.index && !self.test
+    }
+}
+
 /// Half an 8-bit step: a contribution below it cannot change a pixel by a full step.
 const NEGLIGIBLE: Real = 0.5 / 255.0;
 
@@ -333,7 +341,7 @@ impl Plan {
         // Most shadow rays see nothing from the light but their receiver (whose list then
         // holds only it), so the bounds below wait for the first candidate to be tested.
         let mut candidates = candidates.iter().map(|&i| i as usize);
-        let Some(first) = candidates.find(|&i| i != receiver.index || receiver.test) else {
+        let Some(first) = candidates.find(|&i| !receiver.skips(i)) else {
             return Color::ONE;
         };
         let t_max = distance - spawn_offset(ray.at(distance));
@@ -342,7 +350,7 @@ impl Plan {
         let reach = distance + 2.0 * lift;
         let mut filter = Color::ONE;
         for i in std::iter::once(first).chain(candidates) {
-            if (i == receiver.index && !receiver.test)
+            if receiver.skips(i)
                 || buffer.min_distance(i) > reach
                 || buffer.sheet_beside(i, ray.origin, lift)
             {
