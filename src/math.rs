@@ -55,6 +55,14 @@ impl Ray {
     pub fn at(&self, t: Real) -> Vec3 {
         self.origin + t * self.dir
     }
+
+    /// Where a shadow ray towards a light at distance `t` stops: short of it by the
+    /// [`spawn_offset`] of the point there, the lift a ray leaving that point would get, so
+    /// that a surface at the light's own position does not count as in its way.
+    #[inline]
+    pub fn short_of(&self, t: Real) -> Real {
+        t - spawn_offset(self.at(t))
+    }
 }
 
 /// Relative size of the offset that lifts a spawned ray off its surface: about 4.5·10⁶ ulps of

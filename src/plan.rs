@@ -307,7 +307,7 @@ impl Plan {
         distance: Real,
         counts: &mut RayCounts,
     ) -> Color {
-        let t_max = distance - spawn_offset(ray.at(distance));
+        let t_max = ray.short_of(distance);
         let mut filter = Color::ONE;
         self.candidates(scene, ray, t_max, |i, t| {
             self.pass(scene, i, ray, t_max, &mut filter, counts)
@@ -344,7 +344,7 @@ impl Plan {
         let Some(first) = candidates.find(|&i| !receiver.skips(i)) else {
             return Color::ONE;
         };
-        let t_max = distance - spawn_offset(ray.at(distance));
+        let t_max = ray.short_of(distance);
         let lift = spawn_offset(ray.origin);
         // An object wholly farther from the light than the ray's origin cannot be in the way.
         let reach = distance + 2.0 * lift;

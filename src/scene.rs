@@ -13,7 +13,7 @@ pub const DEFAULT_SCENE_RON: &str = include_str!("../assets/scenes/default.ron")
 use crate::camera::Camera;
 use crate::light::Light;
 use crate::material::Material;
-use crate::math::{spawn_offset, spawn_ray, Color, Ray, Real, Vec3};
+use crate::math::{spawn_ray, Color, Ray, Real, Vec3};
 use crate::shape::Shape;
 
 /// Name the built-in scene goes by in messages.
@@ -219,7 +219,7 @@ impl Scene {
     /// objects are (report 3.3; each object tints once however many times the ray crosses it),
     /// and white when nothing is. The ray stops just short of the light.
     pub fn transmittance(&self, ray: &Ray, distance: Real) -> Color {
-        let t_max = distance - spawn_offset(ray.at(distance));
+        let t_max = ray.short_of(distance);
         let mut filter = Color::ONE;
         for object in &self.objects {
             if object.shape.occludes(ray, t_max) {
