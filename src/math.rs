@@ -194,14 +194,14 @@ mod tests {
 
     #[test]
     fn refract_obeys_snell_and_detects_total_internal_reflection() {
-        let theta_i: Real = 30.0_f64.to_radians() as Real;
+        let theta_i = Real::to_radians(30.0);
         let d = Vec3::new(theta_i.sin(), -theta_i.cos(), 0.0);
         let t = refract(d, Vec3::Y, 1.0 / 1.5).unwrap();
         let sin_t = t.x / t.length();
         assert!((theta_i.sin() - 1.5 * sin_t).abs() < 1e-12);
         assert!((t.length() - 1.0).abs() < 1e-12);
         // From glass to air beyond the critical angle (41.8°) nothing is transmitted.
-        let steep: Real = 60.0_f64.to_radians() as Real;
+        let steep = Real::to_radians(60.0);
         let d = Vec3::new(steep.sin(), -steep.cos(), 0.0);
         assert_eq!(refract(d, Vec3::Y, 1.5), None);
         // Head-on rays pass undeviated.
