@@ -228,7 +228,7 @@ pub(crate) fn render_band(
             };
             buffers.spent[x as usize] = 1 + (tracer.counts.primary - before) as u32;
             let px = &mut buffers.row[x as usize * 3..x as usize * 3 + 3];
-            px.copy_from_slice(&crate::render::to_bytes(value));
+            px.copy_from_slice(&crate::image::to_bytes(value));
         }
         on_row(y, &buffers.row, &buffers.spent);
     }

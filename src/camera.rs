@@ -1,6 +1,5 @@
 //! The pinhole camera that turns image positions into primary rays.
 
-use crate::accel::footprint::View;
 use crate::math::{Ray, Real, Vec3};
 
 /// A pinhole camera. Pixels are square: `fov_y_deg` spans the image height, and the width
@@ -77,20 +76,15 @@ impl Projection {
         Ray::new(self.eye, self.top_left + x * self.step_x + y * self.step_y)
     }
 
-    /// The view whose projected coordinates are image positions relative to the centre of a
-    /// `width`×`height` image: a point appears at (x − width/2, y − height/2).
-    pub fn view(&self, width: u32, height: u32) -> View {
-        // ray(x, y) = eye + s·(top_left + x·step_x + y·step_y) with s its depth along
-        // `forward`, and the steps orthogonal to it, so x = (d·step_x / |step_x|²) / s + width/2.
-        View {
-            origin: self.eye,
-            axes: [
-                self.step_x / self.step_x.length_squared(),
-                self.step_y / self.step_y.length_squared(),
-                self.forward,
-            ],
-            window: (0.5 * width as Real, 0.5 * height as Real),
-        }
+    /// Unit view direction.
+    pub fn forward(&self) -> Vec3 {
+        self.forward
+    }
+
+    /// The view-plane steps, at unit distance along [`Self::forward`], of one pixel to the right
+    /// and one pixel down.
+    pub fn pixel_steps(&self) -> (Vec3, Vec3) {
+        (self.step_x, self.step_y)
     }
 }
 
@@ -109,21 +103,6 @@ mod tests {
         let bottom_right = p.ray(1000.0, 1000.0).dir;
         let at_plane = bottom_right * (-40.0 / bottom_right.z);
         assert!((at_plane - Vec3::new(10.0, -10.0, -40.0)).length() < 1e-9);
-    }
-
-    #[test]
-    fn the_view_projects_points_to_their_pixels() {
-        let p = Camera::default().projection(1000, 500);
-        let view = p.view(1000, 500);
-        let point = p.ray(123.25, 321.5).at(77.0);
-        let d = point - view.origin;
-        let (a, b, c) = (
-            d.dot(view.axes[0]),
-            d.dot(view.axes[1]),
-            d.dot(view.axes[2]),
-        );
-        assert!((a / c + 500.0 - 123.25).abs() < 1e-9);
-        assert!((b / c + 250.0 - 321.5).abs() < 1e-9);
     }
 
     #[test]

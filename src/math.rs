@@ -1,10 +1,14 @@
 //! Numeric building blocks shared by every module: the vector and colour types, rays,
-//! reflection and Snell refraction, and a numerically stable quadratic solver.
+//! reflection and Snell refraction, a numerically stable quadratic solver, and bounding boxes.
 //!
 //! All geometry is in [`Real`]: `f64` by default, `f32` with the `f32` cargo feature, which exists
 //! to measure what single precision would cost in accuracy and gain in speed
 //! (docs/accuracy.md). The default scene spans hundreds of units, and double precision keeps hit
 //! points on their surfaces without per-shape epsilon tuning.
+
+mod aabb;
+
+pub use aabb::Aabb;
 
 use std::ops::Range;
 

@@ -15,12 +15,13 @@
 //!   no longer move an 8-bit pixel.
 
 use crate::accel::light_buffer::LightBuffer;
-use crate::accel::{Aabb, Bvh};
+use crate::accel::Bvh;
 use crate::light::LightSample;
+use crate::math::Aabb;
 use crate::math::{spawn_offset, Color, Ray, Real, Vec3};
 use crate::scene::{Hit, Scene};
 use crate::shape::Reentry;
-use crate::trace::RayCounts;
+use crate::stats::RayCounts;
 
 /// Scenes with at most this many objects are searched object by object. Measured on the default
 /// scene (8 objects, 600x600, 2x2, 1 thread, median of 5): the hierarchy cut the shape tests per

@@ -8,10 +8,13 @@
 use crate::accel::screen::ScreenTiles;
 use crate::adaptive::{self, Adaptive};
 use crate::camera::Camera;
+use crate::image::to_bytes;
+pub use crate::image::{Image, SampleMap};
 use crate::math::{Color, Real};
 use crate::plan::Plan;
 use crate::scene::Scene;
-use crate::trace::{RayCounts, Tracer, PIXEL_BATCH};
+use crate::stats::RayCounts;
+use crate::trace::{Tracer, PIXEL_BATCH};
 use std::sync::atomic::{AtomicBool, AtomicU32, Ordering};
 use std::sync::Mutex;
 use std::time::Instant;
@@ -37,52 +40,6 @@ impl Default for RenderSettings {
             height: 1000,
             samples: 2,
             threads: 0,
-        }
-    }
-}
-
-/// An 8-bit RGB image, rows top to bottom.
-#[derive(Clone, Debug, PartialEq, Eq)]
-pub struct Image {
-    /// Width in pixels.
-    pub width: u32,
-    /// Height in pixels.
-    pub height: u32,
-    /// `width * height * 3` bytes, R, G, B per pixel.
-    pub pixels: Vec<u8>,
-}
-
-/// How many primary samples each pixel of a render took, rows top to bottom: N² everywhere for
-/// uniform N×N; for adaptive sampling, one for the pixel's share of the corners it shares with
-/// its neighbours plus whatever its refinement traced, so that flat pixels show 1 and edges,
-/// shadows and fine patterns show where the samples went.
-#[derive(Clone, Debug, PartialEq, Eq)]
-pub struct SampleMap {
-    /// Width in pixels.
-    pub width: u32,
-    /// Height in pixels.
-    pub height: u32,
-    /// `width * height` counts.
-    pub samples: Vec<u32>,
-}
-
-impl SampleMap {
-    /// The most samples any pixel took (0 for an empty map).
-    pub fn max(&self) -> u32 {
-        self.samples.iter().copied().max().unwrap_or(0)
-    }
-
-    /// The map as a grey image: black for no samples, white for [`Self::max`], linear between.
-    pub fn to_image(&self) -> Image {
-        let max = self.max().max(1) as f64;
-        Image {
-            width: self.width,
-            height: self.height,
-            pixels: self
-                .samples
-                .iter()
-                .flat_map(|&n| [(n as f64 / max * 255.0).round() as u8; 3])
-                .collect(),
         }
     }
 }
@@ -134,12 +91,6 @@ pub struct Renderer<'a> {
     settings: RenderSettings,
     /// Adaptive sampling with `settings.samples` as the finest grid, instead of uniform N×N.
     adaptive: Option<Adaptive>,
-}
-
-/// A pixel's mean colour (each sample already clamped to [0, 1]) as 8-bit RGB, rounded, with
-/// no gamma: colours are shown as the report's program showed them.
-pub(crate) fn to_bytes(mean: Color) -> [u8; 3] {
-    (mean * 255.0).round().to_array().map(|c| c as u8)
 }
 
 impl<'a> Renderer<'a> {

@@ -16,7 +16,7 @@ pub use julia::JuliaPlane;
 pub use plane::{Checker, Plane};
 pub use sphere::Sphere;
 
-use crate::accel::Aabb;
+use crate::math::Aabb;
 use crate::math::{Color, Ray, Real, Vec3};
 use std::fmt::Debug;
 use std::ops::Range;

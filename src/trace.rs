@@ -6,49 +6,7 @@ use crate::plan::{Plan, Receiver};
 use crate::scene::{Hit, Scene};
 use std::borrow::Cow;
 
-/// How many rays of each kind a render cast, and what the plan saved. Each worker keeps its own
-/// and they are summed at the end, so counting costs no synchronisation.
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, serde::Serialize)]
-pub struct RayCounts {
-    /// Rays from the camera.
-    pub primary: u64,
-    /// Rays towards lights.
-    pub shadow: u64,
-    /// Mirror-reflected rays.
-    pub reflected: u64,
-    /// Rays through transparent or refractive objects (inside and out).
-    pub refracted: u64,
-    /// Ray–shape tests (the bounding-box tests that avoid most of them are not counted).
-    pub intersection_tests: u64,
-    /// Shadow rays not cast: the light is behind the surface or outside a spotlight's cone.
-    pub shadow_rays_skipped: u64,
-    /// Reflected and transmitted rays not cast because their weight could no longer change
-    /// the pixel.
-    pub rays_cut: u64,
-    /// Shadow rays of primary samples not cast because adaptive sampling knew their answer
-    /// from the corners of the square the sample lies in ([`ShadowHint`]).
-    pub shadow_rays_reused: u64,
-}
-
-impl RayCounts {
-    /// All rays.
-    pub fn total(&self) -> u64 {
-        self.primary + self.shadow + self.reflected + self.refracted
-    }
-}
-
-impl std::ops::AddAssign for RayCounts {
-    fn add_assign(&mut self, o: Self) {
-        self.primary += o.primary;
-        self.shadow += o.shadow;
-        self.reflected += o.reflected;
-        self.refracted += o.refracted;
-        self.intersection_tests += o.intersection_tests;
-        self.shadow_rays_skipped += o.shadow_rays_skipped;
-        self.rays_cut += o.rays_cut;
-        self.shadow_rays_reused += o.shadow_rays_reused;
-    }
-}
+pub use crate::stats::RayCounts;
 
 /// `r_dot_v` to the power `shininess`, the Phong highlight. Shininess is nearly always a whole
 /// number, and then squaring (six products for 50) is several times cheaper than `powf`'s

@@ -8,6 +8,7 @@
 //! object's outline is the 2D hull of its projected hull points, once the hull is clipped to
 //! the part in front of the view.
 
+use crate::camera::Projection;
 use crate::math::{Real, Vec3};
 
 /// A perspective view from a point.
@@ -32,6 +33,23 @@ pub enum Footprint {
 }
 
 impl View {
+    /// The view of `projection` whose projected coordinates are image positions relative to the
+    /// centre of a `width`×`height` image: a point appears at (x − width/2, y − height/2).
+    pub fn of_image(projection: &Projection, width: u32, height: u32) -> Self {
+        // ray(x, y) = eye + s·(top_left + x·step_x + y·step_y) with s its depth along
+        // `forward`, and the steps orthogonal to it, so x = (d·step_x / |step_x|²) / s + width/2.
+        let (step_x, step_y) = projection.pixel_steps();
+        Self {
+            origin: projection.eye(),
+            axes: [
+                step_x / step_x.length_squared(),
+                step_y / step_y.length_squared(),
+                projection.forward(),
+            ],
+            window: (0.5 * width as Real, 0.5 * height as Real),
+        }
+    }
+
     /// The footprint of an object whose every visible point lies on a line from the origin
     /// through the convex hull of `hull` (see [`crate::shape::Shape::hull`]).
     ///
@@ -232,6 +250,21 @@ impl ConvexPolygon {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn the_view_projects_points_to_their_pixels() {
+        let p = crate::camera::Camera::default().projection(1000, 500);
+        let view = View::of_image(&p, 1000, 500);
+        let point = p.ray(123.25, 321.5).at(77.0);
+        let d = point - view.origin;
+        let (a, b, c) = (
+            d.dot(view.axes[0]),
+            d.dot(view.axes[1]),
+            d.dot(view.axes[2]),
+        );
+        assert!((a / c + 500.0 - 123.25).abs() < 1e-9);
+        assert!((b / c + 250.0 - 321.5).abs() < 1e-9);
+    }
 
     fn square() -> ConvexPolygon {
         ConvexPolygon::hull(&[[0.0, 0.0], [1.0, 0.0], [1.0, 1.0], [0.0, 1.0], [0.5, 0.5]])

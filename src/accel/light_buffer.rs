@@ -6,7 +6,7 @@
 
 use super::footprint::{ConvexPolygon, Footprint, View};
 use super::grid::CandidateGrid;
-use crate::accel::Aabb;
+use crate::math::Aabb;
 use crate::math::{spawn_offset, Real, Vec3};
 use crate::scene::Object;
 

@@ -3,7 +3,7 @@
 //! speed-up of Weghorst, Hooper and Greenberg, "Improved Computational Methods for Ray
 //! Tracing", ACM TOG 3(1), 1984, with outlines in place of their item buffer).
 
-use super::footprint::{ConvexPolygon, Footprint};
+use super::footprint::{ConvexPolygon, Footprint, View};
 use super::grid::CandidateGrid;
 use crate::camera::Projection;
 use crate::math::{Ray, Real};
@@ -33,7 +33,7 @@ pub struct ScreenTiles {
 impl ScreenTiles {
     /// The tiles of a `width`×`height` image seen through `projection`.
     pub fn new(objects: &[Object], projection: Projection, (width, height): (u32, u32)) -> Self {
-        let view = projection.view(width, height);
+        let view = View::of_image(&projection, width, height);
         let footprints: Vec<(u32, Footprint, Real)> = objects
             .iter()
             .enumerate()

@@ -1,7 +1,7 @@
 //! Upright cone with an open base (report section 3.1).
 
 use super::{Reentry, Shape};
-use crate::accel::Aabb;
+use crate::math::Aabb;
 use crate::math::{first_root, solve_quadratic, Ray, Real, Vec3};
 use std::ops::Range;
 

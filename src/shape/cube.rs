@@ -1,7 +1,7 @@
 //! Box with faces aligned to its own axes, optionally rotated about the world y axis.
 
 use super::{Reentry, Shape};
-use crate::accel::Aabb;
+use crate::math::Aabb;
 use crate::math::{Ray, Real, Vec3};
 use std::ops::Range;
 

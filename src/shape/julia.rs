@@ -2,7 +2,7 @@
 //! set z ← z² + c at the hit point.
 
 use super::{Plane, Shape};
-use crate::accel::Aabb;
+use crate::math::Aabb;
 use crate::math::{Color, Ray, Real, Vec3};
 use std::ops::Range;
 

@@ -2,7 +2,7 @@
 //! coordinates and an optional two-colour checker pattern.
 
 use super::Shape;
-use crate::accel::Aabb;
+use crate::math::Aabb;
 use crate::math::{Color, Ray, Real, Vec3};
 use std::ops::Range;
 

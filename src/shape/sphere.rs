@@ -1,7 +1,7 @@
 //! Sphere given by centre and radius.
 
 use super::{Reentry, Shape};
-use crate::accel::Aabb;
+use crate::math::Aabb;
 use crate::math::{Ray, Real, Vec3};
 use std::ops::Range;
 
