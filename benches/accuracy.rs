@@ -15,6 +15,8 @@ use whitted::math::{spawn_offset, spawn_ray, Ray, Real, Vec3};
 use whitted::render::{render_image, Image, RenderSettings};
 use whitted::scene::default_scene;
 use whitted::shape::{Shape, Sphere};
+use whitted::stats::RayCounts;
+use whitted::visibility::{Linear, Visibility};
 
 const PRECISION: &str = if cfg!(feature = "f32") { "f32" } else { "f64" };
 
@@ -34,7 +36,7 @@ fn self_hits() {
         for y in 0..h {
             for x in 0..w {
                 let ray = projection.ray(x as Real + 0.5, y as Real + 0.5);
-                let Some(hit) = scene.nearest_hit(&ray) else {
+                let Some(hit) = Linear.nearest_hit(&scene, &ray, &mut RayCounts::default()) else {
                     continue;
                 };
                 let n = hit.normal_facing(ray.dir);

@@ -17,9 +17,9 @@ use criterion::{Criterion, Throughput};
 use std::hint::black_box;
 use std::process::Command;
 use std::time::{Duration, Instant};
+use whitted::accel::Plan;
 use whitted::light::Light;
 use whitted::math::{Ray, Real, Vec3};
-use whitted::plan::Plan;
 use whitted::render::{RenderSettings, Renderer};
 use whitted::scene::{default_scene, Scene};
 use whitted::shape::{Cone, Cube, JuliaPlane, Plane, Shape, Sphere};
@@ -331,10 +331,10 @@ fn micro(c: &mut Criterion) {
     let mut group = c.benchmark_group("shade");
     group.throughput(Throughput::Elements(rays.len() as u64));
     group.bench_function("default scene primary ray, full trace", |b| {
-        let mut tracer = Tracer::with_plan(&scene, &plan);
+        let mut tracer = Tracer::new(&scene, &plan);
         b.iter(|| {
             rays.iter()
-                .map(|r| tracer.primary(black_box(r)).x)
+                .map(|r| tracer.trace(black_box(r)).x)
                 .sum::<Real>()
         })
     });

@@ -7,6 +7,8 @@ mod bvh;
 pub mod footprint;
 pub mod grid;
 pub mod light_buffer;
+mod plan;
 pub mod screen;
 
 pub use bvh::Bvh;
+pub use plan::Plan;

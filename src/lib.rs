@@ -12,7 +12,6 @@
 #![warn(missing_docs)]
 
 pub mod accel;
-pub mod adaptive;
 pub mod camera;
 pub mod cli;
 pub mod image;
@@ -23,11 +22,12 @@ pub mod math;
 pub mod metrics;
 pub mod orbit;
 pub mod output;
-pub mod plan;
 pub mod progress;
 pub mod render;
+pub mod sample;
 pub mod scene;
 pub mod shape;
 pub mod stats;
 pub mod trace;
+pub mod visibility;
 pub mod window;

@@ -1,20 +1,18 @@
-//! Sampling and rendering: N×N supersampling of each pixel (report 3.6) or adaptive sampling
-//! ([`crate::adaptive`]), rows traced in parallel
-//! and handed to a consumer as they finish (the window, the PNG writer, the tests).
+//! Rendering: the rows of an image traced in parallel, each sampled uniformly (report 3.6) or
+//! adaptively ([`crate::sample`]), and handed to a consumer as they finish (the window, the PNG
+//! writer, the tests).
 //!
-//! The output is deterministic: every pixel is computed from its own fixed sample grid by a pure
+//! The output is deterministic: every pixel is computed from its own fixed samples by a pure
 //! function of the scene, so any thread count and any run give the same bytes.
 
-use crate::accel::screen::ScreenTiles;
-use crate::adaptive::{self, Adaptive};
+use crate::accel::Plan;
 use crate::camera::Camera;
-use crate::image::to_bytes;
 pub use crate::image::{Image, SampleMap};
-use crate::math::{Color, Real};
-use crate::plan::Plan;
+use crate::math::Real;
+use crate::sample::adaptive::{self, Refinement};
+use crate::sample::{Adaptive, Eye, Primaries, Uniform};
 use crate::scene::Scene;
 use crate::stats::RayCounts;
-use crate::trace::{Tracer, PIXEL_BATCH};
 use std::sync::atomic::{AtomicBool, AtomicU32, Ordering};
 use std::sync::Mutex;
 use std::time::Instant;
@@ -86,8 +84,8 @@ pub enum RenderError {
 /// A scene prepared for rendering at one size and sampling rate.
 pub struct Renderer<'a> {
     scene: &'a Scene,
-    /// The camera's projection for this image size, with the candidates of each screen tile.
-    tiles: ScreenTiles,
+    /// The camera prepared for this image size.
+    eye: Eye,
     settings: RenderSettings,
     /// Adaptive sampling with `settings.samples` as the finest grid, instead of uniform N×N.
     adaptive: Option<Adaptive>,
@@ -115,11 +113,7 @@ impl<'a> Renderer<'a> {
         }
         Ok(Self {
             scene,
-            tiles: ScreenTiles::new(
-                &scene.objects,
-                camera.projection(settings.width, settings.height),
-                (settings.width, settings.height),
-            ),
+            eye: Eye::new(scene, camera, (settings.width, settings.height)),
             settings,
             adaptive: None,
         })
@@ -129,10 +123,7 @@ impl<'a> Renderer<'a> {
     /// difference between a pixel's first samples that still counts as flat, and N of the
     /// settings is the finest grid a pixel may reach.
     pub fn adaptive(mut self, threshold: Real) -> Self {
-        self.adaptive = Some(Adaptive {
-            threshold,
-            finest: self.settings.samples,
-        });
+        self.adaptive = Some(Adaptive { threshold });
         self
     }
 
@@ -144,77 +135,6 @@ impl<'a> Renderer<'a> {
     /// The settings this renderer was made with.
     pub fn settings(&self) -> RenderSettings {
         self.settings
-    }
-
-    /// The 8-bit colour of pixel (`x`, `y`): the mean of its N×N samples, each clamped to [0, 1]
-    /// first so that an over-bright highlight cannot bleed into its neighbours. No gamma is
-    /// applied: colours are shown as the report's program showed them.
-    pub fn pixel(&self, x: u32, y: u32, tracer: &mut Tracer<'_>) -> [u8; 3] {
-        let mut px = [0; 3];
-        let candidates = self.tiles.pixel_candidates(x, y);
-        self.pixels(x, y, candidates, tracer, &mut px);
-        px
-    }
-
-    /// [`Self::pixel`] for the pixels from (`x`, `y`) on that `out` (3 bytes a pixel) has
-    /// room for, all of which lie in tiles with the same `candidates`. Their samples go to the
-    /// tracer as one batch, so that the hit search and the Julia orbits of several pixels run
-    /// side by side; each pixel's samples are still summed in row order, the order of the sum.
-    fn pixels(&self, x: u32, y: u32, candidates: &[u32], tracer: &mut Tracer<'_>, out: &mut [u8]) {
-        let n = self.settings.samples;
-        let per_pixel = (n * n) as usize;
-        let step = 1.0 / n as Real;
-        let projection = self.tiles.projection();
-        let count = out.len() / 3;
-        // One flat range rather than nested iterators, which did not inline (a tenth of the
-        // time went to `FlatMap::next`).
-        let rays = (0..count as u32 * n * n).map(|k| {
-            let (dx, k) = (k / (n * n), k % (n * n));
-            let (i, j) = (k % n, k / n);
-            let sx = (x + dx) as Real + (i as Real + 0.5) * step;
-            let sy = y as Real + (j as Real + 0.5) * step;
-            projection.ray(sx, sy)
-        });
-        let mut sums = [Color::ZERO; PIXEL_BATCH];
-        tracer.primary_pixels(rays, candidates, per_pixel, &mut sums[..count]);
-        for (px, sum) in out.chunks_exact_mut(3).zip(&sums) {
-            px.copy_from_slice(&to_bytes(*sum / per_pixel as Real));
-        }
-    }
-
-    /// Renders row `y` into `row` (`width * 3` bytes). Returns `false`, leaving the row partly
-    /// written, if `cancel` was raised: it is checked per run of pixels batched together (at
-    /// most [`PIXEL_BATCH`] samples), so that even a 16×16 row of a large image stops within a
-    /// few milliseconds.
-    pub fn render_row(
-        &self,
-        y: u32,
-        row: &mut [u8],
-        tracer: &mut Tracer<'_>,
-        cancel: &AtomicBool,
-    ) -> bool {
-        let n = self.settings.samples as usize;
-        let per_batch = (PIXEL_BATCH / (n * n)).max(1);
-        let width = (row.len() / 3) as u32;
-        let mut x = 0;
-        while x < width {
-            if cancel.load(Ordering::Relaxed) {
-                return false;
-            }
-            // The run of pixels from x on whose tiles list the same objects.
-            let candidates = self.tiles.pixel_candidates(x, y);
-            let mut end = x + 1;
-            while end < width
-                && ((end - x) as usize) < per_batch
-                && self.tiles.pixel_candidates(end, y) == candidates
-            {
-                end += 1;
-            }
-            let out = &mut row[3 * x as usize..3 * end as usize];
-            self.pixels(x, y, candidates, tracer, out);
-            x = end;
-        }
-        true
     }
 
     /// Renders every row on the worker threads and calls `on_row(y, bytes)` as each finishes.
@@ -248,47 +168,50 @@ impl<'a> Renderer<'a> {
         let totals = Mutex::new(RayCounts::default());
         let (width, height) = (self.settings.width, self.settings.height);
         let plan = Plan::new(self.scene);
-        let shadows_only_others =
-            plan.shadows_only_others(self.scene, self.tiles.projection().eye());
+        let shadows_only_others = plan.shadows_only_others(self.scene, self.eye.projection().eye());
+        let n = self.settings.samples;
+        let refinement = self.adaptive.map(|adaptive| Refinement {
+            adaptive,
+            finest: n,
+            eye: &self.eye,
+            plan: &plan,
+            shadows_only_others: &shadows_only_others,
+            size: (width, height),
+        });
         pool.broadcast(|_| {
-            let mut tracer = Tracer::with_plan(self.scene, &plan);
-            if let Some(adaptive) = &self.adaptive {
+            let mut primaries = Primaries::new(self.scene, &plan);
+            if let Some(refinement) = &refinement {
                 // Bands of rows, claimed in order, so that corner rows are shared.
-                let mut buffers = adaptive::Buffers::new(width, adaptive.finest);
+                let mut buffers = adaptive::Buffers::new(width, n);
                 loop {
                     let y0 = next_row.fetch_add(adaptive::BAND, Ordering::Relaxed);
-                    if y0 >= height {
-                        break;
-                    }
-                    if !adaptive::render_band(
-                        adaptive,
-                        &self.tiles,
-                        &plan,
-                        &shadows_only_others,
-                        &mut tracer,
-                        (width, height),
-                        y0,
-                        &mut buffers,
-                        cancel,
-                        &on_row,
-                    ) {
+                    if y0 >= height
+                        || !refinement.render_band(
+                            &mut primaries,
+                            y0,
+                            &mut buffers,
+                            cancel,
+                            &on_row,
+                        )
+                    {
                         break;
                     }
                 }
-                *totals.lock().unwrap_or_else(|e| e.into_inner()) += tracer.counts;
-                return;
-            }
-            let mut row = vec![0u8; width as usize * 3];
-            let n = self.settings.samples;
-            let spent = vec![n * n; width as usize];
-            loop {
-                let y = next_row.fetch_add(1, Ordering::Relaxed);
-                if y >= height || !self.render_row(y, &mut row, &mut tracer, cancel) {
-                    break;
+            } else {
+                let uniform = Uniform { n };
+                let mut row = vec![0u8; width as usize * 3];
+                let spent = vec![n * n; width as usize];
+                loop {
+                    let y = next_row.fetch_add(1, Ordering::Relaxed);
+                    if y >= height
+                        || !uniform.render_row(&self.eye, y, &mut row, &mut primaries, cancel)
+                    {
+                        break;
+                    }
+                    on_row(y, &row, &spent);
                 }
-                on_row(y, &row, &spent);
             }
-            *totals.lock().unwrap_or_else(|e| e.into_inner()) += tracer.counts;
+            *totals.lock().unwrap_or_else(|e| e.into_inner()) += *primaries.counts();
         });
         if cancel.load(Ordering::Relaxed) {
             return Err(RenderError::Cancelled);
@@ -307,10 +230,10 @@ impl<'a> Renderer<'a> {
     /// calling thread, for measurements such as the quality benchmark's.
     pub fn pattern_limited_pixels(&self) -> Vec<bool> {
         let plan = Plan::new(self.scene);
-        let mut tracer = Tracer::with_plan(self.scene, &plan);
+        let mut primaries = Primaries::new(self.scene, &plan);
         adaptive::pattern_limited(
-            &self.tiles,
-            &mut tracer,
+            &self.eye,
+            &mut primaries,
             (self.settings.width, self.settings.height),
         )
     }

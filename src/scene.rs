@@ -1,5 +1,5 @@
 //! The scene: objects (a shape joined with a material), lights, fog, camera and the global
-//! settings of a render, plus the ray queries the tracer asks of them.
+//! settings of a render, and the hit record of a ray meeting one of its objects.
 
 mod file;
 
@@ -156,23 +156,9 @@ impl Hit<'_> {
 }
 
 impl Scene {
-    /// The nearest object `ray` hits, if any, testing every object in turn: the reference the
-    /// renderer's hierarchy ([`crate::plan::Plan`]) is checked against.
-    pub fn nearest_hit(&self, ray: &Ray) -> Option<Hit<'_>> {
-        let mut nearest = None;
-        let mut t_max = Real::INFINITY;
-        for (i, object) in self.objects.iter().enumerate() {
-            if let Some(t) = object.shape.intersect(ray, 0.0..t_max) {
-                t_max = t;
-                nearest = Some((t, i));
-            }
-        }
-        nearest.map(|(t, i)| self.hit(ray, t, i))
-    }
-
     /// The hit of `ray` at `t` on object `index`, by value, for a caller that uses it at once
     /// ([`Self::hit_into`] fills a slot that is read later; writing this one through a slot
-    /// and copying it out cost 4–12% of a render in the stall that function avoids).
+    /// and copying it out would stall on the store forwarding that function avoids).
     #[inline]
     pub fn hit(&self, ray: &Ray, t: Real, index: usize) -> Hit<'_> {
         let object = &self.objects[index];
@@ -209,29 +195,5 @@ impl Scene {
         });
         hit.normal = object.shape.normal(point);
         hit
-    }
-
-    /// The plain, object-by-object form of [`crate::plan::Plan::transmittance`], which the
-    /// renderer uses and `tests/plan.rs` checks against this one.
-    ///
-    /// How much light gets from the light at `distance` along `ray` back to its origin: zero
-    /// when an opaque object is in the way, the product of their filters when only transparent
-    /// objects are (report 3.3; each object tints once however many times the ray crosses it),
-    /// and white when nothing is. The ray stops just short of the light.
-    pub fn transmittance(&self, ray: &Ray, distance: Real) -> Color {
-        let t_max = ray.short_of(distance);
-        let mut filter = Color::ONE;
-        for object in &self.objects {
-            if object.shape.occludes(ray, t_max) {
-                if !object.material.transmits() {
-                    return Color::ZERO;
-                }
-                filter *= object.material.shadow_filter();
-                if filter == Color::ZERO {
-                    return filter;
-                }
-            }
-        }
-        filter
     }
 }

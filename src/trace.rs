@@ -1,10 +1,15 @@
-//! The recursive Whitted `trace`: Phong lighting from every light with tinted shadows,
-//! reflection, transparency, Snell refraction through objects, and fog with the vignette.
+//! The recursive Whitted `trace` (the report's `main.c`): Phong lighting from every light with
+//! shadows tinted by transparent objects (3.3, 3.4, 3.5), mirror reflection, transparency and
+//! Snell refraction through solids (3.2), and linear fog with the vignette (3.8).
+//!
+//! The algorithm asks the scene only two questions, through [`Visibility`]: what a ray hits
+//! first, and how much of a light reaches a point. How those are answered fast
+//! ([`crate::accel`]) and where primary rays come from ([`crate::sample`]) are not its concern.
 
+use crate::light::LightSample;
 use crate::math::{reflect, refract, spawn_origin, spawn_ray, Color, Ray, Real, Vec3};
-use crate::plan::{Plan, Receiver};
 use crate::scene::{Hit, Scene};
-use std::borrow::Cow;
+use crate::visibility::Visibility;
 
 pub use crate::stats::RayCounts;
 
@@ -32,426 +37,198 @@ fn highlight(r_dot_v: Real, shininess: Real) -> Real {
 /// given up as trapped (its light is then lost, never amplified).
 const MAX_INTERNAL_BOUNCES: u32 = 8;
 
-/// What the last primary ray met first: adaptive sampling compares these between samples to
-/// find edges that colour alone can miss.
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
-pub struct FirstHit {
-    /// 1 + the index of the object hit, 0 for a miss.
-    pub object: u32,
-    /// Bit i set: light i reached the hit point (lights beyond the 32nd share bit 31).
-    pub lit: u32,
-    /// The pattern cell at the hit point ([`crate::shape::Shape::surface`]).
-    pub pattern: u32,
+/// Half an 8-bit step: a contribution below it cannot change a pixel by a full step.
+const NEGLIGIBLE: Real = 0.5 / 255.0;
+
+/// Decides whether a secondary ray is worth casting, from a bound on the colour any ray of the
+/// scene can bring back.
+#[derive(Clone, Copy, Debug)]
+pub struct Cutoff {
+    /// An upper bound on the colour any ray can bring back, per unit of weight.
+    max_radiance: Real,
 }
 
-/// What the shadow rays of the last primary sample found, for lights 0 to 31 (later lights
-/// are never handed on).
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
-pub struct ShadowBits {
-    /// Bit i set: light i's shadow ray met nothing on its way (its filter was exactly one).
-    pub clear: u32,
-    /// Bit i set: light i's shadow ray was stopped (its filter was zero).
-    pub blocked: u32,
-}
-
-impl ShadowBits {
-    /// Light `i`'s bit; none for lights past 31.
-    #[inline]
-    fn bit(i: usize) -> u32 {
-        if i < 32 {
-            1 << i
-        } else {
-            0
+impl Cutoff {
+    /// The cut-off for `scene`: local shading is at most ambient + Σ lights · (diffuse +
+    /// specular) per unit of colour (patterns stay within [0, 1]); the background and fog
+    /// colours bound the misses.
+    pub fn new(scene: &Scene) -> Self {
+        let light_sum: Real = scene.lights.iter().map(|l| l.color().max_element()).sum();
+        let local = scene
+            .objects
+            .iter()
+            .map(|o| {
+                let m = &o.material;
+                let color = m.color.max_element().max(1.0);
+                m.ambient * scene.ambient.max_element() * color
+                    + light_sum * (m.diffuse * color + m.specular)
+            })
+            .fold(0.0, Real::max);
+        let misses = scene.background.max_element().max(
+            scene
+                .fog
+                .as_ref()
+                .map_or(0.0, |fog| fog.color.max_element()),
+        );
+        Self {
+            max_radiance: local.max(misses),
         }
     }
 
-    /// The filter of light `i` if known: one if clear, zero if blocked.
+    /// Whether a ray whose colour will be scaled by `weight`, with `levels` of recursion below
+    /// it, could still change the pixel. Each level adds at most `max_radiance` per unit weight
+    /// (reflection and transmission shares are at most the weight they are given).
     #[inline]
-    fn known(&self, i: usize) -> Option<Color> {
-        let bit = Self::bit(i);
-        if self.clear & bit != 0 {
-            Some(Color::ONE)
-        } else if self.blocked & bit != 0 {
-            Some(Color::ZERO)
-        } else {
-            None
-        }
-    }
-
-    /// Notes light `i`'s filter, if it is one or zero.
-    #[inline]
-    fn record(&mut self, i: usize, filter: Color) {
-        let bit = Self::bit(i);
-        if filter == Color::ONE {
-            self.clear |= bit;
-        } else if filter == Color::ZERO {
-            self.blocked |= bit;
-        }
+    pub fn matters(&self, weight: Real, levels: u32) -> bool {
+        weight * self.max_radiance * (levels + 1) as Real >= NEGLIGIBLE
     }
 }
 
-/// Shadow answers known in advance for primary samples that hit one object: adaptive sampling
-/// sets it inside a square whose corners lie on one flat sheet and agree about a light, with
-/// no object's outline from that light between them (Haines and Greenberg's shadow cache,
-/// 1986, at the scale of a square). A sample inside hits the sheet within the quad of the
-/// corners' hit points, whose outline seen from the light is the convex hull of theirs, which
-/// no occluder's outline crosses: its shadow ray meets what theirs met.
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
-pub struct ShadowHint {
-    /// 1 + the index of the object; samples that hit another object cast their rays.
-    pub object: u32,
-    /// The lights whose answer is known.
-    pub bits: ShadowBits,
+/// What a primary sample knows of its shadow rays before casting them, and what it keeps of
+/// them: the hook through which adaptive sampling reuses the shadow answers of a square's
+/// corners and records a corner's own ([`crate::sample`]). Secondary rays use [`Unrecorded`].
+pub trait ShadowLog {
+    /// The filter of light `light` at the point, if it is known without casting its ray.
+    fn known(&self, light: usize) -> Option<Color>;
+    /// Light `light` faces the point and `filter` of it gets through.
+    fn record(&mut self, light: usize, filter: Color);
 }
 
-/// Traces rays through one scene, counting them.
-pub struct Tracer<'a> {
+/// Shadow rays cast and nothing kept: the plain path.
+#[derive(Clone, Copy, Debug, Default)]
+pub struct Unrecorded;
+
+impl ShadowLog for Unrecorded {
+    #[inline(always)]
+    fn known(&self, _light: usize) -> Option<Color> {
+        None
+    }
+    #[inline(always)]
+    fn record(&mut self, _light: usize, _filter: Color) {}
+}
+
+/// Traces rays through one scene, asking `V` what they meet, and counts them.
+pub struct Tracer<'a, V: ?Sized> {
     scene: &'a Scene,
-    plan: Cow<'a, Plan>,
+    visibility: &'a V,
+    cutoff: Cutoff,
     /// Rays cast so far by this tracer.
     pub counts: RayCounts,
-    /// What the last primary ray met first.
-    pub first_hit: FirstHit,
-    /// Where the last primary ray met it (NaN after a miss, so that no stale point from an
-    /// earlier sample, which would depend on the order samples ran in, can leak into a
-    /// decision).
-    pub first_point: Vec3,
-    /// What the shadow rays of the last judged primary sample found ([`Self::primary_judged`],
-    /// [`Self::primary_judged_batch`]; other samples leave it empty, so that the plain path
-    /// does not pay for it).
-    pub shadows: ShadowBits,
-    /// Whether the samples being traced are judged ones, which record [`Self::shadows`].
-    judging: bool,
-    /// Shadow answers for the primary samples being traced ([`Self::set_shadow_hint`]).
-    shadow_hint: Option<ShadowHint>,
-    /// Reused by every batch of primary samples, so that a pixel allocates nothing.
-    scratch: PixelScratch<'a>,
 }
 
-/// Most primary samples [`Tracer::primary_pixel`] traces as one batch: a whole pixel up to
-/// 8×8, or a run of neighbouring pixels ([`Tracer::primary_pixels`]: 16 at 2×2).
-pub const PIXEL_BATCH: usize = 64;
-
-/// The samples of one pixel between finding their hits and shading them.
-#[derive(Default)]
-struct PixelScratch<'a> {
-    rays: Vec<Ray>,
-    hits: Vec<Option<Hit<'a>>>,
-    surfaces: Vec<Option<(Color, u32)>>,
-    points: Vec<Vec3>,
-    members: Vec<usize>,
-    found: Vec<(Color, u32)>,
-    found_judged: Vec<(Color, u32, Real)>,
-    radii: Vec<Real>,
-    t_max: Vec<Real>,
-    nearest: Vec<u32>,
-}
-
-impl<'a> Tracer<'a> {
-    /// A tracer over `scene` with its own plan and zeroed counters.
-    pub fn new(scene: &'a Scene) -> Self {
-        Self::with_cow(scene, Cow::Owned(Plan::new(scene)))
-    }
-
-    /// A tracer over `scene` sharing a `plan` made for it (one per render, for all workers).
-    pub fn with_plan(scene: &'a Scene, plan: &'a Plan) -> Self {
-        Self::with_cow(scene, Cow::Borrowed(plan))
-    }
-
-    fn with_cow(scene: &'a Scene, plan: Cow<'a, Plan>) -> Self {
+impl<'a, V: Visibility + ?Sized> Tracer<'a, V> {
+    /// A tracer over `scene` whose rays `visibility` answers, with zeroed counters.
+    pub fn new(scene: &'a Scene, visibility: &'a V) -> Self {
         Self {
             scene,
-            plan,
+            visibility,
+            cutoff: Cutoff::new(scene),
             counts: RayCounts::default(),
-            first_hit: FirstHit::default(),
-            first_point: Vec3::NAN,
-            shadows: ShadowBits::default(),
-            judging: false,
-            shadow_hint: None,
-            scratch: PixelScratch::default(),
         }
     }
 
-    /// Lets the primary samples traced from now on that hit `hint.object` take the shadow
-    /// answers of `hint` instead of casting those rays (`None`: cast them all).
-    pub fn set_shadow_hint(&mut self, hint: Option<ShadowHint>) {
-        self.shadow_hint = hint;
+    /// The scene traced.
+    pub fn scene(&self) -> &'a Scene {
+        self.scene
     }
 
-    /// The shadow answers primary samples are taking now.
-    pub fn shadow_hint(&self) -> Option<ShadowHint> {
-        self.shadow_hint
+    /// What answers this tracer's ray queries.
+    pub fn visibility(&self) -> &'a V {
+        self.visibility
     }
 
-    /// The colour seen along a primary ray from the eye, fog included.
-    pub fn primary(&mut self, ray: &Ray) -> Color {
-        self.start_primary();
-        self.trace(ray, 0)
-    }
-
-    /// Counts a primary ray and forgets what the last one met.
-    fn start_primary(&mut self) {
+    /// The colour seen along the primary ray `ray` from the eye, fog included (the report's
+    /// `trace(ray, 0)`).
+    pub fn trace(&mut self, ray: &Ray) -> Color {
         self.counts.primary += 1;
-        self.first_hit = FirstHit::default();
-        self.first_point = Vec3::NAN;
-        self.shadows = ShadowBits::default();
+        self.trace_path(ray, Path::EYE)
     }
 
-    /// [`Self::primary`] for a ray from the eye that can only hit objects among `candidates`
-    /// (in object order): the list of its screen tile ([`crate::accel::screen`]).
-    pub fn primary_among(&mut self, ray: &Ray, candidates: &[u32]) -> Color {
-        self.start_primary();
+    /// The colour of a primary `ray` whose nearest hit, `hit`, is already known, with the
+    /// surface there if that is known too ([`crate::shape::Shape::surface`]): what
+    /// [`Self::trace`] returns for the ray, for callers that find the hits of many primary
+    /// rays together. `log` answers and records the shadow rays of the hit point.
+    #[inline]
+    pub fn shade_primary(
+        &mut self,
+        ray: &Ray,
+        hit: Option<&Hit<'a>>,
+        surface: Option<&(Color, u32)>,
+        log: &mut impl ShadowLog,
+    ) -> Color {
+        self.counts.primary += 1;
+        self.follow(ray, hit, Path::EYE, surface, log)
+    }
+
+    /// The colour along `ray`, the next segment of `path`.
+    fn trace_path(&mut self, ray: &Ray, path: Path) -> Color {
         let hit = self
-            .plan
-            .nearest_among(self.scene, ray, candidates, &mut self.counts);
-        self.follow(ray, hit.as_ref(), 0, 0.0, 1.0, None)
+            .visibility
+            .nearest_hit(self.scene, ray, &mut self.counts);
+        self.follow(ray, hit.as_ref(), path, None, &mut Unrecorded)
     }
 
-    /// [`Self::primary_among`], and also the pattern radius at the hit
-    /// ([`crate::shape::Shape::pattern_radius`]; infinite for a miss), computed with the
-    /// surface in one go ([`crate::shape::Shape::surface_and_radius`]): for the samples that
-    /// adaptive sampling judges.
-    pub fn primary_judged(&mut self, ray: &Ray, candidates: &[u32]) -> (Color, Real) {
-        let mut seen = (Color::ZERO, Real::NAN);
-        self.primary_judged_batch([*ray], candidates, |color, radius, _, _, _| {
-            seen = (color, radius)
-        });
-        seen
-    }
-
-    /// Adds to `sum`, in order, the colours (each clamped to [0, 1]) seen along the primary
-    /// `rays` of one pixel, which can only hit objects among `candidates`: the same as
-    /// [`Self::primary_among`] for each ray in turn, but, [`PIXEL_BATCH`] rays at a time, the
-    /// hits are found first, so that the surfaces of the samples on one object are computed
-    /// together ([`Shape::surfaces`]: side by side Julia orbits).
-    ///
-    /// [`Shape::surfaces`]: crate::shape::Shape::surfaces
-    pub fn primary_pixel(
-        &mut self,
-        rays: impl IntoIterator<Item = Ray>,
-        candidates: &[u32],
-        sum: &mut Color,
-    ) {
-        // One pixel of any number of rays.
-        self.primary_pixels(rays, candidates, usize::MAX, std::slice::from_mut(sum));
-    }
-
-    /// [`Self::primary_pixel`] for several pixels of `per_pixel` rays each, one after the
-    /// other in `rays`, batched together: pixel k's colours are added, in order, to `sums[k]`.
-    pub fn primary_pixels(
-        &mut self,
-        rays: impl IntoIterator<Item = Ray>,
-        candidates: &[u32],
-        per_pixel: usize,
-        sums: &mut [Color],
-    ) {
-        let mut k = 0;
-        self.batches::<false>(rays, candidates, &mut |color, _, _, _, _| {
-            sums[k / per_pixel] += color.clamp(Color::ZERO, Color::ONE);
-            k += 1;
-        });
-    }
-
-    /// [`Self::primary_judged`] for each of `rays`, batched as in [`Self::primary_pixel`]:
-    /// calls `each(colour, pattern radius, first hit, first point, shadow answers)` for each
-    /// ray in order.
-    pub fn primary_judged_batch(
-        &mut self,
-        rays: impl IntoIterator<Item = Ray>,
-        candidates: &[u32],
-        mut each: impl FnMut(Color, Real, FirstHit, Vec3, ShadowBits),
-    ) {
-        self.batches::<true>(rays, candidates, &mut each);
-    }
-
-    /// Traces `rays` [`PIXEL_BATCH`] at a time, with pattern radii if `JUDGED` (a constant, so
-    /// that the plain path carries none of the judged one).
-    fn batches<const JUDGED: bool>(
-        &mut self,
-        rays: impl IntoIterator<Item = Ray>,
-        candidates: &[u32],
-        each: &mut impl FnMut(Color, Real, FirstHit, Vec3, ShadowBits),
-    ) {
-        let mut scratch = std::mem::take(&mut self.scratch);
-        let mut rays = rays.into_iter().peekable();
-        self.judging = JUDGED;
-        while rays.peek().is_some() {
-            scratch.rays.clear();
-            scratch.rays.extend(rays.by_ref().take(PIXEL_BATCH));
-            self.batch::<JUDGED>(&mut scratch, candidates, each);
-        }
-        self.judging = false;
-        self.scratch = scratch;
-    }
-
-    /// One batch: the hits of the rays in `scratch`, then the surfaces (and pattern radii if
-    /// `JUDGED`) of the samples on each object together, then each sample's shading in order.
-    fn batch<const JUDGED: bool>(
-        &mut self,
-        scratch: &mut PixelScratch<'a>,
-        candidates: &[u32],
-        each: &mut impl FnMut(Color, Real, FirstHit, Vec3, ShadowBits),
-    ) {
-        scratch.hits.clear();
-        self.plan.nearest_among_each(
-            self.scene,
-            &scratch.rays,
-            candidates,
-            &mut self.counts,
-            &mut scratch.t_max,
-            &mut scratch.nearest,
-            &mut scratch.hits,
-        );
-        let count = scratch.rays.len();
-        scratch.surfaces.clear();
-        scratch.surfaces.resize(count, None);
-        // Misses have no pattern: nothing can hide between them.
-        scratch.radii.clear();
-        if JUDGED {
-            scratch.radii.resize(count, Real::INFINITY);
-        }
-        for first in 0..count {
-            let Some(hit) = &scratch.hits[first] else {
-                continue;
-            };
-            if scratch.surfaces[first].is_some() {
-                continue;
-            }
-            // Every sample from here on that hit the same object.
-            scratch.members.clear();
-            scratch.points.clear();
-            for (k, other) in scratch.hits.iter().enumerate().skip(first) {
-                if let Some(o) = other.as_ref().filter(|o| o.index == hit.index) {
-                    scratch.members.push(k);
-                    scratch.points.push(o.point);
-                }
-            }
-            let (shape, base) = (&hit.object.shape, hit.object.material.color);
-            if JUDGED {
-                scratch.found_judged.clear();
-                scratch
-                    .found_judged
-                    .resize(scratch.points.len(), (Color::ZERO, 0, 0.0));
-                shape.surfaces_and_radii(&scratch.points, base, &mut scratch.found_judged);
-                for (&k, &(color, cell, radius)) in
-                    scratch.members.iter().zip(&scratch.found_judged)
-                {
-                    scratch.surfaces[k] = Some((color, cell));
-                    scratch.radii[k] = radius;
-                }
-            } else {
-                scratch.found.clear();
-                scratch.found.resize(scratch.points.len(), (Color::ZERO, 0));
-                shape.surfaces(&scratch.points, base, &mut scratch.found);
-                for (&k, &surface) in scratch.members.iter().zip(&scratch.found) {
-                    scratch.surfaces[k] = Some(surface);
-                }
-            }
-        }
-        for k in 0..count {
-            self.start_primary();
-            // Read in place: copies of the ray and hit to the stack were read back across the
-            // seams of the 16-byte stores that made them, which store forwarding cannot serve
-            // (an eighth of the render's time stalled there).
-            let (ray, hit) = (&scratch.rays[k], scratch.hits[k].as_ref());
-            let color = self.follow(ray, hit, 0, 0.0, 1.0, scratch.surfaces[k].as_ref());
-            let radius = if JUDGED { scratch.radii[k] } else { Real::NAN };
-            each(
-                color,
-                radius,
-                self.first_hit,
-                self.first_point,
-                self.shadows,
-            );
-        }
-    }
-
-    /// The colour seen along `ray` at recursion `depth` (0 for primary rays), as if it started
-    /// at the eye.
-    pub fn trace(&mut self, ray: &Ray, depth: u32) -> Color {
-        self.trace_path(ray, depth, 0.0, 1.0)
-    }
-
-    /// `trace` for a ray whose path from the eye so far has fog-weighted length `travelled` and
-    /// whose colour will count with `weight` in the pixel.
-    ///
-    /// Fog belongs to the path, not to the first hit (report 3.8 measures from the eye; we
-    /// measure along the whole path): each surface's own shading is fogged by the length of the
-    /// path that reaches it, so an object seen through clear glass or in a mirror is fogged by
-    /// how far the light really travelled, and an index-1 sphere is invisible.
-    fn trace_path(&mut self, ray: &Ray, depth: u32, travelled: Real, weight: Real) -> Color {
-        let hit = self.plan.nearest_hit(self.scene, ray, &mut self.counts);
-        self.follow(ray, hit.as_ref(), depth, travelled, weight, None)
-    }
-
-    /// The colour along `ray`, which meets `hit` first, whose [`Shape::surface`] is `surface`
-    /// if already known.
-    ///
-    /// [`Shape::surface`]: crate::shape::Shape::surface
+    /// The colour along `ray`, which meets `hit` first: the background or fog for a miss.
+    #[inline]
     fn follow(
         &mut self,
         ray: &Ray,
         hit: Option<&Hit<'a>>,
-        depth: u32,
-        travelled: Real,
-        weight: Real,
+        path: Path,
         surface: Option<&(Color, u32)>,
+        log: &mut impl ShadowLog,
     ) -> Color {
         let scene = self.scene;
         let Some(hit) = hit else {
             // A miss is infinitely far: behind the fog, if there is one.
             return scene.fog.as_ref().map_or(scene.background, |fog| fog.color);
         };
-        let travelled = match &scene.fog {
-            Some(fog) => travelled + fog.weighted_length(hit.point - ray.origin),
-            None => travelled,
+        let path = match &scene.fog {
+            Some(fog) => path.along(fog.weighted_length(hit.point - ray.origin)),
+            None => path,
         };
-        if depth == 0 {
-            self.first_hit.object = hit.index as u32 + 1;
-            self.first_point = hit.point;
-        }
-        self.shade(ray, hit, depth, travelled, weight, surface)
+        let m = &hit.object.material;
+        let (base, _) = surface
+            .copied()
+            .unwrap_or_else(|| hit.object.shape.surface(hit.point, m.color));
+        self.shade(ray, hit, base, path, log)
     }
 
+    /// The colour at `hit`, whose surface colour is `base`: its own light, fogged by the path
+    /// that reaches it, plus what it transmits and reflects.
     fn shade(
         &mut self,
         ray: &Ray,
         hit: &Hit<'_>,
-        depth: u32,
-        travelled: Real,
-        weight: Real,
-        surface: Option<&(Color, u32)>,
+        base: Color,
+        path: Path,
+        log: &mut impl ShadowLog,
     ) -> Color {
         let m = &hit.object.material;
-        let (base, pattern) = surface
-            .copied()
-            .unwrap_or_else(|| hit.object.shape.surface(hit.point, m.color));
-        if depth == 0 {
-            self.first_hit.pattern = pattern;
-        }
         // Light the side the ray sees: the inside of an open cone, the back of a quad.
         let n = hit.normal_facing(ray.dir);
 
-        let mut color = self.direct_light(ray, hit, n, base, depth == 0);
+        let mut color = self.direct_light(ray, hit, n, base, log);
         if let Some(fog) = &self.scene.fog {
-            color = color.lerp(fog.color, fog.amount_at(travelled));
+            color = color.lerp(fog.color, fog.amount_at(path.travelled));
         }
 
-        if depth >= self.scene.max_depth {
+        if path.depth >= self.scene.max_depth {
             return color;
         }
         // Whether a secondary ray of this share of the colour can still change the pixel.
-        let levels = self.scene.max_depth - depth - 1;
-        let cutoff = self.plan.cutoff();
-        let worth =
-            |share: Real, tint: Real| share > 0.0 && cutoff.matters(weight * share * tint, levels);
+        let levels = self.scene.max_depth - path.depth - 1;
+        let cutoff = self.cutoff;
+        let worth = |share: Real, tint: Real| {
+            share > 0.0 && cutoff.matters(path.share(share, tint), levels)
+        };
         if m.transmits() {
             let tint = base.max_element();
             let mut through = Color::ZERO;
             for (share, ior) in [(m.transparency, 1.0), (m.refractivity, m.refractive_index)] {
                 if worth(share, tint) {
-                    let w = weight * share * tint;
-                    through += share * self.transmit(ray, hit, ior, depth, travelled, w);
+                    let next = path.bounce(share, tint);
+                    through += share * self.transmit(ray, hit, ior, next);
                 } else if share > 0.0 {
                     self.counts.rays_cut += 1;
                 }
@@ -461,8 +238,8 @@ impl<'a> Tracer<'a> {
         if worth(m.reflectivity, 1.0) {
             self.counts.reflected += 1;
             let reflected = hit.spawn_ray(reflect(ray.dir, n));
-            let w = weight * m.reflectivity;
-            color += m.reflectivity * self.trace_path(&reflected, depth + 1, travelled, w);
+            let next = path.bounce(m.reflectivity, 1.0);
+            color += m.reflectivity * self.trace_path(&reflected, next);
         } else if m.reflectivity > 0.0 {
             self.counts.rays_cut += 1;
         }
@@ -470,25 +247,19 @@ impl<'a> Tracer<'a> {
     }
 
     /// Ambient plus, for each light that reaches the point, Phong diffuse and specular scaled by
-    /// the filter of whatever transparent objects the shadow ray crossed. For primary samples
-    /// of adaptive sampling, shadow answers are taken from the hint where it has them and, for
-    /// judged samples, recorded in [`Self::shadows`].
+    /// the filter of whatever transparent objects the shadow ray crossed (report 3.3, 3.4).
+    /// `n` is the unit normal on the side the ray sees. Shadow answers that `log` knows are
+    /// taken from it instead of casting their rays.
     fn direct_light(
         &mut self,
         ray: &Ray,
         hit: &Hit<'_>,
         n: Vec3,
         base: Color,
-        primary: bool,
+        log: &mut impl ShadowLog,
     ) -> Color {
         let m = &hit.object.material;
         let mut color = m.ambient * self.scene.ambient * base;
-        // Decided once here, so that the plain path costs a predictable branch a light.
-        let track = primary && (self.judging || self.shadow_hint.is_some());
-        let hint = match self.shadow_hint {
-            Some(h) if track && h.object == hit.index as u32 + 1 => h.bits,
-            _ => ShadowBits::default(),
-        };
         // Every shadow ray leaves on the lit side, the side `n` faces: one origin for all.
         let shadow_origin = spawn_origin(hit.point, n);
         for (i, light) in self.scene.lights.iter().enumerate() {
@@ -502,39 +273,16 @@ impl<'a> Tracer<'a> {
                 self.counts.shadow_rays_skipped += 1;
                 continue; // the same test after rounding, for the last ulp
             }
-            let known = if track { hint.known(i) } else { None };
-            let filter = if let Some(filter) = known {
-                self.counts.shadow_rays_reused += 1;
-                filter
-            } else {
-                self.counts.shadow += 1;
-                let shadow_ray = Ray {
-                    origin: shadow_origin,
-                    dir: sample.to_light,
-                };
-                let receiver = Receiver {
-                    index: hit.index,
-                    test: self
-                        .plan
-                        .may_reenter(hit.index, hit.normal.dot(sample.to_light)),
-                };
-                self.plan.light_transmittance(
-                    self.scene,
-                    i,
-                    &shadow_ray,
-                    &sample,
-                    receiver,
-                    &mut self.counts,
-                )
+            let filter = match log.known(i) {
+                Some(filter) => {
+                    self.counts.shadow_rays_reused += 1;
+                    filter
+                }
+                None => self.shadow(i, hit, shadow_origin, &sample),
             };
-            if track && self.judging {
-                self.shadows.record(i, filter);
-            }
+            log.record(i, filter);
             if filter == Color::ZERO {
                 continue;
-            }
-            if primary {
-                self.first_hit.lit |= 1 << i.min(31);
             }
             let mut phong = m.diffuse * n_dot_l * base;
             if m.specular > 0.0 {
@@ -548,26 +296,30 @@ impl<'a> Tracer<'a> {
         color
     }
 
+    /// The filter of light `light` at `hit`: the shadow ray from `origin` towards it.
+    #[inline]
+    fn shadow(&mut self, light: usize, hit: &Hit<'_>, origin: Vec3, sample: &LightSample) -> Color {
+        self.counts.shadow += 1;
+        let ray = Ray {
+            origin,
+            dir: sample.to_light,
+        };
+        self.visibility
+            .transmittance(self.scene, light, hit, &ray, sample, &mut self.counts)
+    }
+
     /// The colour seen through the object hit, passing in with relative index `ior` (1 for plain
     /// transparency) and out again (report 3.2). Inside a solid, the ray is followed to where it
     /// leaves the same object, reflecting internally while Snell's law allows no exit. A surface
     /// that encloses no volume (a quad, the open cone) is a thin sheet: light passes it unbent.
-    fn transmit(
-        &mut self,
-        ray: &Ray,
-        hit: &Hit<'_>,
-        ior: Real,
-        depth: u32,
-        travelled: Real,
-        weight: Real,
-    ) -> Color {
+    fn transmit(&mut self, ray: &Ray, hit: &Hit<'_>, ior: Real, path: Path) -> Color {
         let shape = &hit.object.shape;
         self.counts.refracted += 1;
         if !shape.encloses_volume() {
-            return self.trace_path(&hit.spawn_ray(ray.dir), depth + 1, travelled, weight);
+            return self.trace_path(&hit.spawn_ray(ray.dir), path);
         }
         // The fog counts the path inside the object too.
-        let mut travelled = travelled;
+        let mut path = path;
         // Where the ray is inside now, and the exit it is known to reach (if it was already
         // inside, as from a camera placed in the glass, this hit is that exit).
         let (mut inside, mut exit) = if ray.dir.dot(hit.normal) < 0.0 {
@@ -584,12 +336,12 @@ impl<'a> Tracer<'a> {
                 None => match shape.intersect(&inside, 0.0..Real::INFINITY) {
                     Some(t) => {
                         if let Some(fog) = &self.scene.fog {
-                            travelled += fog.weighted_length(t * inside.dir);
+                            path = path.along(fog.weighted_length(t * inside.dir));
                         }
                         inside.at(t)
                     }
                     // Rounding let the ray slip out through the entry point: it carries on.
-                    None => return self.trace_path(&inside, depth + 1, travelled, weight),
+                    None => return self.trace_path(&inside, path),
                 },
             };
             let n = shape.normal(p);
@@ -597,7 +349,7 @@ impl<'a> Tracer<'a> {
             match refract(inside.dir, -n, ior) {
                 Some(dir) => {
                     let out = spawn_ray(p, n, dir.normalize());
-                    return self.trace_path(&out, depth + 1, travelled, weight);
+                    return self.trace_path(&out, path);
                 }
                 None => {
                     self.counts.refracted += 1;
@@ -606,6 +358,53 @@ impl<'a> Tracer<'a> {
             }
         }
         Color::ZERO
+    }
+}
+
+/// Where a ray's path from the eye stands: how deep in the recursion, how long as the fog counts
+/// it, and with what weight its colour will count in the pixel.
+#[derive(Clone, Copy, Debug)]
+struct Path {
+    /// 0 for a primary ray.
+    depth: u32,
+    /// Fog-weighted length so far ([`crate::scene::Fog::weighted_length`]).
+    travelled: Real,
+    /// The share of the pixel this path's colour makes up.
+    weight: Real,
+}
+
+impl Path {
+    /// A primary ray, leaving the eye.
+    const EYE: Self = Self {
+        depth: 0,
+        travelled: 0.0,
+        weight: 1.0,
+    };
+
+    /// The path after `length` more (fog-weighted).
+    #[inline]
+    fn along(self, length: Real) -> Self {
+        Self {
+            travelled: self.travelled + length,
+            ..self
+        }
+    }
+
+    /// The weight in the pixel of `share` of this path's colour, tinted by `tint`.
+    #[inline]
+    fn share(self, share: Real, tint: Real) -> Real {
+        self.weight * share * tint
+    }
+
+    /// The path continued by a secondary ray that carries `share` of its colour, tinted by
+    /// `tint`.
+    #[inline]
+    fn bounce(self, share: Real, tint: Real) -> Self {
+        Self {
+            depth: self.depth + 1,
+            weight: self.share(share, tint),
+            ..self
+        }
     }
 }
 

@@ -1,12 +1,27 @@
 //! Lighting on tiny scenes with answers worked out by hand: shadows, tinted shadows, the
 //! spotlight cone, and fog at its two ends.
 
+use whitted::accel::Plan;
 use whitted::light::Light;
 use whitted::material::Material;
 use whitted::math::{consts, Color, Ray, Real, Vec3};
 use whitted::scene::{Fog, Object, Scene};
 use whitted::shape::{Plane, Sphere};
 use whitted::trace::Tracer;
+use whitted::visibility::Linear;
+
+/// The colour along the primary `ray`, traced through the reference visibility; the plan must
+/// give the same.
+fn trace(s: &Scene, ray: &Ray) -> Color {
+    let reference = Tracer::new(s, &Linear).trace(ray);
+    let plan = Plan::new(s);
+    assert_eq!(
+        Tracer::new(s, &plan).trace(ray),
+        reference,
+        "plan and reference"
+    );
+    reference
+}
 
 /// A white matte floor at y = 0 spanning x, z ∈ [−50, 50], no specular.
 fn floor() -> Object {
@@ -47,7 +62,7 @@ fn unshadowed_floor_gets_ambient_plus_lambert() {
         vec![floor()],
         vec![Light::point(Vec3::new(0.0, 20.0, 0.0), Color::ONE)],
     );
-    let c = Tracer::new(&s).trace(&down_at(0.0, 0.0), 1);
+    let c = trace(&s, &down_at(0.0, 0.0));
     assert_close(c, Color::splat(0.2 + 1.0));
 }
 
@@ -63,7 +78,7 @@ fn point_fully_in_shadow_gets_ambient_only() {
     );
     // Seen from beside the sphere, the point under it is in its shadow.
     let ray = Ray::new(Vec3::new(0.0, 0.5, 10.0), Vec3::new(0.0, -0.5, -10.0));
-    let c = Tracer::new(&s).trace(&ray, 1);
+    let c = trace(&s, &ray);
     assert_close(c, Color::splat(0.2));
 }
 
@@ -83,7 +98,7 @@ fn shadow_behind_a_transparent_green_object_is_green_tinted() {
     );
     let ray = Ray::new(Vec3::new(0.0, 0.5, 10.0), Vec3::new(0.0, -0.5, -10.0));
     let hit_n_dot_l = 1.0; // the light is straight above the shaded point
-    let c = Tracer::new(&s).trace(&ray, 1);
+    let c = trace(&s, &ray);
     assert_close(c, Color::splat(0.2) + 0.5 * green * hit_n_dot_l);
     assert!(c.y > c.x && c.y > c.z, "green dominates: {c}");
 }
@@ -100,7 +115,7 @@ fn two_lights_add_and_each_casts_its_own_shadow() {
     ];
     let s = scene(vec![floor(), blocker], lights);
     let ray = Ray::new(Vec3::new(0.0, 0.5, 10.0), Vec3::new(0.0, -0.5, -10.0));
-    let c = Tracer::new(&s).trace(&ray, 1);
+    let c = trace(&s, &ray);
     // The overhead light is blocked; the other arrives at 45°.
     let lambert = 0.5 * consts::FRAC_1_SQRT_2;
     assert_close(c, Color::splat(0.2 + lambert));
@@ -110,10 +125,9 @@ fn two_lights_add_and_each_casts_its_own_shadow() {
 fn spotlight_lights_inside_its_cone_and_not_outside() {
     let spot = Light::spot(Vec3::new(0.0, 10.0, 0.0), -Vec3::Y, 15.0, Color::ONE);
     let s = scene(vec![floor()], vec![spot]);
-    let mut tracer = Tracer::new(&s);
     // tan 15° · 10 ≈ 2.68 is the lit radius.
-    let inside = tracer.trace(&down_at(2.0, 0.0), 1);
-    let outside = tracer.trace(&down_at(3.0, 0.0), 1);
+    let inside = trace(&s, &down_at(2.0, 0.0));
+    let outside = trace(&s, &down_at(3.0, 0.0));
     assert!(inside.x > 0.2 + 0.9, "lit: {inside}");
     assert_close(outside, Color::splat(0.2));
 }
@@ -131,7 +145,7 @@ fn spotlight_shadow_is_tinted_by_transparent_objects_too() {
     let spot = Light::spot(Vec3::new(0.0, 10.0, 0.0), -Vec3::Y, 15.0, Color::ONE);
     let s = scene(vec![floor(), filter], vec![spot]);
     let ray = Ray::new(Vec3::new(0.0, 0.5, 10.0), Vec3::new(0.0, -0.5, -10.0));
-    let c = Tracer::new(&s).trace(&ray, 1);
+    let c = trace(&s, &ray);
     assert_close(c, Color::new(1.2, 0.2, 0.2));
 }
 
@@ -169,11 +183,10 @@ fn fog_applies_to_primary_rays_in_a_scene() {
         end: 20.0,
         vignette: 1.0,
     });
-    let mut tracer = Tracer::new(&s);
     // Primary ray from 10 above: half way to the fog's end.
-    assert_close(tracer.primary(&down_at(0.0, 0.0)), Color::splat(1.2 * 0.5));
+    assert_close(trace(&s, &down_at(0.0, 0.0)), Color::splat(1.2 * 0.5));
     // A miss is beyond the fog.
-    assert_eq!(tracer.primary(&Ray::new(Vec3::Y, Vec3::Y)), Color::ZERO);
+    assert_eq!(trace(&s, &Ray::new(Vec3::Y, Vec3::Y)), Color::ZERO);
 }
 
 #[test]
@@ -194,7 +207,7 @@ fn mirror_adds_the_reflected_colour() {
     );
     let mut s = scene(vec![mirror], vec![]);
     s.background = Color::new(0.0, 0.0, 1.0);
-    let c = Tracer::new(&s).trace(&down_at(0.0, 0.0), 1);
+    let c = trace(&s, &down_at(0.0, 0.0));
     assert_close(c, Color::new(0.0, 0.0, 0.5));
 }
 
@@ -224,7 +237,7 @@ fn index_one_refractor_is_invisible_and_glass_sphere_passes_the_axis_ray_straigh
             },
         );
         let s = scene(vec![lens, target], vec![]);
-        let c = Tracer::new(&s).trace(&Ray::new(Vec3::ZERO, -Vec3::Z), 0);
+        let c = trace(&s, &Ray::new(Vec3::ZERO, -Vec3::Z));
         assert_close(c, Color::new(1.0, 0.0, 0.0));
     }
 }

@@ -1,16 +1,31 @@
-//! The scene-time plan answers exactly as the plain object-by-object queries do: same nearest
-//! hit, same shadow filter, with and without the bounding-volume hierarchy, and with the
-//! candidates of the screen tiles and the light buffers.
+//! The scene-time plan answers exactly as the reference visibility (`Linear`, object by object)
+//! does: same nearest hit, same shadow filter, with and without the bounding-volume hierarchy,
+//! and with the candidates of the screen tiles and the light buffers.
 
 mod common;
 
 use std::path::Path;
 use whitted::accel::screen::ScreenTiles;
+use whitted::accel::Plan;
 use whitted::light::{Light, LightSample};
 use whitted::math::{Ray, Real, Vec3};
-use whitted::plan::{Plan, Receiver};
-use whitted::scene::{default_scene, load_file, Scene};
-use whitted::trace::RayCounts;
+use whitted::scene::{default_scene, load_file, Hit, Scene};
+use whitted::stats::RayCounts;
+use whitted::visibility::{Linear, Visibility};
+
+/// The shadow ray from `hit` towards light `l` of `scene`, and the light's sample there.
+fn shadow_query(scene: &Scene, hit: &Hit<'_>, l: usize) -> (Ray, LightSample) {
+    let light = &scene.lights[l];
+    let offset = light.position() - hit.point;
+    let (distance, dir) = (offset.length(), offset.normalize());
+    let sample = LightSample {
+        color: light.color(),
+        to_light: dir,
+        distance,
+        from_light: -offset,
+    };
+    (whitted::math::spawn_ray(hit.point, hit.normal, dir), sample)
+}
 
 fn rays(scene: &Scene, count: usize) -> Vec<Ray> {
     // A fixed spread of directions from the eye and from points in the scene.
@@ -43,7 +58,7 @@ fn check(scene: &Scene, expect_bvh_gain: bool) {
     let mut counts = RayCounts::default();
     let n = 20_000;
     for ray in rays(scene, n) {
-        let reference = scene.nearest_hit(&ray);
+        let reference = Linear.nearest_hit(scene, &ray, &mut RayCounts::default());
         let planned = plan.nearest_hit(scene, &ray, &mut counts);
         match (reference, planned) {
             (None, None) => {}
@@ -55,15 +70,14 @@ fn check(scene: &Scene, expect_bvh_gain: bool) {
                     b.t
                 );
                 assert!(std::ptr::eq(a.object, b.object), "different objects hit");
-                // And the shadow query towards a point above agrees too.
-                let up = whitted::math::spawn_ray(
-                    a.point,
-                    a.normal,
-                    Vec3::new(0.1, 1.0, 0.2).normalize(),
-                );
-                let f_ref = scene.transmittance(&up, 50.0);
-                let f_plan = plan.transmittance(scene, &up, 50.0, &mut counts);
-                assert_eq!(f_ref, f_plan);
+                // And the shadow queries towards the lights agree too.
+                for l in 0..scene.lights.len() {
+                    let (shadow, sample) = shadow_query(scene, &a, l);
+                    let mut ignored = RayCounts::default();
+                    let f_ref = Linear.transmittance(scene, l, &a, &shadow, &sample, &mut ignored);
+                    let f_plan = plan.transmittance(scene, l, &b, &shadow, &sample, &mut counts);
+                    assert_eq!(f_ref, f_plan);
+                }
             }
             (a, b) => panic!(
                 "reference {:?} vs planned {:?}",
@@ -72,7 +86,8 @@ fn check(scene: &Scene, expect_bvh_gain: bool) {
             ),
         }
     }
-    let per_ray = counts.intersection_tests as f64 / (2 * n) as f64;
+    let queries = n * (1 + scene.lights.len());
+    let per_ray = counts.intersection_tests as f64 / queries as f64;
     println!(
         "{} objects: {per_ray:.2} intersection tests per query",
         scene.objects.len()
@@ -131,21 +146,21 @@ fn screen_tiles_hold_every_object_a_primary_ray_hits() {
         let plan = Plan::new(&scene);
         let mut counts = RayCounts::default();
         let (width, height) = (97, 61);
-        let tiles = ScreenTiles::new(
-            &scene.objects,
-            scene.camera.projection(width, height),
-            (width, height),
-        );
+        let projection = scene.camera.projection(width, height);
+        let tiles = ScreenTiles::new(&scene.objects, &projection, (width, height));
+        let mut hits = Vec::new();
         // A fine grid of sample positions, tile borders and the image's far edges included.
         let steps = 4;
         for j in 0..=height * steps {
             for i in 0..=width * steps {
                 let (x, y) = (i as Real / steps as Real, j as Real / steps as Real);
-                let (ray, candidates) = tiles.sample(x, y);
-                let reference = scene.nearest_hit(&ray).map(|h| (h.t, h.index));
-                let planned = plan
-                    .nearest_among(&scene, &ray, candidates, &mut counts)
+                let (ray, candidates) = (projection.ray(x, y), tiles.candidates_at(x, y));
+                let reference = Linear
+                    .nearest_hit(&scene, &ray, &mut counts)
                     .map(|h| (h.t, h.index));
+                hits.clear();
+                plan.nearest_hits(&scene, &[ray], candidates, &mut counts, &mut hits);
+                let planned = hits[0].map(|h| (h.t, h.index));
                 assert_eq!(reference, planned, "{name}: sample ({x}, {y})");
             }
         }
@@ -165,26 +180,14 @@ fn light_buffers_hold_every_occluder() {
         let mut counts = RayCounts::default();
         let mut tested = 0;
         for ray in rays(&scene, 6_000) {
-            let Some(hit) = scene.nearest_hit(&ray) else {
+            let Some(hit) = Linear.nearest_hit(&scene, &ray, &mut counts) else {
                 continue;
             };
-            for (l, light) in scene.lights.iter().enumerate() {
-                let offset = light.position() - hit.point;
-                let (distance, dir) = (offset.length(), offset.normalize());
-                let shadow = whitted::math::spawn_ray(hit.point, hit.normal, dir);
-                let receiver = Receiver {
-                    index: hit.index,
-                    test: hit.object.shape.may_reenter(hit.normal.dot(dir)),
-                };
-                let reference = scene.transmittance(&shadow, distance);
-                let sample = LightSample {
-                    color: light.color(),
-                    to_light: dir,
-                    distance,
-                    from_light: -offset,
-                };
-                let planned =
-                    plan.light_transmittance(&scene, l, &shadow, &sample, receiver, &mut counts);
+            for l in 0..scene.lights.len() {
+                let (shadow, sample) = shadow_query(&scene, &hit, l);
+                let reference =
+                    Linear.transmittance(&scene, l, &hit, &shadow, &sample, &mut counts);
+                let planned = plan.transmittance(&scene, l, &hit, &shadow, &sample, &mut counts);
                 assert_eq!(
                     reference, planned,
                     "{name}: light {l}, hit at {}",
@@ -224,7 +227,7 @@ fn objects_that_shadow_only_others_never_shadow_what_the_eye_sees_of_them() {
             .iter()
             .filter(|r| r.origin == scene.camera.eye)
         {
-            let Some(hit) = scene.nearest_hit(ray) else {
+            let Some(hit) = Linear.nearest_hit(&scene, ray, &mut RayCounts::default()) else {
                 continue;
             };
             if !only_others[hit.index] {

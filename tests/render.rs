@@ -207,76 +207,77 @@ fn adaptive_sampling_is_exact_on_a_flat_image_and_refines_where_needed() {
     );
 }
 
-/// Batched primary samples ([`Tracer::primary_pixel`]: hits first, then the surfaces of the
-/// samples on one object together, the Julia orbits side by side) give exactly the colours and
-/// counts of tracing each sample alone, for pixels of 1×1 to 9×9 samples (more than one
-/// batch), on every example scene.
+/// Batched primary samples ([`Primaries`]: hits first, then the surfaces of the samples on one
+/// object together, the Julia orbits side by side) through the plan give exactly the colours of
+/// tracing each sample alone through the reference visibility (`Linear`), for pixels of 1×1 to
+/// 9×9 samples (more than one batch), on every example scene; judged samples also bring the
+/// reference's first hit, hit point and pattern.
 #[test]
-fn batched_primary_samples_equal_one_by_one() {
-    use whitted::accel::screen::ScreenTiles;
-    use whitted::plan::Plan;
+fn batched_primary_samples_equal_the_reference_one_by_one() {
+    use whitted::accel::Plan;
+    use whitted::sample::{Eye, Primaries};
+    use whitted::stats::RayCounts;
     use whitted::trace::Tracer;
+    use whitted::visibility::{Linear, Visibility};
     let (width, height) = (64, 48);
     for (name, scene) in common::example_scenes() {
-        let tiles = ScreenTiles::new(
-            &scene.objects,
-            scene.camera.projection(width, height),
-            (width, height),
-        );
+        let eye = Eye::new(&scene, &scene.camera, (width, height));
         let plan = Plan::new(&scene);
-        let (mut batched, mut alone) = (
-            Tracer::with_plan(&scene, &plan),
-            Tracer::with_plan(&scene, &plan),
-        );
+        let mut batched = Primaries::new(&scene, &plan);
+        let mut alone = Tracer::new(&scene, &Linear);
         for y in 0..height {
             for x in 0..width {
-                let candidates = tiles.pixel_candidates(x, y);
+                let candidates = eye.tiles().pixel_candidates(x, y);
                 // n×n samples, 1 to 81: one batch, or more than one for n = 9.
                 let n = 1 + (x + 3 * y) % 9;
                 let rays: Vec<_> = (0..n * n)
                     .map(|k| {
                         let sx = x as Real + ((k % n) as Real + 0.5) / n as Real;
                         let sy = y as Real + ((k / n) as Real + 0.5) / n as Real;
-                        tiles.projection().ray(sx, sy)
+                        eye.ray(sx, sy)
                     })
                     .collect();
                 let mut sum = Color::ZERO;
-                batched.primary_pixel(rays.iter().copied(), candidates, &mut sum);
-                let mut expected = Color::ZERO;
-                for ray in &rays {
-                    expected += alone
-                        .primary_among(ray, candidates)
-                        .clamp(Color::ZERO, Color::ONE);
-                }
-                assert_eq!(sum, expected, "{name}: pixel ({x}, {y}), {n}x{n} samples");
-                // Judged samples (adaptive corners) also bring their pattern radius, first
-                // hit and hit point.
-                let mut judged = Vec::new();
-                batched.primary_judged_batch(
+                batched.pixels(
                     rays.iter().copied(),
                     candidates,
-                    |color, radius, first, point, shadows| {
-                        judged.push((color, radius, first, point, shadows))
-                    },
+                    usize::MAX,
+                    std::slice::from_mut(&mut sum),
+                    None,
                 );
+                let mut expected = Color::ZERO;
+                for ray in &rays {
+                    expected += alone.trace(ray).clamp(Color::ZERO, Color::ONE);
+                }
+                assert_eq!(sum, expected, "{name}: pixel ({x}, {y}), {n}x{n} samples");
+                let mut judged = Vec::new();
+                batched.judged(rays.iter().copied(), candidates, None, |s| judged.push(s));
                 for (ray, got) in rays.iter().zip(&judged) {
-                    let (color, radius) = alone.primary_judged(ray, candidates);
-                    let want = (
-                        color,
-                        radius,
-                        alone.first_hit,
-                        alone.first_point,
-                        alone.shadows,
-                    );
+                    let at = format!("{name}: pixel ({x}, {y})");
+                    assert_eq!(got.color, alone.trace(ray), "{at}");
+                    let hit = Linear.nearest_hit(&scene, ray, &mut RayCounts::default());
                     assert_eq!(
-                        format!("{got:?}"),
-                        format!("{want:?}"),
-                        "{name}: pixel ({x}, {y})"
+                        got.first.object,
+                        hit.map_or(0, |h| h.index as u32 + 1),
+                        "{at}"
                     );
+                    match hit {
+                        Some(h) => {
+                            let (_, cell, radius) = h
+                                .object
+                                .shape
+                                .surface_and_radius(h.point, h.object.material.color);
+                            assert_eq!(got.point, h.point, "{at}");
+                            assert_eq!((got.first.pattern, got.pattern_radius), (cell, radius));
+                        }
+                        None => assert!(got.point.is_nan() && got.pattern_radius.is_infinite()),
+                    }
                 }
             }
         }
-        assert_eq!(batched.counts, alone.counts, "{name}");
+        let (b, a) = (batched.counts(), alone.counts);
+        assert_eq!(b.primary, a.primary / 2, "{name}: primaries");
+        assert_eq!(2 * b.shadow, a.shadow, "{name}: shadow rays");
     }
 }
 
@@ -347,7 +348,7 @@ fn sample_map_counts_every_primary_sample_where_it_was_spent() {
     );
     // Each pixel shows one for its corner share plus what its refinement traced; the corners
     // themselves are 101 a row, 5 rows a band of 4 (the band's last row is the next one's first).
-    let corners = 101 * 5 * (100 / whitted::adaptive::BAND as u64);
+    let corners = 101 * 5 * (100 / whitted::sample::adaptive::BAND as u64);
     let refined: u64 = map.samples.iter().map(|&n| u64::from(n) - 1).sum();
     assert_eq!(stats.rays.primary, corners + refined);
     let at = |x: usize, y: usize| map.samples[y * 100 + x];

@@ -5,9 +5,11 @@
 use proptest::prelude::*;
 use proptest::test_runner::{Config, RngAlgorithm, TestRng, TestRunner};
 use std::sync::atomic::{AtomicUsize, Ordering};
+use whitted::accel::Plan;
 use whitted::render::{RenderSettings, Renderer};
 use whitted::scene::parse;
 use whitted::trace::Tracer;
+use whitted::visibility::Linear;
 
 const FILES: [&str; 6] = [
     include_str!("../assets/scenes/default.ron"),
@@ -170,9 +172,12 @@ fn loader_never_panics_on_10000_mutated_scene_files() {
                     samples: 1,
                     threads: 1,
                 };
-                let renderer = Renderer::new(&scene, settings).expect("valid settings");
-                let mut tracer = Tracer::new(&scene);
-                renderer.pixel(1, 1, &mut tracer);
+                // The renderer's set-up (screen tiles) and both ray queries, on the centre ray.
+                Renderer::new(&scene, settings).expect("valid settings");
+                let ray = scene.camera.projection(3, 3).ray(1.5, 1.5);
+                let plan = Plan::new(&scene);
+                Tracer::new(&scene, &plan).trace(&ray);
+                Tracer::new(&scene, &Linear).trace(&ray);
             }
             Err(e) => {
                 refused.fetch_add(1, Ordering::Relaxed);

@@ -7,6 +7,7 @@
 use proptest::prelude::*;
 use proptest::test_runner::{Config, RngAlgorithm, TestRng, TestRunner};
 use std::cell::Cell;
+use whitted::accel::Plan;
 use whitted::light::Light;
 use whitted::material::Material;
 use whitted::math::{spawn_ray, Color, Ray, Real, Vec3};
@@ -495,7 +496,8 @@ fn no_colour_is_ever_nan_or_infinite() {
                 }),
                 ..Scene::default()
             };
-            let mut tracer = Tracer::new(&scene);
+            let plan = Plan::new(&scene);
+            let mut tracer = Tracer::new(&scene, &plan);
             let distance = (10.0 as Real).powf(case.log_d);
             let w = unit(u4, u5);
             for ray in [
@@ -504,7 +506,7 @@ fn no_colour_is_ever_nan_or_infinite() {
                 spawn_ray(q, n, w),
                 Ray::new(q, w),
             ] {
-                let c = tracer.trace(&ray, 0);
+                let c = tracer.trace(&ray);
                 prop_assert!(c.is_finite(), "colour {c} for {ray:?} on the {name}");
             }
             Ok(())
@@ -612,8 +614,9 @@ fn total_internal_reflection_never_adds_energy() {
             ..Scene::default()
         };
         // Rays from inside the glass, where TIR is common, counted on their own.
-        let from_inside = std::cell::RefCell::new(Tracer::new(&scene));
-        let from_outside = std::cell::RefCell::new(Tracer::new(&scene));
+        let plan = Plan::new(&scene);
+        let from_inside = std::cell::RefCell::new(Tracer::new(&scene, &plan));
+        let from_outside = std::cell::RefCell::new(Tracer::new(&scene, &plan));
         const RAYS: u32 = 10_000;
         let result = runner(RAYS).run(&prop::array::uniform4(0.0..1.0 as Real), |u| {
             let inside = Ray::new(reach * unit(u[0], u[1]), unit(u[2], u[3]));
@@ -622,7 +625,7 @@ fn total_internal_reflection_never_adds_energy() {
                 unit(u[2], u[3]) - 5.0 * unit(u[0], u[1]),
             );
             for (ray, tracer) in [(inside, &from_inside), (outside, &from_outside)] {
-                let c = tracer.borrow_mut().trace(&ray, 0);
+                let c = tracer.borrow_mut().trace(&ray);
                 prop_assert!(
                     c.cmple(b + Color::splat(1e-9)).all(),
                     "{c} is brighter than the enclosure {b}"

@@ -6,7 +6,7 @@
 use super::footprint::{ConvexPolygon, Footprint, View};
 use super::grid::CandidateGrid;
 use crate::camera::Projection;
-use crate::math::{Ray, Real};
+use crate::math::Real;
 use crate::scene::Object;
 
 /// Side of a tile, in pixels.
@@ -16,10 +16,9 @@ const TILE: u32 = 8;
 /// below a pixel.
 const MARGIN: Real = 1e-4;
 
-/// A camera projection with the candidates of each tile of its image.
+/// The candidates of each tile of an image seen through a camera projection.
 #[derive(Clone, Debug)]
 pub struct ScreenTiles {
-    projection: Projection,
     /// Half the image size: the grid is centred on the image.
     centre: (Real, Real),
     grid: CandidateGrid,
@@ -32,8 +31,8 @@ pub struct ScreenTiles {
 
 impl ScreenTiles {
     /// The tiles of a `width`×`height` image seen through `projection`.
-    pub fn new(objects: &[Object], projection: Projection, (width, height): (u32, u32)) -> Self {
-        let view = View::of_image(&projection, width, height);
+    pub fn new(objects: &[Object], projection: &Projection, (width, height): (u32, u32)) -> Self {
+        let view = View::of_image(projection, width, height);
         let footprints: Vec<(u32, Footprint, Real)> = objects
             .iter()
             .enumerate()
@@ -44,7 +43,6 @@ impl ScreenTiles {
         let cell = [TILE as Real, TILE as Real];
         let dims = (width.div_ceil(TILE), height.div_ceil(TILE));
         Self {
-            projection,
             centre,
             grid: CandidateGrid::new(origin, cell, dims, &footprints),
             edges: CandidateGrid::boundaries(origin, cell, dims, &footprints),
@@ -75,17 +73,6 @@ impl ScreenTiles {
                 .as_ref()
                 .is_some_and(|p| p.boundary_meets(x, y, MARGIN))
         })
-    }
-
-    /// The projection the tiles were made for.
-    pub fn projection(&self) -> &Projection {
-        &self.projection
-    }
-
-    /// The primary ray through image position (`x`, `y`) and the objects it may hit.
-    #[inline]
-    pub fn sample(&self, x: Real, y: Real) -> (Ray, &[u32]) {
-        (self.projection.ray(x, y), self.candidates_at(x, y))
     }
 
     /// The objects a primary ray through image position (`x`, `y`) may hit: its tile's list.

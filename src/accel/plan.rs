@@ -1,5 +1,5 @@
-//! The scene-time plan: what rendering a scene needs, decided once before the first ray, so that
-//! the per-ray code takes the cheap path wherever the scene allows.
+//! The scene-time plan: the fast [`Visibility`], decided once per scene before the first ray, so
+//! that each query takes the cheap path wherever the scene allows.
 //!
 //! - A light buffer per light ([`crate::accel::light_buffer`]): a shadow ray is tested only
 //!   against the objects seen from the light in its direction, not farther from the light than
@@ -11,8 +11,6 @@
 //!   scenes are searched object by object.
 //! - With no transparent or refractive object, a shadow ray stops at its first hit (any-hit);
 //!   otherwise it collects the tint of every transmitting object on the way (report 3.3).
-//! - A bound on the radiance any ray can carry back, so that recursion stops once its weight can
-//!   no longer move an 8-bit pixel.
 
 use crate::accel::light_buffer::LightBuffer;
 use crate::accel::Bvh;
@@ -22,11 +20,11 @@ use crate::math::{spawn_offset, Color, Ray, Real, Vec3};
 use crate::scene::{Hit, Scene};
 use crate::shape::Reentry;
 use crate::stats::RayCounts;
+use crate::visibility::Visibility;
 
-/// Scenes with at most this many objects are searched object by object. Measured on the default
-/// scene (8 objects, 600x600, 2x2, 1 thread, median of 5): the hierarchy cut the shape tests per
-/// ray from 7.9 to 2.8 but took 0.70 s against 0.54 s, since the floor's and the wall's boxes
-/// span most rays and the walk costs more than the few tests it saves.
+/// Scenes with at most this many objects are searched object by object: when a few large boxes
+/// (a floor, a wall) span most rays, walking the hierarchy costs more than the few shape tests it
+/// saves (docs/performance.md).
 const LINEAR_SEARCH_MAX: usize = 12;
 
 /// Decisions and structures for rendering one scene.
@@ -36,8 +34,6 @@ pub struct Plan {
     bvh: Option<Bvh>,
     /// Whether any object lets light through.
     any_transmissive: bool,
-    /// An upper bound on the colour any ray can bring back, per unit of weight.
-    max_radiance: Real,
     /// One per light, in the scene's order.
     light_buffers: Vec<LightBuffer>,
     /// Per object, when a ray leaving it can meet it again ([`crate::shape::Shape::reentry`]),
@@ -47,12 +43,12 @@ pub struct Plan {
 
 /// The surface a shadow ray leaves, and whether the ray can meet it again.
 #[derive(Clone, Copy, Debug)]
-pub struct Receiver {
+struct Receiver {
     /// Index of the object.
-    pub index: usize,
+    index: usize,
     /// Whether the shadow ray must still be tested against it (see
     /// [`crate::shape::Shape::may_reenter`]).
-    pub test: bool,
+    test: bool,
 }
 
 impl Receiver {
@@ -60,25 +56,6 @@ impl Receiver {
     #[inline]
     fn skips(&self, i: usize) -> bool {
         i == self.index && !self.test
-    }
-}
-
-/// Half an 8-bit step: a contribution below it cannot change a pixel by a full step.
-const NEGLIGIBLE: Real = 0.5 / 255.0;
-
-/// Decides whether a secondary ray is worth casting.
-#[derive(Clone, Copy, Debug)]
-pub struct Cutoff {
-    max_radiance: Real,
-}
-
-impl Cutoff {
-    /// Whether a ray whose colour will be scaled by `weight`, with `levels` of recursion below
-    /// it, could still change the pixel. Each level adds at most `max_radiance` per unit weight
-    /// (reflection and transmission shares are at most the weight they are given).
-    #[inline]
-    pub fn matters(&self, weight: Real, levels: u32) -> bool {
-        weight * self.max_radiance * (levels + 1) as Real >= NEGLIGIBLE
     }
 }
 
@@ -90,25 +67,6 @@ impl Plan {
             .iter()
             .map(|o| o.shape.bounds().padded())
             .collect();
-        let light_sum: Real = scene.lights.iter().map(|l| l.color().max_element()).sum();
-        // Local shading is at most ambient + Σ lights · (diffuse + specular) per unit of colour
-        // (patterns stay within [0, 1]); background and fog colours bound the misses.
-        let local = scene
-            .objects
-            .iter()
-            .map(|o| {
-                let m = &o.material;
-                let color = m.color.max_element().max(1.0);
-                m.ambient * scene.ambient.max_element() * color
-                    + light_sum * (m.diffuse * color + m.specular)
-            })
-            .fold(0.0, Real::max);
-        let misses = scene.background.max_element().max(
-            scene
-                .fog
-                .as_ref()
-                .map_or(0.0, |fog| fog.color.max_element()),
-        );
         // The farthest any shadow ray's origin is lifted off its surface: the spawn offset at the
         // scene's largest coordinate.
         let extent = boxes.iter().fold(0.0 as Real, |m, b| {
@@ -125,15 +83,6 @@ impl Plan {
                 .collect(),
             bvh: (scene.objects.len() > LINEAR_SEARCH_MAX).then(|| Bvh::new(&boxes)),
             any_transmissive: scene.objects.iter().any(|o| o.material.transmits()),
-            max_radiance: local.max(misses),
-        }
-    }
-
-    /// The recursion cut-off for this scene.
-    #[inline]
-    pub fn cutoff(&self) -> Cutoff {
-        Cutoff {
-            max_radiance: self.max_radiance,
         }
     }
 
@@ -209,99 +158,10 @@ impl Plan {
         &self.light_buffers[index]
     }
 
-    /// The nearest object `ray` hits among `candidates` (object indices in order), which must
-    /// hold every object the ray can hit, as a screen tile's list does.
+    /// How much light gets through from the light at `distance` along `ray`, testing every
+    /// object whose box the ray crosses: for shadow rays whose light-buffer cell is crowded.
     #[inline]
-    pub fn nearest_among<'s>(
-        &self,
-        scene: &'s Scene,
-        ray: &Ray,
-        candidates: &[u32],
-        counts: &mut RayCounts,
-    ) -> Option<Hit<'s>> {
-        if candidates.len() > LINEAR_SEARCH_MAX && self.bvh.is_some() {
-            return self.nearest_hit(scene, ray, counts);
-        }
-        let mut nearest = None;
-        let mut t_max = Real::INFINITY;
-        for &i in candidates {
-            counts.intersection_tests += 1;
-            if let Some(t) = scene.objects[i as usize].shape.intersect(ray, 0.0..t_max) {
-                t_max = t;
-                nearest = Some((t, i as usize));
-            }
-        }
-        nearest.map(|(t, i)| scene.hit(ray, t, i))
-    }
-
-    /// [`Self::nearest_among`] for each of `rays`, pushed to `hits` in order: the same hits,
-    /// found candidate by candidate over the whole batch ([`Shape::intersect_each`]) where the
-    /// candidates are few enough to search linearly. `t_max` and `nearest` are scratch space.
-    ///
-    /// [`Shape::intersect_each`]: crate::shape::Shape::intersect_each
-    #[allow(clippy::too_many_arguments)]
-    pub fn nearest_among_each<'s>(
-        &self,
-        scene: &'s Scene,
-        rays: &[Ray],
-        candidates: &[u32],
-        counts: &mut RayCounts,
-        t_max: &mut Vec<Real>,
-        nearest: &mut Vec<u32>,
-        hits: &mut Vec<Option<Hit<'s>>>,
-    ) {
-        if candidates.len() > LINEAR_SEARCH_MAX && self.bvh.is_some() {
-            hits.extend(rays.iter().map(|ray| self.nearest_hit(scene, ray, counts)));
-            return;
-        }
-        t_max.clear();
-        t_max.resize(rays.len(), Real::INFINITY);
-        nearest.clear();
-        nearest.resize(rays.len(), u32::MAX);
-        for &i in candidates {
-            counts.intersection_tests += rays.len() as u64;
-            scene.objects[i as usize]
-                .shape
-                .intersect_each(rays, i, t_max, nearest);
-        }
-        // In place ([`Scene::hit_into`]), not built on the stack and copied.
-        let first = hits.len();
-        hits.resize(first + rays.len(), None);
-        for (k, slot) in hits[first..].iter_mut().enumerate() {
-            if nearest[k] != u32::MAX {
-                scene.hit_into(slot, &rays[k], t_max[k], nearest[k] as usize);
-            }
-        }
-    }
-
-    /// The nearest object `ray` hits.
-    #[inline]
-    pub fn nearest_hit<'s>(
-        &self,
-        scene: &'s Scene,
-        ray: &Ray,
-        counts: &mut RayCounts,
-    ) -> Option<Hit<'s>> {
-        let mut nearest = None;
-        self.candidates(scene, ray, Real::INFINITY, |i, t_max| {
-            counts.intersection_tests += 1;
-            match scene.objects[i].shape.intersect(ray, 0.0..t_max) {
-                Some(t) => {
-                    nearest = Some((t, i));
-                    Some(t)
-                }
-                None => Some(t_max),
-            }
-        });
-        nearest.map(|(t, i)| scene.hit(ray, t, i))
-    }
-
-    /// How much light gets through from the light at `distance` along `ray`: zero when an
-    /// opaque object is in the way, the product of the tints of the transmitting objects
-    /// crossed (each once, however often the ray crosses it), white when nothing is. The ray
-    /// stops just short of the light.
-    #[inline]
-    pub fn transmittance(
+    fn transmittance_along(
         &self,
         scene: &Scene,
         ray: &Ray,
@@ -314,53 +174,6 @@ impl Plan {
             self.pass(scene, i, ray, t_max, &mut filter, counts)
                 .then_some(t)
         });
-        filter
-    }
-
-    /// [`Self::transmittance`] of the shadow ray `ray` towards light `light`, which `sample`
-    /// describes, leaving `receiver`: only the light buffer's candidates in the ray's direction
-    /// are tested. The cell is found from `sample.from_light`, unnormalised: it depends only on
-    /// the ratios of its components, so the lookup need not wait for the square root and the
-    /// division that normalise the ray, and the cells' margins absorb the last-bit difference
-    /// from `-ray.dir`.
-    #[inline]
-    pub fn light_transmittance(
-        &self,
-        scene: &Scene,
-        light: usize,
-        ray: &Ray,
-        sample: &LightSample,
-        receiver: Receiver,
-        counts: &mut RayCounts,
-    ) -> Color {
-        let buffer = &self.light_buffers[light];
-        let distance = sample.distance;
-        let candidates = buffer.candidates(sample.from_light);
-        if candidates.len() > LINEAR_SEARCH_MAX && self.bvh.is_some() {
-            return self.transmittance(scene, ray, distance, counts);
-        }
-        // Most shadow rays see nothing from the light but their receiver (whose list then
-        // holds only it), so the bounds below wait for the first candidate to be tested.
-        let mut candidates = candidates.iter().map(|&i| i as usize);
-        let Some(first) = candidates.find(|&i| !receiver.skips(i)) else {
-            return Color::ONE;
-        };
-        let t_max = ray.short_of(distance);
-        let lift = spawn_offset(ray.origin);
-        // An object wholly farther from the light than the ray's origin cannot be in the way.
-        let reach = distance + 2.0 * lift;
-        let mut filter = Color::ONE;
-        for i in std::iter::once(first).chain(candidates) {
-            if receiver.skips(i)
-                || buffer.min_distance(i) > reach
-                || buffer.sheet_beside(i, ray.origin, lift)
-            {
-                continue;
-            }
-            if !self.pass(scene, i, ray, t_max, &mut filter, counts) {
-                break;
-            }
-        }
         filter
     }
 
@@ -387,5 +200,121 @@ impl Plan {
         }
         *filter *= object.material.shadow_filter();
         *filter != Color::ZERO
+    }
+}
+
+/// Most rays of one batch whose hits are searched side by side ([`Plan::nearest_hits`]); larger
+/// batches are searched in runs of this many.
+const HIT_BATCH: usize = 64;
+
+impl Visibility for Plan {
+    #[inline]
+    fn nearest_hit<'s>(
+        &self,
+        scene: &'s Scene,
+        ray: &Ray,
+        counts: &mut RayCounts,
+    ) -> Option<Hit<'s>> {
+        let mut nearest = None;
+        self.candidates(scene, ray, Real::INFINITY, |i, t_max| {
+            counts.intersection_tests += 1;
+            match scene.objects[i].shape.intersect(ray, 0.0..t_max) {
+                Some(t) => {
+                    nearest = Some((t, i));
+                    Some(t)
+                }
+                None => Some(t_max),
+            }
+        });
+        nearest.map(|(t, i)| scene.hit(ray, t, i))
+    }
+
+    /// Where the candidates are few enough to search linearly, the batch is tested candidate
+    /// by candidate ([`Shape::intersect_each`]): the rays' tests of one shape are independent,
+    /// so they overlap in the pipeline, where one ray's tests of shape after shape each wait
+    /// for the last hit.
+    ///
+    /// [`Shape::intersect_each`]: crate::shape::Shape::intersect_each
+    fn nearest_hits<'s>(
+        &self,
+        scene: &'s Scene,
+        rays: &[Ray],
+        candidates: &[u32],
+        counts: &mut RayCounts,
+        hits: &mut Vec<Option<Hit<'s>>>,
+    ) {
+        if candidates.len() > LINEAR_SEARCH_MAX && self.bvh.is_some() {
+            hits.extend(rays.iter().map(|ray| self.nearest_hit(scene, ray, counts)));
+            return;
+        }
+        for rays in rays.chunks(HIT_BATCH) {
+            let mut t_max = [Real::INFINITY; HIT_BATCH];
+            let mut nearest = [u32::MAX; HIT_BATCH];
+            let (t_max, nearest) = (&mut t_max[..rays.len()], &mut nearest[..rays.len()]);
+            for &i in candidates {
+                counts.intersection_tests += rays.len() as u64;
+                scene.objects[i as usize]
+                    .shape
+                    .intersect_each(rays, i, t_max, nearest);
+            }
+            // In place ([`Scene::hit_into`]), not built on the stack and copied.
+            let first = hits.len();
+            hits.resize(first + rays.len(), None);
+            for (k, slot) in hits[first..].iter_mut().enumerate() {
+                if nearest[k] != u32::MAX {
+                    scene.hit_into(slot, &rays[k], t_max[k], nearest[k] as usize);
+                }
+            }
+        }
+    }
+
+    /// Only the light buffer's candidates in the ray's direction are tested, and the receiver
+    /// only where the ray can meet it again. The cell is found from `sample.from_light`,
+    /// unnormalised: it depends only on the ratios of its components, so the lookup need not
+    /// wait for the square root and the division that normalise the ray, and the cells'
+    /// margins absorb the last-bit difference from `-ray.dir`.
+    #[inline]
+    fn transmittance(
+        &self,
+        scene: &Scene,
+        light: usize,
+        receiver: &Hit<'_>,
+        ray: &Ray,
+        sample: &LightSample,
+        counts: &mut RayCounts,
+    ) -> Color {
+        let buffer = &self.light_buffers[light];
+        let distance = sample.distance;
+        let candidates = buffer.candidates(sample.from_light);
+        if candidates.len() > LINEAR_SEARCH_MAX && self.bvh.is_some() {
+            return self.transmittance_along(scene, ray, distance, counts);
+        }
+        let receiver = Receiver {
+            index: receiver.index,
+            test: self.may_reenter(receiver.index, receiver.normal.dot(sample.to_light)),
+        };
+        // Most shadow rays see nothing from the light but their receiver (whose list then
+        // holds only it), so the bounds below wait for the first candidate to be tested.
+        let mut candidates = candidates.iter().map(|&i| i as usize);
+        let Some(first) = candidates.find(|&i| !receiver.skips(i)) else {
+            return Color::ONE;
+        };
+        let t_max = ray.short_of(distance);
+        let lift = spawn_offset(ray.origin);
+        // An object wholly farther from the light than the ray's origin cannot be in the way.
+        let reach = distance + 2.0 * lift;
+        let mut filter = Color::ONE;
+        for i in std::iter::once(first).chain(candidates) {
+            if receiver.skips(i)
+                || buffer.min_distance(i) > reach
+                || buffer.sheet_beside(i, ray.origin, lift)
+            {
+                continue;
+            }
+            if !self.pass(scene, i, ray, t_max, &mut filter, counts) {
+                break;
+            }
+        }
+        filter
     }
 }

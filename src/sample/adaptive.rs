@@ -23,30 +23,28 @@
 //!
 //! The same outlines let a split square hand its corners' shadow answers on to the samples
 //! inside it, where the corners lie on one flat sheet and agree about a light
-//! ([`crate::trace::ShadowHint`]): those samples trace what they would anyway, minus the
+//! ([`ShadowHint`]): those samples trace what they would anyway, minus the
 //! shadow rays whose answer is known.
 //!
 //! Every sample is a pure function of its position, so the image is the same for any thread
 //! count; rows are rendered in bands of [`BAND`] so that the corner rows are shared, and handed
 //! on row by row, top to bottom.
 
-use crate::accel::screen::ScreenTiles;
-use crate::math::{Color, Real, Vec3};
-use crate::plan::Plan;
-use crate::trace::{FirstHit, ShadowBits, ShadowHint, Tracer};
+use super::{Eye, FirstHit, Primaries, PrimarySample, ShadowBits, ShadowHint};
+use crate::accel::Plan;
+use crate::image::to_bytes;
+use crate::math::{Color, Ray, Real, Vec3};
 use std::sync::atomic::{AtomicBool, Ordering};
 
 /// Rows rendered together, sharing their corner rows.
 pub const BAND: u32 = 4;
 
-/// Settings of the adaptive mode.
+/// Settings of the adaptive mode; the finest grid a pixel may reach is the render's N×N.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Adaptive {
     /// Largest channel difference (in [0, 1]) between a pixel's samples that still counts as
     /// flat.
     pub threshold: Real,
-    /// The finest grid a pixel may reach: N×N cells, (N+1)² lattice samples.
-    pub finest: u32,
 }
 
 /// One evaluated sample.
@@ -62,39 +60,34 @@ struct Sample {
     shadows: ShadowBits,
 }
 
-impl Sample {
-    /// The sample from what the tracer reports of a judged primary ray
-    /// ([`Tracer::primary_judged_batch`]).
-    fn judged(
-        color: Color,
-        radius: Real,
-        first: FirstHit,
-        point: Vec3,
-        shadows: ShadowBits,
-    ) -> Self {
+impl From<PrimarySample> for Sample {
+    /// The sample kept of a judged primary sample ([`Primaries::judged`]), its colour clamped.
+    fn from(s: PrimarySample) -> Self {
         Self {
-            color: color.clamp(Color::ZERO, Color::ONE),
-            first,
-            point,
-            radius,
-            shadows,
+            color: s.color.clamp(Color::ZERO, Color::ONE),
+            first: s.first,
+            point: s.point,
+            radius: s.pattern_radius,
+            shadows: s.shadows,
         }
     }
 }
 
-/// The sample at image position (`x`, `y`). Every sample kept is a corner of a square that is
-/// judged flat or not, so it comes with its pattern radius (from the same orbit as the colour,
-/// on a Julia plane); cell centres are never kept ([`PixelSampler::centres`]).
-fn sample(tiles: &ScreenTiles, tracer: &mut Tracer<'_>, x: Real, y: Real) -> Sample {
-    let (ray, candidates) = tiles.sample(x, y);
-    let (color, radius) = tracer.primary_judged(&ray, candidates);
-    Sample::judged(
-        color,
-        radius,
-        tracer.first_hit,
-        tracer.first_point,
-        tracer.shadows,
-    )
+/// The sample at image position (`x`, `y`), taking `hint`'s shadow answers. Every sample kept
+/// is a corner of a square that is judged flat or not, so it comes with its pattern radius
+/// (from the same orbit as the colour, on a Julia plane); cell centres are never kept
+/// ([`PixelSampler::centres`]).
+fn sample(
+    eye: &Eye,
+    primaries: &mut Primaries<'_, Plan>,
+    hint: Option<ShadowHint>,
+    x: Real,
+    y: Real,
+) -> Sample {
+    let mut seen = Sample::default();
+    let candidates = eye.tiles().candidates_at(x, y);
+    primaries.judged([eye.ray(x, y)], candidates, hint, |s| seen = s.into());
+    seen
 }
 
 impl Adaptive {
@@ -134,114 +127,115 @@ impl Buffers {
     }
 }
 
-/// Renders the band of rows from `y0` (at most [`BAND`], fewer at the bottom), calling
-/// `on_row(y, bytes, samples)` for each in order, where `samples[x]` counts the primary samples
-/// pixel x took: one for its share of the corners that neighbours share, plus every sample
-/// its refinement traced. Returns `false` if `cancel` was raised.
-#[allow(clippy::too_many_arguments)]
-pub(crate) fn render_band(
-    adaptive: &Adaptive,
-    tiles: &ScreenTiles,
-    plan: &Plan,
-    shadows_only_others: &[bool],
-    tracer: &mut Tracer<'_>,
-    (width, height): (u32, u32),
-    y0: u32,
-    buffers: &mut Buffers,
-    cancel: &AtomicBool,
-    on_row: &(impl Fn(u32, &[u8], &[u32]) + Sync),
-) -> bool {
-    let rows = BAND.min(height - y0);
-    let stride = width as usize + 1;
-    // The corner lattice of the band: rows y0..=y0+rows, columns 0..=width.
-    for r in 0..=rows {
-        if cancel.load(Ordering::Relaxed) {
-            return false;
-        }
-        let y = (y0 + r) as Real;
-        let row = &mut buffers.corners[r as usize * stride..(r as usize + 1) * stride];
-        let mut out = row.iter_mut();
-        let corners = (0..=width).map(|x| (x as Real, y));
-        for_each_tile_run(tiles, corners, |rays, candidates| {
-            tracer.primary_judged_batch(
-                rays,
-                candidates,
-                |color, radius, first, point, shadows| {
-                    if let Some(s) = out.next() {
-                        *s = Sample::judged(color, radius, first, point, shadows);
-                    }
-                },
-            );
-        });
-    }
-    let n = adaptive.finest.max(1);
-    let side = n as usize + 1;
-    let view = View {
-        tiles,
-        plan,
-        shadows_only_others,
-    };
-    for r in 0..rows {
-        let y = y0 + r;
-        for x in 0..width {
+/// One adaptive render: the settings, the finest grid, and what judging a square needs besides
+/// its samples.
+pub(crate) struct Refinement<'a> {
+    /// The settings.
+    pub adaptive: Adaptive,
+    /// N: the finest grid a pixel may reach is N×N cells, (N+1)² lattice samples.
+    pub finest: u32,
+    /// Where primary rays come from, with the screen tiles' outlines.
+    pub eye: &'a Eye,
+    /// The light buffers' outlines.
+    pub plan: &'a Plan,
+    /// Per object, whether it cannot shadow itself where the eye sees it
+    /// ([`Plan::shadows_only_others`]): its own outline from a light marks no shadow edge.
+    pub shadows_only_others: &'a [bool],
+    /// The image size.
+    pub size: (u32, u32),
+}
+
+impl Refinement<'_> {
+    /// Renders the band of rows from `y0` (at most [`BAND`], fewer at the bottom), calling
+    /// `on_row(y, bytes, samples)` for each in order, where `samples[x]` counts the primary
+    /// samples pixel x took: one for its share of the corners that neighbours share, plus every
+    /// sample its refinement traced. Returns `false` if `cancel` was raised.
+    pub(crate) fn render_band(
+        &self,
+        primaries: &mut Primaries<'_, Plan>,
+        y0: u32,
+        buffers: &mut Buffers,
+        cancel: &AtomicBool,
+        on_row: &(impl Fn(u32, &[u8], &[u32]) + Sync),
+    ) -> bool {
+        let (width, height) = self.size;
+        let rows = BAND.min(height - y0);
+        let stride = width as usize + 1;
+        // The corner lattice of the band: rows y0..=y0+rows, columns 0..=width.
+        for r in 0..=rows {
             if cancel.load(Ordering::Relaxed) {
                 return false;
             }
-            let at =
-                |dr: u32, dx: u32| buffers.corners[(r + dr) as usize * stride + (x + dx) as usize];
-            let corners = [at(0, 0), at(0, 1), at(1, 0), at(1, 1)];
-            let pixel = Square {
-                x: x as Real,
-                y: y as Real,
-                side: 1.0,
-            };
-            let before = tracer.counts.primary;
-            let value = if n == 1 || adaptive.flat(&corners, &view, pixel) {
-                mean(&corners)
-            } else {
-                // Refine on the pixel's lattice, reusing its corners.
-                let lattice = &mut buffers.lattice;
-                lattice.fill(None);
-                lattice[0] = Some(corners[0]);
-                lattice[n as usize] = Some(corners[1]);
-                lattice[n as usize * side] = Some(corners[2]);
-                lattice[n as usize * side + n as usize] = Some(corners[3]);
-                let mut sampler = PixelSampler {
-                    tiles,
-                    tracer: &mut *tracer,
-                    lattice,
-                    side,
-                    grid: PixelGrid {
-                        x: pixel.x,
-                        y: pixel.y,
-                        n,
-                    },
-                };
-                with_shadow_hint(&corners, &view, &mut sampler, |sampler| {
-                    if n.is_power_of_two() {
-                        split(adaptive, &view, sampler, &corners, (0, 0), n)
-                    } else {
-                        // Grids that do not halve evenly are sampled whole, as uniform N×N does.
-                        sampler.centres(0, 0, n)
+            let y = (y0 + r) as Real;
+            let row = &mut buffers.corners[r as usize * stride..(r as usize + 1) * stride];
+            let mut out = row.iter_mut();
+            let corners = (0..=width).map(|x| (x as Real, y));
+            for_each_tile_run(self.eye, corners, |rays, candidates| {
+                primaries.judged(rays, candidates, None, |sample| {
+                    if let Some(s) = out.next() {
+                        *s = sample.into();
                     }
-                })
-            };
-            buffers.spent[x as usize] = 1 + (tracer.counts.primary - before) as u32;
-            let px = &mut buffers.row[x as usize * 3..x as usize * 3 + 3];
-            px.copy_from_slice(&crate::image::to_bytes(value));
+                });
+            });
         }
-        on_row(y, &buffers.row, &buffers.spent);
+        let n = self.finest.max(1);
+        let side = n as usize + 1;
+        for r in 0..rows {
+            let y = y0 + r;
+            for x in 0..width {
+                if cancel.load(Ordering::Relaxed) {
+                    return false;
+                }
+                let at = |dr: u32, dx: u32| {
+                    buffers.corners[(r + dr) as usize * stride + (x + dx) as usize]
+                };
+                let corners = [at(0, 0), at(0, 1), at(1, 0), at(1, 1)];
+                let pixel = Square {
+                    x: x as Real,
+                    y: y as Real,
+                    side: 1.0,
+                };
+                let before = primaries.counts().primary;
+                let value = if n == 1 || self.flat(&corners, pixel) {
+                    mean(&corners)
+                } else {
+                    // Refine on the pixel's lattice, reusing its corners.
+                    let lattice = &mut buffers.lattice;
+                    lattice.fill(None);
+                    lattice[0] = Some(corners[0]);
+                    lattice[n as usize] = Some(corners[1]);
+                    lattice[n as usize * side] = Some(corners[2]);
+                    lattice[n as usize * side + n as usize] = Some(corners[3]);
+                    let mut sampler = PixelSampler {
+                        eye: self.eye,
+                        primaries: &mut *primaries,
+                        lattice,
+                        side,
+                        grid: PixelGrid {
+                            x: pixel.x,
+                            y: pixel.y,
+                            n,
+                        },
+                        hint: None,
+                    };
+                    with_shadow_hint(&corners, self, &mut sampler, |sampler| {
+                        if n.is_power_of_two() {
+                            split(self, sampler, &corners, (0, 0), n)
+                        } else {
+                            // Grids that do not halve evenly are sampled whole, as uniform N×N
+                            // does.
+                            sampler.centres(0, 0, n)
+                        }
+                    })
+                };
+                buffers.spent[x as usize] = 1 + (primaries.counts().primary - before) as u32;
+                let px = &mut buffers.row[x as usize * 3..x as usize * 3 + 3];
+                px.copy_from_slice(&to_bytes(value));
+            }
+            on_row(y, &buffers.row, &buffers.spent);
+        }
+        true
     }
-    true
-}
-
-/// What judging a square needs besides its samples.
-struct View<'a> {
-    tiles: &'a ScreenTiles,
-    plan: &'a Plan,
-    /// Per object, whether it cannot shadow itself where the eye sees it
-    /// ([`Plan::shadows_only_others`]): its own outline from a light marks no shadow edge.
-    shadows_only_others: &'a [bool],
 }
 
 /// A square of the image: top-left corner and side, in pixels.
@@ -281,11 +275,11 @@ fn mean(corners: &[Sample; 4]) -> Color {
     (corners[0].color + corners[1].color + corners[2].color + corners[3].color) / 4.0
 }
 
-impl Adaptive {
+impl Refinement<'_> {
     /// Whether a square whose corners are `corners` can be taken as their mean: they agree,
     /// and no object's outline passes through it (where a thin part of an object, or a sliver
     /// between two, could hide between the corners).
-    fn flat(&self, corners: &[Sample; 4], view: &View<'_>, square: Square) -> bool {
+    fn flat(&self, corners: &[Sample; 4], square: Square) -> bool {
         // The square's size on the surface: its longer diagonal between hit points.
         let spread = || {
             (corners[0].point - corners[3].point)
@@ -294,16 +288,16 @@ impl Adaptive {
         };
         // Past `differ`, the corners met one object, or all missed: then there is no pattern
         // (and no hit points to measure a spread between: theirs are NaN).
-        !self.differ(corners)
+        !self.adaptive.differ(corners)
             && (corners[0].first.object == 0 || corners.iter().all(|c| c.radius >= spread()))
-            && !view.tiles.outline_crosses(
+            && !self.eye.tiles().outline_crosses(
                 (square.x, square.x + square.side),
                 (square.y, square.y + square.side),
             )
             && (corners[0].first.object == 0 || {
                 let index = corners[0].first.object - 1;
-                let own = view.shadows_only_others[index as usize].then_some(index);
-                !view
+                let own = self.shadows_only_others[index as usize].then_some(index);
+                !self
                     .plan
                     .shadow_edge_between(&corners.map(|c: Sample| c.point), own)
             })
@@ -312,12 +306,15 @@ impl Adaptive {
 
 /// The samples of one pixel being refined, on its (N+1)² lattice.
 struct PixelSampler<'s, 't, 'a> {
-    tiles: &'s ScreenTiles,
-    tracer: &'t mut Tracer<'a>,
+    eye: &'s Eye,
+    primaries: &'t mut Primaries<'a, Plan>,
     /// `None` where not sampled yet; lattice points are kept for the squares that share them.
     lattice: &'s mut [Option<Sample>],
     side: usize,
     grid: PixelGrid,
+    /// The shadow answers the square being refined hands on to its samples
+    /// ([`with_shadow_hint`]).
+    hint: Option<ShadowHint>,
 }
 
 impl PixelSampler<'_, '_, '_> {
@@ -328,7 +325,7 @@ impl PixelSampler<'_, '_, '_> {
             return s;
         }
         let (sx, sy) = self.grid.at(i as Real, j as Real);
-        let s = sample(self.tiles, self.tracer, sx, sy);
+        let s = sample(self.eye, self.primaries, self.hint, sx, sy);
         self.lattice[k] = Some(s);
         s
     }
@@ -337,7 +334,7 @@ impl PixelSampler<'_, '_, '_> {
     /// those that lie in one screen tile ([`for_each_tile_run`]), for [`Self::corner`] to find.
     /// Every sample is what it would be alone, so the image does not change.
     fn corners_ahead(&mut self, points: [(u32, u32); 5]) {
-        let (tiles, grid, side) = (self.tiles, self.grid, self.side);
+        let (eye, grid, side, hint) = (self.eye, self.grid, self.side, self.hint);
         let mut todo = [(0, 0); 5];
         let mut count = 0;
         for p in points {
@@ -348,31 +345,33 @@ impl PixelSampler<'_, '_, '_> {
         }
         let todo = &todo[..count];
         let positions = todo.iter().map(|&(i, j)| grid.at(i as Real, j as Real));
-        let (lattice, tracer, mut out) = (&mut *self.lattice, &mut *self.tracer, todo.iter());
-        for_each_tile_run(tiles, positions, |rays, candidates| {
-            tracer.primary_judged_batch(
-                rays,
-                candidates,
-                |color, radius, first, point, shadows| {
-                    if let Some(&(i, j)) = out.next() {
-                        lattice[j as usize * side + i as usize] =
-                            Some(Sample::judged(color, radius, first, point, shadows));
-                    }
-                },
-            );
+        let (lattice, primaries, mut out) = (&mut *self.lattice, &mut *self.primaries, todo.iter());
+        for_each_tile_run(eye, positions, |rays, candidates| {
+            primaries.judged(rays, candidates, hint, |sample| {
+                if let Some(&(i, j)) = out.next() {
+                    lattice[j as usize * side + i as usize] = Some(sample.into());
+                }
+            });
         });
     }
 
     /// The mean of the centres of the `size`×`size` cells from cell (`i`, `j`), in row order,
-    /// in batches of those that lie in one screen tile ([`Tracer::primary_pixel`]). Centres
-    /// are never judged, so they need no pattern radius, and each is sampled once.
+    /// in batches of those that lie in one screen tile ([`Primaries::pixels`]). Centres are
+    /// never judged, so they need no pattern radius, and each is sampled once.
     fn centres(&mut self, i: u32, j: u32, size: u32) -> Color {
-        let (tiles, grid, tracer) = (self.tiles, self.grid, &mut *self.tracer);
+        let (eye, grid, hint) = (self.eye, self.grid, self.hint);
+        let primaries = &mut *self.primaries;
         let positions = (0..size * size)
             .map(|k| grid.at((i + k % size) as Real + 0.5, (j + k / size) as Real + 0.5));
         let mut sum = Color::ZERO;
-        for_each_tile_run(tiles, positions, |rays, candidates| {
-            tracer.primary_pixel(rays, candidates, &mut sum)
+        for_each_tile_run(eye, positions, |rays, candidates| {
+            primaries.pixels(
+                rays,
+                candidates,
+                usize::MAX,
+                std::slice::from_mut(&mut sum),
+                hint,
+            )
         });
         sum / (size * size) as Real
     }
@@ -383,15 +382,15 @@ impl PixelSampler<'_, '_, '_> {
 /// candidates: the batches [`Tracer::primary_pixel`] and [`Tracer::primary_judged_batch`]
 /// trace side by side. `each` must use up its rays.
 fn for_each_tile_run<P: Iterator<Item = (Real, Real)>>(
-    tiles: &ScreenTiles,
+    eye: &Eye,
     points: P,
     mut each: impl FnMut(TileRun<'_, '_, P>, &[u32]),
 ) {
     let mut points = points.peekable();
     while let Some(&(x, y)) = points.peek() {
-        let candidates = tiles.candidates_at(x, y);
+        let candidates = eye.tiles().candidates_at(x, y);
         let run = TileRun {
-            tiles,
+            eye,
             candidates,
             points: &mut points,
         };
@@ -401,21 +400,21 @@ fn for_each_tile_run<P: Iterator<Item = (Real, Real)>>(
 
 /// The primary rays of one run of [`for_each_tile_run`].
 struct TileRun<'t, 'p, P: Iterator<Item = (Real, Real)>> {
-    tiles: &'t ScreenTiles,
+    eye: &'t Eye,
     candidates: &'t [u32],
     points: &'p mut std::iter::Peekable<P>,
 }
 
 impl<P: Iterator<Item = (Real, Real)>> Iterator for TileRun<'_, '_, P> {
-    type Item = crate::math::Ray;
+    type Item = Ray;
 
     fn next(&mut self) -> Option<Self::Item> {
         // Tile lists are shared slices: the same address is the same tile.
-        let (tiles, candidates) = (self.tiles, self.candidates);
+        let (eye, candidates) = (self.eye, self.candidates);
         let (x, y) = self
             .points
-            .next_if(|&(x, y)| std::ptr::eq(tiles.candidates_at(x, y), candidates))?;
-        Some(tiles.projection().ray(x, y))
+            .next_if(|&(x, y)| std::ptr::eq(eye.tiles().candidates_at(x, y), candidates))?;
+        Some(eye.ray(x, y))
     }
 }
 
@@ -430,8 +429,7 @@ impl<P: Iterator<Item = (Real, Real)>> Iterator for TileRun<'_, '_, P> {
 /// box filter where a pixel is split all the way (measured on the default scene's near floor:
 /// RMSE 0.0049 with corner means at 22 samples per pixel, against 0.0031 for uniform 4×4).
 fn subdivide(
-    adaptive: &Adaptive,
-    view: &View<'_>,
+    refinement: &Refinement<'_>,
     sampler: &mut PixelSampler<'_, '_, '_>,
     i: u32,
     j: u32,
@@ -445,30 +443,28 @@ fn subdivide(
         sampler.corner(i, j + size),
         sampler.corner(i + size, j + size),
     ];
-    if adaptive.flat(&corners, view, sampler.grid.square(i, j, size)) {
+    if refinement.flat(&corners, sampler.grid.square(i, j, size)) {
         return mean(&corners);
     }
-    with_shadow_hint(&corners, view, sampler, |sampler| {
-        split(adaptive, view, sampler, &corners, (i, j), size)
+    with_shadow_hint(&corners, refinement, sampler, |sampler| {
+        split(refinement, sampler, &corners, (i, j), size)
     })
 }
 
 /// Runs `f` with the shadow answers that the square with `corners` hands on to the samples
-/// inside it set in the tracer ([`ShadowHint`]), unless a larger square's are set already.
+/// inside it ([`ShadowHint`]) set in the sampler, unless a larger square's are set already.
 fn with_shadow_hint<R>(
     corners: &[Sample; 4],
-    view: &View<'_>,
+    refinement: &Refinement<'_>,
     sampler: &mut PixelSampler<'_, '_, '_>,
     f: impl FnOnce(&mut PixelSampler<'_, '_, '_>) -> R,
 ) -> R {
-    if sampler.tracer.shadow_hint().is_some() {
+    if sampler.hint.is_some() {
         return f(sampler);
     }
-    sampler
-        .tracer
-        .set_shadow_hint(shadow_hint(corners, view.plan));
+    sampler.hint = shadow_hint(corners, refinement.plan);
     let value = f(sampler);
-    sampler.tracer.set_shadow_hint(None);
+    sampler.hint = None;
     value
 }
 
@@ -510,8 +506,7 @@ fn shadow_hint(corners: &[Sample; 4], plan: &Plan) -> Option<ShadowHint> {
 
 /// [`subdivide`] for a square already judged not flat: a refined pixel, or a square inside one.
 fn split(
-    adaptive: &Adaptive,
-    view: &View<'_>,
+    refinement: &Refinement<'_>,
     sampler: &mut PixelSampler<'_, '_, '_>,
     corners: &[Sample; 4],
     (i, j): (u32, u32),
@@ -533,10 +528,10 @@ fn split(
         (i + size, j + half),
         (i + half, j + size),
     ]);
-    (subdivide(adaptive, view, sampler, i, j, half)
-        + subdivide(adaptive, view, sampler, i + half, j, half)
-        + subdivide(adaptive, view, sampler, i, j + half, half)
-        + subdivide(adaptive, view, sampler, i + half, j + half, half))
+    (subdivide(refinement, sampler, i, j, half)
+        + subdivide(refinement, sampler, i + half, j, half)
+        + subdivide(refinement, sampler, i, j + half, half)
+        + subdivide(refinement, sampler, i + half, j + half, half))
         / 4.0
 }
 
@@ -553,19 +548,19 @@ fn finer_pattern(corners: &[Sample; 4], cells: Real) -> bool {
 /// value no mean of corners can give, where any sampler must spend samples inside. The quality
 /// benchmark measures how much of the error lies there.
 pub(crate) fn pattern_limited(
-    tiles: &ScreenTiles,
-    tracer: &mut Tracer<'_>,
+    eye: &Eye,
+    primaries: &mut Primaries<'_, Plan>,
     (width, height): (u32, u32),
 ) -> Vec<bool> {
-    let corner_row = |tracer: &mut Tracer<'_>, y: u32| -> Vec<Sample> {
+    let mut corner_row = |y: u32| -> Vec<Sample> {
         (0..=width)
-            .map(|x| sample(tiles, tracer, x as Real, y as Real))
+            .map(|x| sample(eye, primaries, None, x as Real, y as Real))
             .collect()
     };
     let mut mask = Vec::with_capacity(width as usize * height as usize);
-    let mut top = corner_row(tracer, 0);
+    let mut top = corner_row(0);
     for y in 0..height {
-        let bottom = corner_row(tracer, y + 1);
+        let bottom = corner_row(y + 1);
         for x in 0..width as usize {
             let corners = [top[x], top[x + 1], bottom[x], bottom[x + 1]];
             let one_object = corners
@@ -593,38 +588,43 @@ mod tests {
             .join(scene);
         let scene = load_file(&path).expect("example scene loads");
         let plan = Plan::new(&scene);
-        let projection = scene.camera.projection(size, size);
-        let tiles = ScreenTiles::new(&scene.objects, projection, (size, size));
-        let mut judge = Tracer::with_plan(&scene, &plan);
-        let mut plain = Tracer::with_plan(&scene, &plan);
-        let mut hinted = Tracer::with_plan(&scene, &plan);
+        let eye = Eye::new(&scene, &scene.camera, (size, size));
+        let mut judge = Primaries::new(&scene, &plan);
+        let mut plain = Primaries::new(&scene, &plan);
+        let mut hinted = Primaries::new(&scene, &plan);
         let mut squares = 0;
         for y in (0..size).step_by(side as usize) {
             for x in (0..size).step_by(side as usize) {
                 let (x0, y0, s) = (x as Real, y as Real, side as Real);
                 let corners = [(0.0, 0.0), (s, 0.0), (0.0, s), (s, s)]
-                    .map(|(dx, dy)| sample(&tiles, &mut judge, x0 + dx, y0 + dy));
+                    .map(|(dx, dy)| sample(&eye, &mut judge, None, x0 + dx, y0 + dy));
                 let Some(hint) = shadow_hint(&corners, &plan) else {
                     continue;
                 };
                 squares += 1;
-                hinted.set_shadow_hint(Some(hint));
                 for k in 0..16 {
                     let (sx, sy) = (
                         x0 + (k % 4) as Real * s / 3.0,
                         y0 + (k / 4) as Real * s / 3.0,
                     );
-                    let (ray, candidates) = tiles.sample(sx, sy);
-                    let want = plain.primary_judged(&ray, candidates);
-                    let got = hinted.primary_judged(&ray, candidates);
-                    assert_eq!(got, want, "colour at ({sx}, {sy}) with {hint:?}");
-                    assert_eq!(hinted.shadows, plain.shadows, "at ({sx}, {sy})");
+                    let trace = |primaries: &mut Primaries<'_, Plan>, hint| {
+                        let mut seen = None;
+                        let candidates = eye.tiles().candidates_at(sx, sy);
+                        primaries.judged([eye.ray(sx, sy)], candidates, hint, |s| seen = Some(s));
+                        seen.expect("one sample")
+                    };
+                    let want = trace(&mut plain, None);
+                    let got = trace(&mut hinted, Some(hint));
+                    assert_eq!(
+                        got.color, want.color,
+                        "colour at ({sx}, {sy}) with {hint:?}"
+                    );
+                    assert_eq!(got.shadows, want.shadows, "at ({sx}, {sy})");
                 }
-                hinted.set_shadow_hint(None);
             }
         }
-        let saved = hinted.counts.shadow_rays_reused;
-        assert_eq!(plain.counts.shadow, hinted.counts.shadow + saved);
+        let saved = hinted.counts().shadow_rays_reused;
+        assert_eq!(plain.counts().shadow, hinted.counts().shadow + saved);
         (squares, saved)
     }
 

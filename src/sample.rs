@@ -1,0 +1,49 @@
+//! Where the samples of a pixel go and how they become its colour: the report's uniform N×N
+//! grid (3.6, [`uniform`]) or adaptive refinement ([`adaptive`]), both drawing their rays from
+//! the [`Eye`] and tracing them as batches of [`primary`] samples.
+
+pub mod adaptive;
+pub mod primary;
+pub mod uniform;
+
+pub use adaptive::Adaptive;
+pub use primary::{FirstHit, Primaries, PrimarySample, ShadowBits, ShadowHint, PIXEL_BATCH};
+pub use uniform::Uniform;
+
+use crate::accel::screen::ScreenTiles;
+use crate::camera::{Camera, Projection};
+use crate::math::{Ray, Real};
+use crate::scene::Scene;
+
+/// The camera prepared for one image size: its projection, which turns image positions into
+/// primary rays, and the screen tiles, which list the objects each of those rays may hit.
+#[derive(Clone, Debug)]
+pub struct Eye {
+    projection: Projection,
+    tiles: ScreenTiles,
+}
+
+impl Eye {
+    /// `camera` looking at `scene` for a `width`×`height` image.
+    pub fn new(scene: &Scene, camera: &Camera, (width, height): (u32, u32)) -> Self {
+        let projection = camera.projection(width, height);
+        let tiles = ScreenTiles::new(&scene.objects, &projection, (width, height));
+        Self { projection, tiles }
+    }
+
+    /// The camera's projection.
+    pub fn projection(&self) -> &Projection {
+        &self.projection
+    }
+
+    /// The screen tiles.
+    pub fn tiles(&self) -> &ScreenTiles {
+        &self.tiles
+    }
+
+    /// The primary ray through image position (`x`, `y`), in pixels from the top-left corner.
+    #[inline]
+    pub fn ray(&self, x: Real, y: Real) -> Ray {
+        self.projection.ray(x, y)
+    }
+}

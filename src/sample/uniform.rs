@@ -1,0 +1,87 @@
+//! The report's supersampling (3.6): each pixel the mean of an N×N grid of samples at the
+//! centres of its N×N subpixels, each sample clamped to [0, 1] first so that an over-bright
+//! highlight cannot bleed into its neighbours.
+
+use super::{Eye, Primaries, PIXEL_BATCH};
+use crate::image::to_bytes;
+use crate::math::{Color, Real};
+use crate::visibility::Visibility;
+use std::sync::atomic::{AtomicBool, Ordering};
+
+/// The uniform N×N grid.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct Uniform {
+    /// N: samples per pixel side, 1 or more.
+    pub n: u32,
+}
+
+impl Uniform {
+    /// Renders row `y` of the image `eye` sees into `row` (`width * 3` bytes). Returns
+    /// `false`, leaving the row partly written, if `cancel` was raised: it is checked per run of
+    /// pixels batched together (at most [`PIXEL_BATCH`] samples), so that even a 16×16 row of a
+    /// large image stops within a few milliseconds.
+    pub fn render_row<V: Visibility + ?Sized>(
+        &self,
+        eye: &Eye,
+        y: u32,
+        row: &mut [u8],
+        primaries: &mut Primaries<'_, V>,
+        cancel: &AtomicBool,
+    ) -> bool {
+        let n = self.n as usize;
+        let per_batch = (PIXEL_BATCH / (n * n)).max(1);
+        let width = (row.len() / 3) as u32;
+        let tiles = eye.tiles();
+        let mut x = 0;
+        while x < width {
+            if cancel.load(Ordering::Relaxed) {
+                return false;
+            }
+            // The run of pixels from x on whose tiles list the same objects.
+            let candidates = tiles.pixel_candidates(x, y);
+            let mut end = x + 1;
+            while end < width
+                && ((end - x) as usize) < per_batch
+                && tiles.pixel_candidates(end, y) == candidates
+            {
+                end += 1;
+            }
+            let out = &mut row[3 * x as usize..3 * end as usize];
+            self.pixels(eye, x, y, candidates, primaries, out);
+            x = end;
+        }
+        true
+    }
+
+    /// The pixels from (`x`, `y`) on that `out` (3 bytes a pixel) has room for, all of which
+    /// lie in tiles with the same `candidates`. Their samples go to the tracer as one batch, so
+    /// that the hit search and the Julia orbits of several pixels run side by side; each
+    /// pixel's samples are still summed in row order, the order of the sum.
+    fn pixels<V: Visibility + ?Sized>(
+        &self,
+        eye: &Eye,
+        x: u32,
+        y: u32,
+        candidates: &[u32],
+        primaries: &mut Primaries<'_, V>,
+        out: &mut [u8],
+    ) {
+        let n = self.n;
+        let per_pixel = (n * n) as usize;
+        let step = 1.0 / n as Real;
+        let count = out.len() / 3;
+        // One flat range rather than nested iterators, which do not inline as well.
+        let rays = (0..count as u32 * n * n).map(|k| {
+            let (dx, k) = (k / (n * n), k % (n * n));
+            let (i, j) = (k % n, k / n);
+            let sx = (x + dx) as Real + (i as Real + 0.5) * step;
+            let sy = y as Real + (j as Real + 0.5) * step;
+            eye.ray(sx, sy)
+        });
+        let mut sums = [Color::ZERO; PIXEL_BATCH];
+        primaries.pixels(rays, candidates, per_pixel, &mut sums[..count], None);
+        for (px, sum) in out.chunks_exact_mut(3).zip(&sums) {
+            px.copy_from_slice(&to_bytes(*sum / per_pixel as Real));
+        }
+    }
+}

@@ -1,0 +1,104 @@
+//! What the tracer may ask of the scene's geometry: the nearest surface along a ray, and how
+//! much of a light gets through to a point (report 3.3's tinted shadows).
+//!
+//! The recursive algorithm ([`crate::trace`]) sees only the [`Visibility`] trait, the way
+//! pbrt-v4's integrators see only a `Primitive` aggregate. [`Linear`] answers by testing every
+//! object in turn: it is the reference, simple enough to check by reading, that the tests hold
+//! the fast answer to. [`crate::accel::Plan`] answers the same questions with light buffers,
+//! screen tiles and a bounding-volume hierarchy.
+
+use crate::light::LightSample;
+use crate::math::{Color, Ray, Real};
+use crate::scene::{Hit, Scene};
+use crate::stats::RayCounts;
+
+/// Ray queries over one scene. Each call counts the ray–shape tests it makes in `counts`.
+pub trait Visibility: Sync {
+    /// The nearest object `ray` hits.
+    fn nearest_hit<'s>(
+        &self,
+        scene: &'s Scene,
+        ray: &Ray,
+        counts: &mut RayCounts,
+    ) -> Option<Hit<'s>>;
+
+    /// [`Self::nearest_hit`] of each of `rays`, appended to `hits` in order, for rays that can
+    /// only hit objects among `candidates` (object indices in order, e.g. a screen tile's list):
+    /// an implementation may test only those, and may test the whole batch against one
+    /// candidate at a time. The default asks [`Self::nearest_hit`] ray by ray.
+    fn nearest_hits<'s>(
+        &self,
+        scene: &'s Scene,
+        rays: &[Ray],
+        candidates: &[u32],
+        counts: &mut RayCounts,
+        hits: &mut Vec<Option<Hit<'s>>>,
+    ) {
+        let _ = candidates;
+        hits.extend(rays.iter().map(|ray| self.nearest_hit(scene, ray, counts)));
+    }
+
+    /// How much of light `light` gets through along the shadow `ray`, which leaves `receiver`
+    /// towards the light that `sample` describes: zero when an opaque object is in the way, the
+    /// product of the filters of the transmitting objects crossed (each once, however often the
+    /// ray crosses it), white when nothing is. The ray stops just short of the light.
+    fn transmittance(
+        &self,
+        scene: &Scene,
+        light: usize,
+        receiver: &Hit<'_>,
+        ray: &Ray,
+        sample: &LightSample,
+        counts: &mut RayCounts,
+    ) -> Color;
+}
+
+/// The reference: every query tests every object.
+#[derive(Clone, Copy, Debug, Default)]
+pub struct Linear;
+
+impl Visibility for Linear {
+    fn nearest_hit<'s>(
+        &self,
+        scene: &'s Scene,
+        ray: &Ray,
+        counts: &mut RayCounts,
+    ) -> Option<Hit<'s>> {
+        let mut nearest = None;
+        let mut t_max = Real::INFINITY;
+        for (i, object) in scene.objects.iter().enumerate() {
+            counts.intersection_tests += 1;
+            if let Some(t) = object.shape.intersect(ray, 0.0..t_max) {
+                t_max = t;
+                nearest = Some((t, i));
+            }
+        }
+        nearest.map(|(t, i)| scene.hit(ray, t, i))
+    }
+
+    fn transmittance(
+        &self,
+        scene: &Scene,
+        _light: usize,
+        _receiver: &Hit<'_>,
+        ray: &Ray,
+        sample: &LightSample,
+        counts: &mut RayCounts,
+    ) -> Color {
+        let t_max = ray.short_of(sample.distance);
+        let mut filter = Color::ONE;
+        for object in &scene.objects {
+            counts.intersection_tests += 1;
+            if object.shape.occludes(ray, t_max) {
+                if !object.material.transmits() {
+                    return Color::ZERO;
+                }
+                filter *= object.material.shadow_filter();
+                if filter == Color::ZERO {
+                    return filter;
+                }
+            }
+        }
+        filter
+    }
+}
