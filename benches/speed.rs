@@ -22,7 +22,7 @@ use whitted::light::Light;
 use whitted::math::{Ray, Real, Vec3};
 use whitted::render::{RenderSettings, Renderer};
 use whitted::scene::{default_scene, Scene};
-use whitted::shape::{Cone, Cube, JuliaPlane, Plane, Shape, Sphere};
+use whitted::shape::{Cone, Cuboid, JuliaPlane, Plane, Shape, Sphere};
 use whitted::trace::Tracer;
 
 fn side() -> u32 {
@@ -293,7 +293,11 @@ fn micro(c: &mut Criterion) {
         ),
         (
             "cube",
-            Box::new(Cube::new(Vec3::new(0.0, 0.0, -50.0), Vec3::splat(4.0), 0.5)),
+            Box::new(Cuboid::new(
+                Vec3::new(0.0, 0.0, -50.0),
+                Vec3::splat(4.0),
+                0.5,
+            )),
             Vec3::new(0.0, 0.0, -50.0),
             10.0,
         ),

@@ -9,6 +9,7 @@
 use crate::light::LightSample;
 use crate::math::{reflect, refract, spawn_origin, spawn_ray, Color, Ray, Real, Vec3};
 use crate::scene::{Hit, Scene};
+use crate::shape::Surface;
 use crate::visibility::Visibility;
 
 pub use crate::stats::RayCounts;
@@ -153,7 +154,7 @@ impl<'a, V: Visibility + ?Sized> Tracer<'a, V> {
         &mut self,
         ray: &Ray,
         hit: Option<&Hit<'a>>,
-        surface: Option<&(Color, u32)>,
+        surface: Option<&Surface>,
         log: &mut impl ShadowLog,
     ) -> Color {
         self.counts.primary += 1;
@@ -175,7 +176,7 @@ impl<'a, V: Visibility + ?Sized> Tracer<'a, V> {
         ray: &Ray,
         hit: Option<&Hit<'a>>,
         path: Path,
-        surface: Option<&(Color, u32)>,
+        surface: Option<&Surface>,
         log: &mut impl ShadowLog,
     ) -> Color {
         let scene = self.scene;
@@ -188,9 +189,10 @@ impl<'a, V: Visibility + ?Sized> Tracer<'a, V> {
             None => path,
         };
         let m = &hit.object.material;
-        let (base, _) = surface
+        let base = surface
             .copied()
-            .unwrap_or_else(|| hit.object.shape.surface(hit.point, m.color));
+            .unwrap_or_else(|| hit.object.shape.surface(hit.point, m.color))
+            .color;
         self.shade(ray, hit, base, path, log)
     }
 

@@ -263,12 +263,14 @@ fn batched_primary_samples_equal_the_reference_one_by_one() {
                     );
                     match hit {
                         Some(h) => {
-                            let (_, cell, radius) = h
-                                .object
-                                .shape
-                                .surface_and_radius(h.point, h.object.material.color);
+                            let shape = &h.object.shape;
+                            let cell = shape.surface(h.point, h.object.material.color).cell;
+                            let radius = shape.pattern_radius(h.point);
                             assert_eq!(got.point, h.point, "{at}");
-                            assert_eq!((got.first.pattern, got.pattern_radius), (cell, radius));
+                            assert_eq!(got.first.pattern, cell, "{at}");
+                            // The Julia plane's radius comes from the orbit of a batch of four
+                            // or one: the same bits either way.
+                            assert_eq!(got.pattern_radius.to_bits(), radius.to_bits(), "{at}");
                         }
                         None => assert!(got.point.is_nan() && got.pattern_radius.is_infinite()),
                     }

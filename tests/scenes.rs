@@ -211,11 +211,14 @@ fn sizes_must_be_positive() {
         &cone("-1", "4"),
         &["objects[0].shape.Cone.radius", "positive"],
     );
-    let cube = refuse(
-        "Sphere(center: (0, 0, -60), radius: 8)",
-        "Cube(min: (0, 0, -60), max: (1, 0, -59))",
-    );
-    assert_says(&cube, &["objects[0].shape.Cube.max", "greater than min"]);
+    // A box under either name: `Box`, and `Cube`, which scene files used first.
+    for name in ["Box", "Cube"] {
+        let flat = refuse(
+            "Sphere(center: (0, 0, -60), radius: 8)",
+            &format!("{name}(min: (0, 0, -60), max: (1, 0, -59))"),
+        );
+        assert_says(&flat, &["objects[0].shape.Box.max", "greater than min"]);
+    }
 }
 
 #[test]

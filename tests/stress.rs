@@ -13,7 +13,7 @@ use whitted::material::Material;
 use whitted::math::{spawn_ray, Color, Ray, Real, Vec3};
 use whitted::render::{render_image, Image, RenderSettings};
 use whitted::scene::{default_scene, parse_placed, Object, Placement, Scene, DEFAULT_SCENE_RON};
-use whitted::shape::{Cone, Cube, JuliaPlane, Plane, Shape, Sphere};
+use whitted::shape::{Cone, Cuboid, JuliaPlane, Plane, Shape, Sphere};
 use whitted::trace::Tracer;
 
 mod common;
@@ -141,7 +141,7 @@ impl Probe for ConeProbe {
 }
 
 struct CubeProbe {
-    cube: Cube,
+    cube: Cuboid,
     center: Vec3,
     half: Vec3,
     angle: Real,
@@ -150,7 +150,7 @@ struct CubeProbe {
 impl CubeProbe {
     fn new(center: Vec3, half: Vec3, angle: Real) -> Self {
         Self {
-            cube: Cube::new(center, half, angle),
+            cube: Cuboid::new(center, half, angle),
             center,
             half,
             angle,
@@ -597,7 +597,7 @@ fn total_internal_reflection_never_adds_energy() {
     // the surface at up to asin(reach), which must exceed the critical angle asin(1/1.5).
     for (glass_shape, reach) in [
         (
-            Box::new(Cube::new(Vec3::ZERO, Vec3::new(1.0, 0.7, 0.4), 0.3)) as Box<dyn Shape>,
+            Box::new(Cuboid::new(Vec3::ZERO, Vec3::new(1.0, 0.7, 0.4), 0.3)) as Box<dyn Shape>,
             0.3,
         ),
         (Box::new(Sphere::new(Vec3::ZERO, 1.0)), 0.9),
@@ -702,7 +702,7 @@ fn default_scene_is_invariant_under_translation_and_scale() {
 #[test]
 fn edges_apexes_and_rims_give_no_nan() {
     let cone = Cone::new(Vec3::new(1.0, -2.0, -10.0), 2.0, 5.0);
-    let cube = Cube::new(Vec3::new(0.0, 0.0, -10.0), Vec3::new(1.0, 2.0, 3.0), 0.4);
+    let cube = Cuboid::new(Vec3::new(0.0, 0.0, -10.0), Vec3::new(1.0, 2.0, 3.0), 0.4);
     let julia = JuliaPlane::new(Plane::new(
         Vec3::new(-2.0, -2.0, -10.0),
         Vec3::new(2.0, -2.0, -10.0),
@@ -762,7 +762,7 @@ fn edges_apexes_and_rims_give_no_nan() {
                             n.is_finite() && (n.length() - 1.0).abs() < 1e-6,
                             "normal {n} at {p}"
                         );
-                        assert!(shape.color(p, Color::ONE).is_finite());
+                        assert!(shape.surface(p, Color::ONE).color.is_finite());
                     }
                 }
             }

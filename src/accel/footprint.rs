@@ -10,6 +10,15 @@
 
 use crate::camera::Projection;
 use crate::math::{Real, Vec3};
+use crate::shape::Shape;
+
+/// Points whose convex hull every line from `viewpoint` through `shape` crosses: the shape's
+/// own set ([`crate::shape::Hints::hull`]), or the corners of its padded bounds.
+pub fn hull(shape: &dyn Shape, viewpoint: Vec3) -> Vec<Vec3> {
+    shape
+        .hull(viewpoint)
+        .unwrap_or_else(|| shape.bounds().padded().corners().to_vec())
+}
 
 /// A perspective view from a point.
 #[derive(Clone, Debug)]

@@ -4,11 +4,12 @@
 //! against the objects of the cell its direction falls in, and not against those farther from
 //! the light than the point it starts from.
 
-use super::footprint::{ConvexPolygon, Footprint, View};
+use super::footprint::{hull, ConvexPolygon, Footprint, View};
 use super::grid::CandidateGrid;
 use crate::math::Aabb;
 use crate::math::{spawn_offset, Real, Vec3};
 use crate::scene::Object;
+use crate::shape::Flat;
 
 /// Cells along each side of a cube face.
 const RESOLUTION: u32 = 32;
@@ -69,7 +70,7 @@ impl LightBuffer {
                     .length()
             })
             .collect();
-        let hulls: Vec<Vec<Vec3>> = objects.iter().map(|o| o.shape.hull(position)).collect();
+        let hulls: Vec<Vec<Vec3>> = objects.iter().map(|o| hull(&*o.shape, position)).collect();
         let e = [Vec3::X, Vec3::Y, Vec3::Z];
         let (mut edges, mut outlines) = (Vec::new(), Vec::new());
         // An array, so that the face index needs no bounds check.
@@ -115,7 +116,7 @@ impl LightBuffer {
         let sheets = objects
             .iter()
             .map(|o| {
-                let (point, normal) = o.shape.plane()?;
+                let Flat { point, normal } = o.shape.flat()?;
                 // The light must be well off the plane, so that where a shadow ray from the
                 // light's side would meet the plane (past the light) is far beyond rounding.
                 let side = (position - point).dot(normal);

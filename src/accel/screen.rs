@@ -3,7 +3,7 @@
 //! speed-up of Weghorst, Hooper and Greenberg, "Improved Computational Methods for Ray
 //! Tracing", ACM TOG 3(1), 1984, with outlines in place of their item buffer).
 
-use super::footprint::{ConvexPolygon, Footprint, View};
+use super::footprint::{hull, ConvexPolygon, Footprint, View};
 use super::grid::CandidateGrid;
 use crate::camera::Projection;
 use crate::math::Real;
@@ -36,7 +36,13 @@ impl ScreenTiles {
         let footprints: Vec<(u32, Footprint, Real)> = objects
             .iter()
             .enumerate()
-            .map(|(i, o)| (i as u32, view.footprint(&o.shape.hull(view.origin)), MARGIN))
+            .map(|(i, o)| {
+                (
+                    i as u32,
+                    view.footprint(&hull(&*o.shape, view.origin)),
+                    MARGIN,
+                )
+            })
             .collect();
         let centre = (0.5 * width as Real, 0.5 * height as Real);
         let origin = [-centre.0, -centre.1];

@@ -10,6 +10,7 @@
 
 use crate::math::{Color, Ray, Real, Vec3};
 use crate::scene::{Hit, Scene};
+use crate::shape::{Surface, SurfaceDetail};
 use crate::stats::RayCounts;
 use crate::trace::{ShadowLog, Tracer, Unrecorded};
 use crate::visibility::Visibility;
@@ -152,11 +153,11 @@ pub struct Primaries<'a, V: ?Sized> {
 struct Scratch<'a> {
     rays: Vec<Ray>,
     hits: Vec<Option<Hit<'a>>>,
-    surfaces: Vec<Option<(Color, u32)>>,
+    surfaces: Vec<Option<Surface>>,
     points: Vec<Vec3>,
     members: Vec<usize>,
-    found: Vec<(Color, u32)>,
-    found_judged: Vec<(Color, u32, Real)>,
+    found: Vec<Surface>,
+    found_judged: Vec<SurfaceDetail>,
     radii: Vec<Real>,
 }
 
@@ -268,20 +269,33 @@ impl<'a, V: Visibility + ?Sized> Primaries<'a, V> {
             }
             let (shape, base) = (&hit.object.shape, hit.object.material.color);
             if JUDGED {
-                scratch.found_judged.clear();
-                scratch
-                    .found_judged
-                    .resize(scratch.points.len(), (Color::ZERO, 0, 0.0));
-                shape.surfaces_and_radii(&scratch.points, base, &mut scratch.found_judged);
-                for (&k, &(color, cell, radius)) in
-                    scratch.members.iter().zip(&scratch.found_judged)
-                {
-                    scratch.surfaces[k] = Some((color, cell));
-                    scratch.radii[k] = radius;
+                let details = &mut scratch.found_judged;
+                details.clear();
+                details.resize(scratch.points.len(), SurfaceDetail::default());
+                if !shape.surface_details(&scratch.points, details) {
+                    scratch.found.clear();
+                    scratch
+                        .found
+                        .resize(scratch.points.len(), Surface::default());
+                    shape.surfaces(&scratch.points, base, &mut scratch.found);
+                    for ((detail, &surface), &p) in
+                        details.iter_mut().zip(&scratch.found).zip(&scratch.points)
+                    {
+                        *detail = SurfaceDetail {
+                            surface,
+                            pattern_radius: shape.pattern_radius(p),
+                        };
+                    }
+                }
+                for (&k, detail) in scratch.members.iter().zip(details.iter()) {
+                    scratch.surfaces[k] = Some(detail.surface);
+                    scratch.radii[k] = detail.pattern_radius;
                 }
             } else {
                 scratch.found.clear();
-                scratch.found.resize(scratch.points.len(), (Color::ZERO, 0));
+                scratch
+                    .found
+                    .resize(scratch.points.len(), Surface::default());
                 shape.surfaces(&scratch.points, base, &mut scratch.found);
                 for (&k, &surface) in scratch.members.iter().zip(&scratch.found) {
                     scratch.surfaces[k] = Some(surface);
@@ -309,7 +323,7 @@ impl<'a, V: Visibility + ?Sized> Primaries<'a, V> {
                     first: FirstHit {
                         object: hit.map_or(0, |h| h.index as u32 + 1),
                         lit: log.lit,
-                        pattern: surface.map_or(0, |s| s.1),
+                        pattern: surface.map_or(0, |s| s.cell),
                     },
                     point: hit.map_or(Vec3::NAN, |h| h.point),
                     pattern_radius: scratch.radii[k],

@@ -9,7 +9,7 @@ use crate::camera::Camera;
 use crate::light::Light;
 use crate::material::Material;
 use crate::math::{Color, Real, Vec3};
-use crate::shape::{Checker, Cone, Cube, JuliaPlane, Plane, Shape, Sphere};
+use crate::shape::{Checker, Cone, Cuboid, JuliaPlane, Plane, Shape, Sphere};
 use serde::de::{self, Deserializer, MapAccess, Visitor};
 use serde::Deserialize;
 use std::collections::BTreeMap;
@@ -136,7 +136,9 @@ enum ShapeDef {
         radius: Real,
         height: Real,
     },
-    Cube {
+    /// A box; `Cube`, its first name, is still accepted.
+    #[serde(alias = "Cube")]
+    Box {
         min: Vec3,
         max: Vec3,
         #[serde(default)]
@@ -520,7 +522,7 @@ fn check_shape(path: &str, shape: ShapeDef, place: &Placement) -> Checked<Box<dy
         ShapeDef::Sphere { .. } => "Sphere",
         ShapeDef::Plane { .. } => "Plane",
         ShapeDef::Cone { .. } => "Cone",
-        ShapeDef::Cube { .. } => "Cube",
+        ShapeDef::Box { .. } => "Box",
         ShapeDef::Julia { .. } => "Julia",
     };
     let field = |name: &str| format!("{path}.{kind}.{name}");
@@ -551,7 +553,7 @@ fn check_shape(path: &str, shape: ShapeDef, place: &Placement) -> Checked<Box<dy
             place.length(positive(&field("radius"), radius)?),
             place.length(positive(&field("height"), height)?),
         )),
-        ShapeDef::Cube {
+        ShapeDef::Box {
             min,
             max,
             rotation_y_deg,
@@ -567,7 +569,7 @@ fn check_shape(path: &str, shape: ShapeDef, place: &Placement) -> Checked<Box<dy
                     format!("must be greater than min on every axis, got min {min}, max {max}"),
                 ));
             }
-            Box::new(Cube::new(
+            Box::new(Cuboid::new(
                 place.point(0.5 * (min + max)),
                 place.scale * 0.5 * (max - min),
                 rotation_y_deg.to_radians(),

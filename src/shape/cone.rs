@@ -1,6 +1,6 @@
 //! Upright cone with an open base (report section 3.1).
 
-use super::{Reentry, Shape};
+use super::{Hints, Reentry, Shape};
 use crate::math::Aabb;
 use crate::math::{first_root, solve_quadratic, Ray, Real, Vec3};
 use std::ops::Range;
@@ -54,25 +54,6 @@ impl Shape for Cone {
         })
     }
 
-    /// The apex and a 64-gon circumscribing the base circle (tight, as for the sphere).
-    fn hull(&self, _viewpoint: Vec3) -> Vec<Vec3> {
-        let sides = 64;
-        let reach = self.radius / (crate::math::consts::PI / sides as Real).cos() * (1.0 + 1e-9);
-        let mut points: Vec<Vec3> = (0..sides)
-            .map(|k| {
-                let angle = 2.0 * crate::math::consts::PI * k as Real / sides as Real;
-                self.base + reach * Vec3::new(angle.cos(), 0.0, angle.sin())
-            })
-            .collect();
-        points.push(self.base + Vec3::new(0.0, self.height, 0.0));
-        points
-    }
-
-    /// The solid cone is convex: a ray leaving its surface outwards does not come back.
-    fn reentry(&self) -> Reentry {
-        Reentry::Inwards
-    }
-
     fn bounds(&self) -> Aabb {
         let r = self.radius;
         Aabb {
@@ -96,6 +77,27 @@ impl Shape for Cone {
             return Vec3::Y; // the apex: any direction in the normal cone is as good
         }
         Vec3::new(q.x, r * self.radius / self.height, q.z).normalize()
+    }
+}
+
+impl Hints for Cone {
+    /// The apex and a 64-gon circumscribing the base circle (tight, as for the sphere).
+    fn hull(&self, _viewpoint: Vec3) -> Option<Vec<Vec3>> {
+        let sides = 64;
+        let reach = self.radius / (crate::math::consts::PI / sides as Real).cos() * (1.0 + 1e-9);
+        let mut points: Vec<Vec3> = (0..sides)
+            .map(|k| {
+                let angle = 2.0 * crate::math::consts::PI * k as Real / sides as Real;
+                self.base + reach * Vec3::new(angle.cos(), 0.0, angle.sin())
+            })
+            .collect();
+        points.push(self.base + Vec3::new(0.0, self.height, 0.0));
+        Some(points)
+    }
+
+    /// The solid cone is convex: a ray leaving its surface outwards does not come back.
+    fn reentry(&self) -> Reentry {
+        Reentry::Inwards
     }
 }
 

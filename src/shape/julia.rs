@@ -1,7 +1,7 @@
 //! The Julia-set plane (report section 3.7): a quad whose colour is the escape time of the Julia
 //! set z ← z² + c at the hit point.
 
-use super::{Plane, Shape};
+use super::{Flat, Hints, Plane, Shape, Surface, SurfaceDetail};
 use crate::math::Aabb;
 use crate::math::{Color, Ray, Real, Vec3};
 use std::ops::Range;
@@ -57,8 +57,11 @@ impl JuliaPlane {
     }
 
     /// The colour of escape count `n`, and the count as the pattern cell.
-    fn cell(&self, n: u32) -> (Color, u32) {
-        (self.colors[n as usize], n)
+    fn cell(&self, n: u32) -> Surface {
+        Surface {
+            color: self.colors[n as usize],
+            cell: n,
+        }
     }
 
     /// [`Self::escape_time`] of `LANES` starting points at once. Each lane's orbit is a chain
@@ -95,7 +98,7 @@ impl JuliaPlane {
 
     /// The colours and escape counts at `LANES` points, their orbits side by side
     /// ([`Self::escape_times`]).
-    fn cells<const LANES: usize>(&self, points: [Vec3; LANES]) -> [(Color, u32); LANES] {
+    fn cells<const LANES: usize>(&self, points: [Vec3; LANES]) -> [Surface; LANES] {
         self.escape_times(points.map(|p| self.start(p)))
             .map(|n| self.cell(n))
     }
@@ -108,7 +111,7 @@ impl JuliaPlane {
 
     /// The colour, escape count and pattern radius at `p` from one orbit: the escape count
     /// falls out of the orbit that bounds the radius ([`Shape::pattern_radius`]).
-    pub fn surface_with_radius(&self, p: Vec3) -> (Color, u32, Real) {
+    pub fn surface_with_radius(&self, p: Vec3) -> SurfaceDetail {
         self.surfaces_with_radius([p])[0]
     }
 
@@ -117,7 +120,7 @@ impl JuliaPlane {
     pub fn surfaces_with_radius<const LANES: usize>(
         &self,
         points: [Vec3; LANES],
-    ) -> [(Color, u32, Real); LANES] {
+    ) -> [SurfaceDetail; LANES] {
         let starts = points.map(|p| self.start(p));
         let (mut x, mut y) = (starts.map(|s| s.0), starts.map(|s| s.1));
         let (mut dx, mut dy) = ([1.0 as Real; LANES], [0.0 as Real; LANES]);
@@ -166,8 +169,10 @@ impl JuliaPlane {
                 let gap = m2.sqrt() - self.r;
                 radius2 = radius2.min(gap * gap / (dx[l] * dx[l] + dy[l] * dy[l]));
             }
-            let (color, count) = self.cell(counts[l]);
-            (color, count, radius2.sqrt() / per_world)
+            SurfaceDetail {
+                surface: self.cell(counts[l]),
+                pattern_radius: radius2.sqrt() / per_world,
+            }
         })
     }
 }
@@ -233,40 +238,7 @@ impl Shape for JuliaPlane {
         self.plane.bounds()
     }
 
-    fn hull(&self, viewpoint: Vec3) -> Vec<Vec3> {
-        self.plane.hull(viewpoint)
-    }
-
-    fn plane(&self) -> Option<(Vec3, Vec3)> {
-        self.plane.plane()
-    }
-
-    /// First order: a disc of radius ρ around z₀ maps after k steps into one of radius
-    /// ρ·|dz_k/dz₀| (dz_{k+1} = 2 z_k dz_k) around z_k, so the escape count cannot change while
-    /// that stays inside the gap between |z_k| and the escape radius, for every k up to the
-    /// escape. Converted from the complex plane to world units by the larger of the quad's two
-    /// scales. Second-order terms are ignored: on the default scene (finest 4×4) halving the
-    /// radius for them bought nothing (same RMSE and worst pixel, 8% more samples), doubling it
-    /// lost nothing either, and an eightfold radius let the worst pixel grow from 0.16 to 0.20.
-    fn pattern_radius(&self, p: Vec3) -> Real {
-        self.surface_with_radius(p).2
-    }
-
-    fn surface_and_radius(&self, p: Vec3, _base: Color) -> (Color, u32, Real) {
-        self.surface_with_radius(p)
-    }
-
-    /// Four orbits at a time ([`JuliaPlane::surfaces_with_radius`]).
-    fn surfaces_and_radii(&self, points: &[Vec3], _base: Color, out: &mut [(Color, u32, Real)]) {
-        in_fours(
-            points,
-            out,
-            |p| self.surfaces_with_radius(p),
-            |p| self.surface_with_radius(p),
-        );
-    }
-
-    fn surface(&self, p: Vec3, _base: Color) -> (Color, u32) {
+    fn surface(&self, p: Vec3, _base: Color) -> Surface {
         let (re, im) = self.start(p);
         self.cell(self.escape_time(re, im))
     }
@@ -274,13 +246,45 @@ impl Shape for JuliaPlane {
     /// Eight orbits at a time ([`JuliaPlane::escape_times`]), then four, then one by one.
     /// Each orbit is a chain of dependent products: eight side by side fill four vector
     /// registers, enough to hide the latency of each product.
-    fn surfaces(&self, points: &[Vec3], base: Color, out: &mut [(Color, u32)]) {
+    fn surfaces(&self, points: &[Vec3], base: Color, out: &mut [Surface]) {
         in_lanes(
             points,
             out,
             |p| self.cells::<8>(p),
             |points, out| in_fours(points, out, |p| self.cells(p), |p| self.surface(p, base)),
         );
+    }
+}
+
+impl Hints for JuliaPlane {
+    fn hull(&self, viewpoint: Vec3) -> Option<Vec<Vec3>> {
+        self.plane.hull(viewpoint)
+    }
+
+    fn flat(&self) -> Option<Flat> {
+        self.plane.flat()
+    }
+
+    /// First order: a disc of radius ρ around z₀ maps after k steps into one of radius
+    /// ρ·|dz_k/dz₀| (dz_{k+1} = 2 z_k dz_k) around z_k, so the escape count cannot change while
+    /// that stays inside the gap between |z_k| and the escape radius, for every k up to the
+    /// escape. Converted from the complex plane to world units by the larger of the quad's two
+    /// scales. Second-order terms are ignored: on the default scene halving or doubling the
+    /// radius leaves the adaptive error where it is (docs/adaptive-sampling.md), so the first
+    /// order is the scale that matters.
+    fn pattern_radius(&self, p: Vec3) -> Real {
+        self.surface_with_radius(p).pattern_radius
+    }
+
+    /// Four orbits at a time ([`JuliaPlane::surfaces_with_radius`]).
+    fn surface_details(&self, points: &[Vec3], out: &mut [SurfaceDetail]) -> bool {
+        in_fours(
+            points,
+            out,
+            |p| self.surfaces_with_radius(p),
+            |p| self.surface_with_radius(p),
+        );
+        true
     }
 }
 
@@ -300,7 +304,7 @@ mod tests {
     #[test]
     fn the_escape_count_holds_within_the_pattern_radius() {
         let j = julia();
-        let count = |p: Vec3| j.surface(p, Color::ONE).1;
+        let count = |p: Vec3| j.surface(p, Color::ONE).cell;
         let (mut checked, mut held, mut changed_beyond) = (0, 0, 0);
         for k in 0..400 {
             let a = k as Real * 0.618_033_988_75;
@@ -326,8 +330,7 @@ mod tests {
         for k in 0..1000 {
             let a = k as Real * 0.414_213_562_37;
             let p = Vec3::new((a * 5.0).sin(), (a * 11.0).cos(), -5.0);
-            let (c, n, _) = j.surface_with_radius(p);
-            assert_eq!((c, n), j.surface(p, Color::ONE));
+            assert_eq!(j.surface_with_radius(p).surface, j.surface(p, Color::ONE));
         }
     }
 
@@ -355,22 +358,26 @@ mod tests {
         let one = |p: Vec3| j.surface(p, Color::ONE);
         // Every batch length: whole groups of four, and one, two or three left over.
         for len in 0..=points.len() {
-            let mut out = vec![(Color::ZERO, 0); len];
+            let mut out = vec![Surface::default(); len];
             j.surfaces(&points[..len], Color::ONE, &mut out);
             for (p, o) in points.iter().zip(&out) {
                 assert_eq!(*o, one(*p), "batch of {len}");
-                assert_eq!(o.1, plain_escape_time(&j, j.start(*p)), "batch of {len}");
+                assert_eq!(o.cell, plain_escape_time(&j, j.start(*p)), "batch of {len}");
             }
-            let mut judged = vec![(Color::ZERO, 0, 0.0); len];
-            j.surfaces_and_radii(&points[..len], Color::ONE, &mut judged);
+            let mut judged = vec![SurfaceDetail::default(); len];
+            assert!(j.surface_details(&points[..len], &mut judged));
             for (p, o) in points.iter().zip(&judged) {
-                let (c, n, r) = j.surface_with_radius(*p);
-                assert_eq!((o.0, o.1), (c, n), "batch of {len}");
-                assert_eq!(o.2.to_bits(), r.to_bits(), "batch of {len}");
-                assert_eq!((c, n), one(*p));
+                let want = j.surface_with_radius(*p);
+                assert_eq!(o.surface, want.surface, "batch of {len}");
+                assert_eq!(
+                    o.pattern_radius.to_bits(),
+                    want.pattern_radius.to_bits(),
+                    "batch of {len}"
+                );
+                assert_eq!(want.surface, one(*p));
             }
         }
-        let mut out = vec![(Color::ZERO, 0); points.len()];
+        let mut out = vec![Surface::default(); points.len()];
         j.surfaces(&points, Color::ONE, &mut out);
         // Lanes that escape at once, late and never, side by side.
         let starts = [(1.3, 0.1), (0.0, 0.0), (0.5, 0.5), (0.1, -0.2)];
@@ -392,7 +399,7 @@ mod tests {
             j.escape_times(eight),
             eight.map(|s| plain_escape_time(&j, s))
         );
-        let spread: std::collections::HashSet<u32> = out.iter().map(|o| o.1).collect();
+        let spread: std::collections::HashSet<u32> = out.iter().map(|o| o.cell).collect();
         assert!(
             spread.len() > 5,
             "counts too alike to test lanes: {spread:?}"
@@ -413,7 +420,7 @@ mod tests {
     #[test]
     fn colour_comes_from_the_set_not_the_material() {
         let j = julia();
-        let corner = j.color(Vec3::new(-0.99, -0.99, -5.0), Color::ZERO);
+        let corner = j.surface(Vec3::new(-0.99, -0.99, -5.0), Color::ZERO).color;
         assert_eq!(corner, palette(0.0));
         assert_ne!(corner, Color::ZERO);
         for t in [0.0, 0.25, 0.5, 0.75, 1.0] {

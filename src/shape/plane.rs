@@ -1,7 +1,7 @@
 //! Bounded planar quad given by four corners (the course template's `Plane`), with s,t texture
 //! coordinates and an optional two-colour checker pattern.
 
-use super::Shape;
+use super::{Flat, Hints, Shape, Surface};
 use crate::math::Aabb;
 use crate::math::{Color, Ray, Real, Vec3};
 use std::ops::Range;
@@ -114,25 +114,12 @@ impl Shape for Plane {
         Aabb::from_points(self.corners)
     }
 
-    fn hull(&self, _viewpoint: Vec3) -> Vec<Vec3> {
-        self.corners.to_vec()
-    }
-
-    fn plane(&self) -> Option<(Vec3, Vec3)> {
-        Some((self.corners[0], self.normal))
-    }
-
-    /// The side of a checker square. A square of the image smaller than that cannot hold a
-    /// whole checker square, and a straight edge or a corner where four squares meet always
-    /// puts its corners in different squares, so the cells at the corners tell everything
-    /// (the distance to the nearest edge would refine a band around every edge for nothing).
-    fn pattern_radius(&self, _p: Vec3) -> Real {
-        self.checker.as_ref().map_or(Real::INFINITY, |c| c.size)
-    }
-
-    fn surface(&self, p: Vec3, base: Color) -> (Color, u32) {
+    fn surface(&self, p: Vec3, base: Color) -> Surface {
         let Some(checker) = &self.checker else {
-            return (base, 0);
+            return Surface {
+                color: base,
+                cell: 0,
+            };
         };
         let (s, t) = self.st(p);
         let [s_length, t_length] = self.axes_lengths;
@@ -142,7 +129,31 @@ impl Shape for Plane {
         let parity = (i + j).rem_euclid(2);
         // Neighbouring squares get different cell numbers (the low bits of i and j).
         let cell = ((i & 0xffff) as u32) | (((j & 0xffff) as u32) << 16);
-        (checker.colors[parity as usize], cell)
+        Surface {
+            color: checker.colors[parity as usize],
+            cell,
+        }
+    }
+}
+
+impl Hints for Plane {
+    fn hull(&self, _viewpoint: Vec3) -> Option<Vec<Vec3>> {
+        Some(self.corners.to_vec())
+    }
+
+    fn flat(&self) -> Option<Flat> {
+        Some(Flat {
+            point: self.corners[0],
+            normal: self.normal,
+        })
+    }
+
+    /// The side of a checker square. A square of the image smaller than that cannot hold a
+    /// whole checker square, and a straight edge or a corner where four squares meet always
+    /// puts its corners in different squares, so the cells at the corners tell everything
+    /// (the distance to the nearest edge would refine a band around every edge for nothing).
+    fn pattern_radius(&self, _p: Vec3) -> Real {
+        self.checker.as_ref().map_or(Real::INFINITY, |c| c.size)
     }
 }
 
@@ -221,7 +232,7 @@ mod tests {
             size: 5.0,
             colors: [light, dark],
         });
-        let at = |x: Real, z: Real| p.color(Vec3::new(x, -1.0, z), Color::ONE);
+        let at = |x: Real, z: Real| p.surface(Vec3::new(x, -1.0, z), Color::ONE).color;
         assert_eq!(at(-9.0, -1.0), light);
         assert_eq!(at(-4.0, -1.0), dark);
         assert_eq!(at(-4.0, -6.0), light);

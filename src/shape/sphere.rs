@@ -1,6 +1,6 @@
 //! Sphere given by centre and radius.
 
-use super::{Reentry, Shape};
+use super::{Hints, Reentry, Shape};
 use crate::math::Aabb;
 use crate::math::{Ray, Real, Vec3};
 use std::ops::Range;
@@ -46,13 +46,23 @@ impl Shape for Sphere {
         (p - self.center) / self.radius
     }
 
+    fn bounds(&self) -> Aabb {
+        let r = Vec3::splat(self.radius);
+        Aabb {
+            min: self.center - r,
+            max: self.center + r,
+        }
+    }
+}
+
+impl Hints for Sphere {
     /// A 64-gon circumscribing the circle where the sphere's tangent lines from `viewpoint`
     /// touch it: every line from the viewpoint through the sphere crosses that disc.
-    fn hull(&self, viewpoint: Vec3) -> Vec<Vec3> {
+    fn hull(&self, viewpoint: Vec3) -> Option<Vec<Vec3>> {
         let w = self.center - viewpoint;
         let d = w.length();
         if d <= self.radius * (1.0 + 1e-6) {
-            return self.bounds().padded().corners().to_vec(); // seen from inside
+            return None; // seen from inside: the bounds stand for it
         }
         let axis = w / d;
         let r2 = self.radius * self.radius;
@@ -64,24 +74,15 @@ impl Shape for Sphere {
         let reach = rho / (crate::math::consts::PI / sides as Real).cos() * (1.0 + 1e-9)
             + 1e-9 * self.radius;
         let (a, b) = axis.any_orthonormal_pair();
-        (0..sides)
-            .map(|k| {
-                let angle = 2.0 * crate::math::consts::PI * k as Real / sides as Real;
-                centre + reach * (angle.cos() * a + angle.sin() * b)
-            })
-            .collect()
+        let outline = (0..sides).map(|k| {
+            let angle = 2.0 * crate::math::consts::PI * k as Real / sides as Real;
+            centre + reach * (angle.cos() * a + angle.sin() * b)
+        });
+        Some(outline.collect())
     }
 
     fn reentry(&self) -> Reentry {
         Reentry::Inwards
-    }
-
-    fn bounds(&self) -> Aabb {
-        let r = Vec3::splat(self.radius);
-        Aabb {
-            min: self.center - r,
-            max: self.center + r,
-        }
     }
 }
 
@@ -140,7 +141,7 @@ mod tests {
     fn hull_outline_holds_the_silhouette_tightly() {
         let s = unit();
         let eye = Vec3::new(1.0, 0.5, 0.0);
-        let hull = s.hull(eye);
+        let hull = s.hull(eye).expect("seen from outside");
         // Every point of the hull lies just outside the tangent cone, and not far outside.
         let axis = (s.center - eye).normalize();
         let half_angle = (s.radius / (s.center - eye).length()).asin();

@@ -1,6 +1,7 @@
-//! Box with faces aligned to its own axes, optionally rotated about the world y axis.
+//! A box (cuboid) with faces aligned to its own axes, optionally rotated about the world y
+//! axis.
 
-use super::{Reentry, Shape};
+use super::{Hints, Reentry, Shape};
 use crate::math::Aabb;
 use crate::math::{Ray, Real, Vec3};
 use std::ops::Range;
@@ -8,7 +9,7 @@ use std::ops::Range;
 /// A box given by centre and half extents, turned by `rotation_y` radians about the vertical
 /// axis through its centre (positive turns x towards −z, the right-hand rule about +y).
 #[derive(Clone, Debug, PartialEq)]
-pub struct Cube {
+pub struct Cuboid {
     center: Vec3,
     half: Vec3,
     /// cos and sin of the rotation, precomputed for the per-ray change of frame.
@@ -16,7 +17,7 @@ pub struct Cube {
     sin: Real,
 }
 
-impl Cube {
+impl Cuboid {
     /// A box with `center`, `half` extents (all positive) and a rotation about y in radians.
     pub fn new(center: Vec3, half: Vec3, rotation_y: Real) -> Self {
         Self {
@@ -30,6 +31,19 @@ impl Cube {
     /// The axis-aligned box between two opposite corners.
     pub fn from_corners(min: Vec3, max: Vec3) -> Self {
         Self::new(0.5 * (min + max), 0.5 * (max - min).abs(), 0.0)
+    }
+
+    /// The eight corners, in world space.
+    fn corners(&self) -> [Vec3; 8] {
+        let h = self.half;
+        std::array::from_fn(|i| {
+            let corner = Vec3::new(
+                if i & 1 == 0 { -h.x } else { h.x },
+                if i & 2 == 0 { -h.y } else { h.y },
+                if i & 4 == 0 { -h.z } else { h.z },
+            );
+            self.center + self.to_world(corner)
+        })
     }
 
     /// World direction to the box's frame: rotation by −angle about y.
@@ -51,7 +65,7 @@ impl Cube {
     }
 }
 
-impl Shape for Cube {
+impl Shape for Cuboid {
     /// The slab test (Kay and Kajiya, "Ray Tracing Complex Scenes", SIGGRAPH 1986). A zero
     /// direction component gives ±inf reciprocals, which the min/max handle; `Real::min`/`max`
     /// drop the NaN of 0·inf when the origin lies exactly on a slab plane.
@@ -69,26 +83,7 @@ impl Shape for Cube {
     }
 
     fn bounds(&self) -> Aabb {
-        Aabb::from_points(self.hull(self.center))
-    }
-
-    /// The eight corners.
-    fn hull(&self, _viewpoint: Vec3) -> Vec<Vec3> {
-        let h = self.half;
-        (0..8)
-            .map(|i| {
-                let corner = Vec3::new(
-                    if i & 1 == 0 { -h.x } else { h.x },
-                    if i & 2 == 0 { -h.y } else { h.y },
-                    if i & 4 == 0 { -h.z } else { h.z },
-                );
-                self.center + self.to_world(corner)
-            })
-            .collect()
-    }
-
-    fn reentry(&self) -> Reentry {
-        Reentry::Inwards
+        Aabb::from_points(self.corners())
     }
 
     fn normal(&self, p: Vec3) -> Vec3 {
@@ -105,6 +100,17 @@ impl Shape for Cube {
     }
 }
 
+impl Hints for Cuboid {
+    /// The eight corners.
+    fn hull(&self, _viewpoint: Vec3) -> Option<Vec<Vec3>> {
+        Some(self.corners().to_vec())
+    }
+
+    fn reentry(&self) -> Reentry {
+        Reentry::Inwards
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -112,8 +118,8 @@ mod tests {
 
     const ALL: Range<Real> = 0.0..Real::INFINITY;
 
-    fn cube() -> Cube {
-        Cube::from_corners(Vec3::new(-1.0, -1.0, -12.0), Vec3::new(1.0, 1.0, -8.0))
+    fn cube() -> Cuboid {
+        Cuboid::from_corners(Vec3::new(-1.0, -1.0, -12.0), Vec3::new(1.0, 1.0, -8.0))
     }
 
     #[test]
@@ -161,7 +167,7 @@ mod tests {
     #[test]
     fn rotated_cube_is_hit_at_its_corner() {
         // A unit cube turned 45° presents an edge to the camera at distance √2 from its centre.
-        let c = Cube::new(Vec3::new(0.0, 0.0, -10.0), Vec3::ONE, FRAC_PI_4);
+        let c = Cuboid::new(Vec3::new(0.0, 0.0, -10.0), Vec3::ONE, FRAC_PI_4);
         let ray = Ray::new(Vec3::ZERO, -Vec3::Z);
         let t = c.intersect(&ray, ALL).unwrap();
         assert!((t - (10.0 - SQRT_2)).abs() < 1e-12, "t = {t}");
