@@ -110,8 +110,8 @@ impl Light {
                 return None;
             }
         }
-        // One division and three products instead of three divisions (a sixth of the shading
-        // time went to dividing here); the direction differs in the last bit at most.
+        // One division and three products instead of three divisions, which are several times
+        // slower on the shading path; the direction differs in the last bit at most.
         let to_light = offset * (1.0 / distance);
         Some(LightSample {
             color,

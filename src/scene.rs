@@ -175,7 +175,7 @@ impl Scene {
     /// [`Self::hit`], written into `slot` field by field. A batch of hits is filled this way:
     /// a hit built on the stack and copied into its slot at once is read back in 16-byte
     /// pieces across the seams of the smaller stores that built it, which store forwarding
-    /// cannot serve (over half of the batch's hit search stalled there).
+    /// cannot serve.
     #[inline]
     pub fn hit_into<'s, 'h>(
         &'s self,

@@ -277,9 +277,10 @@ fn batched_primary_samples_equal_the_reference_one_by_one() {
                 }
             }
         }
+        // Both traced every sample twice (plain and judged), casting the same rays.
         let (b, a) = (batched.counts(), alone.counts);
-        assert_eq!(b.primary, a.primary / 2, "{name}: primaries");
-        assert_eq!(2 * b.shadow, a.shadow, "{name}: shadow rays");
+        assert_eq!(b.primary, a.primary, "{name}: primaries");
+        assert_eq!(b.shadow, a.shadow, "{name}: shadow rays");
     }
 }
 

@@ -426,8 +426,7 @@ impl<P: Iterator<Item = (Real, Real)>> Iterator for TileRun<'_, '_, P> {
 /// The finest cells are valued by their centres, not by the mean of their corners: the corner
 /// mean of a fully split pixel is the trapezoidal rule, which weighs the pixel's border half and
 /// so filters each edge a quarter cell wider than a pixel is; centres give exactly uniform N×N's
-/// box filter where a pixel is split all the way (measured on the default scene's near floor:
-/// RMSE 0.0049 with corner means at 22 samples per pixel, against 0.0031 for uniform 4×4).
+/// box filter where a pixel is split all the way (docs/adaptive-sampling.md).
 fn subdivide(
     refinement: &Refinement<'_>,
     sampler: &mut PixelSampler<'_, '_, '_>,
