@@ -12,6 +12,7 @@
 
 use std::time::Instant;
 use whitted::math::{spawn_offset, spawn_ray, Ray, Real, Vec3};
+use whitted::metrics::{median, percentile};
 use whitted::render::{render_image, Image, RenderSettings};
 use whitted::scene::default_scene;
 use whitted::shape::{Shape, Sphere};
@@ -122,21 +123,14 @@ fn sphere_errors() {
         }
     }
     for (label, errors, missed) in [
-        ("textbook", &mut naive, naive_missed),
-        ("stable", &mut stable, stable_missed),
+        ("textbook", &naive, naive_missed),
+        ("stable", &stable, stable_missed),
     ] {
-        errors.sort_by(f64::total_cmp);
-        let pick = |q: f64| {
-            errors
-                .get(((errors.len() as f64 - 1.0) * q) as usize)
-                .copied()
-                .unwrap_or(0.0)
-        };
         println!(
             "  {label:<9} median {:.2e}  p99 {:.2e}  max {:.2e}  missed {missed} of {n} rays that should hit",
-            pick(0.5),
-            pick(0.99),
-            pick(1.0)
+            median(errors),
+            percentile(errors, 99),
+            percentile(errors, 100)
         );
     }
 }
@@ -156,10 +150,9 @@ fn render_time() {
         image = Some(render_image(&scene, settings).expect("render"));
         times.push(start.elapsed().as_secs_f64());
     }
-    times.sort_by(f64::total_cmp);
     println!(
         "default scene 1000x1000, 2x2, all cores ({PRECISION}): median {:.3} s of 5",
-        times[2]
+        median(&times)
     );
     let image = image.expect("rendered");
     let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("target/accuracy");

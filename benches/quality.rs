@@ -22,7 +22,7 @@ use plotters::prelude::*;
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 use whitted::math::Real;
-use whitted::metrics::{compare, split_error, ErrorSplit, ImageError};
+use whitted::metrics::{compare, median, split_error, Digest, ErrorSplit, ImageError};
 use whitted::render::{Image, RenderSettings, RenderStats, Renderer};
 use whitted::scene::{parse, Scene};
 
@@ -60,14 +60,6 @@ fn out_dir() -> PathBuf {
     dir
 }
 
-/// FNV-1a, 64 bits: a stable key, not a defence against anyone.
-fn fnv(bytes: &[u8], mut h: u64) -> u64 {
-    for &b in bytes {
-        h = (h ^ b as u64).wrapping_mul(0x100_0000_01b3);
-    }
-    h
-}
-
 fn settings(n: u32) -> RenderSettings {
     RenderSettings {
         width: side(),
@@ -99,10 +91,11 @@ fn reference(name: &str, text: &str, scene: &Scene) -> Image {
         .ok()
         .and_then(|p| std::fs::read(p).ok())
         .unwrap_or_default();
-    let key = fnv(
-        &exe,
-        fnv(text.as_bytes(), 0xcbf2_9ce4_8422_2325) ^ side() as u64,
-    );
+    let key = Digest::new()
+        .bytes(text.as_bytes())
+        .words(&[side()])
+        .bytes(&exe)
+        .value();
     let path = out_dir().join(format!("cache/{name}-{}-{key:016x}.png", side()));
     if let Some(image) = read_png(&path) {
         println!("  reference: cached {}", path.display());
@@ -159,7 +152,7 @@ fn measure(
         }
     }
     for (row, times) in rows.iter_mut().zip(times) {
-        row.seconds = common::median(times);
+        row.seconds = median(&times);
     }
     rows
 }

@@ -29,7 +29,7 @@ fn side() -> u32 {
     common::side_from_env("WHITTED_SPEED_SIZE")
 }
 
-use common::median;
+use whitted::metrics::median;
 
 /// A renderer of `scene` at the benchmark's size, 2×2 samples, on `threads` threads.
 fn frame_renderer(scene: &Scene, threads: usize) -> Renderer<'_> {
@@ -90,7 +90,7 @@ fn whole_frames_and_povray() {
     let rays = last.expect("at least one round").rays.total() as f64;
     println!("== whole frame: default scene, {n}x{n}, 2x2 samples (median of {ROUNDS} rounds)");
     for (threads, times) in [(1, &t1), (2, &t2)] {
-        let seconds = median(times.clone());
+        let seconds = median(times);
         println!(
             "  {threads} thread{}: {seconds:.3} s, {:.2} M rays, {:.2} M rays/s, {:.2} M rays/s per thread",
             if threads == 1 { "" } else { "s" },
@@ -99,7 +99,8 @@ fn whole_frames_and_povray() {
             rays / seconds / 1e6 / threads as f64
         );
     }
-    let per_round = |a: &[f64], b: &[f64]| median(a.iter().zip(b).map(|(a, b)| a / b).collect());
+    let per_round =
+        |a: &[f64], b: &[f64]| median(&a.iter().zip(b).map(|(a, b)| a / b).collect::<Vec<_>>());
     println!(
         "  1 -> 2 threads speed-up: {:.2} (median of the rounds' ratios; rounds: {})",
         per_round(&t1, &t2),
@@ -119,7 +120,7 @@ fn whole_frames_and_povray() {
     for ((label, _), times) in variants.iter().zip(&pov) {
         println!(
             "  {label}: trace time {:.3} s (median); whitted (2 threads) takes 1/{:.1} of it (median of the rounds' ratios; rounds: {})",
-            median(times.clone()),
+            median(times),
             per_round(times, &t2),
             times
                 .iter()
@@ -238,9 +239,9 @@ fn feature_costs() {
             stats[k] = Some(s);
         }
     }
-    let full = median(times[0].clone());
+    let full = median(&times[0]);
     for (((label, _), times), stats) in variants.iter().zip(times).zip(stats) {
-        let seconds = median(times);
+        let seconds = median(&times);
         let r = stats.expect("at least one round").rays;
         println!(
             "| {label} | {seconds:.3} ({:.2}) | {:.2} M | {:.2} M | {:.2} | {:.2} M | {} |",

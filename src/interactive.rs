@@ -9,6 +9,7 @@
 
 use crate::camera::Camera;
 use crate::math::Real;
+use crate::metrics::{median, percentile, Digest};
 use crate::orbit::scripted_orbit;
 use crate::render::{Image, RenderError, RenderSettings, RenderStats, Renderer};
 use crate::scene::Scene;
@@ -455,26 +456,6 @@ impl FpsReport {
     }
 }
 
-/// The median and the nearest-rank 95th percentile of `values` (not empty).
-fn median_and_p95(values: &mut [f64]) -> (f64, f64) {
-    values.sort_by(f64::total_cmp);
-    let n = values.len();
-    let median = if n % 2 == 1 {
-        values[n / 2]
-    } else {
-        0.5 * (values[n / 2 - 1] + values[n / 2])
-    };
-    let rank = (n * 95).div_ceil(100).max(1);
-    (median, values[rank - 1])
-}
-
-/// FNV-1a over 32-bit words, continuing from `hash`: cheap, and enough to tell frames apart.
-fn digest_words(hash: u64, words: &[u32]) -> u64 {
-    words.iter().fold(hash, |h, &w| {
-        (h ^ w as u64).wrapping_mul(0x0000_0100_0000_01b3)
-    })
-}
-
 /// The `--fps-test` benchmark: renders `frames` previews of the scripted orbit
 /// ([`scripted_orbit`]) of `scene` at `width`×`height` headless, each at the fixed
 /// [`initial_scale`] so that every run renders the same frames, and times each from the start of
@@ -503,7 +484,7 @@ pub fn fps_test(
     let scale = initial_scale(width, height);
     let never = AtomicBool::new(false);
     let mut times = Vec::with_capacity(frames as usize);
-    let mut digest = 0xcbf2_9ce4_8422_2325;
+    let mut digest = Digest::new();
     let mut used_threads = 0;
     for frame in 0..frames {
         let camera = scripted_orbit(&scene.camera, frame, frames);
@@ -511,17 +492,16 @@ pub fn fps_test(
         let preview = render_preview(scene, &camera, settings, scale, &never)?;
         times.push(start.elapsed().as_secs_f64() * 1000.0);
         used_threads = preview.stats.threads;
-        digest = digest_words(digest, &preview.pixels);
+        digest = digest.words(&preview.pixels);
     }
-    let (median_ms, p95_ms) = median_and_p95(&mut times);
     Ok(FpsReport {
         frames,
-        median_ms,
-        p95_ms,
+        median_ms: median(&times),
+        p95_ms: percentile(&times, 95),
         scale,
         preview: preview_size(width, height, scale),
         threads: used_threads,
-        digest,
+        digest: digest.value(),
     })
 }
 
@@ -913,15 +893,6 @@ mod tests {
             }
             assert!(s.done(), "{s:?}");
         }
-    }
-
-    #[test]
-    fn percentiles() {
-        let mut v: Vec<f64> = (1..=100).map(f64::from).collect();
-        assert_eq!(median_and_p95(&mut v), (50.5, 95.0));
-        let mut v = vec![3.0, 1.0, 2.0];
-        assert_eq!(median_and_p95(&mut v), (2.0, 3.0));
-        assert_eq!(median_and_p95(&mut [7.0]), (7.0, 7.0));
     }
 
     #[test]

@@ -1,5 +1,6 @@
-//! Image error metrics: how far one 8-bit image is from another, as the quality benchmark and the
-//! accuracy measurements report it. Errors are in units of full scale (1.0 = 255 steps).
+//! Measurements: how far one 8-bit image is from another, as the quality benchmark and the
+//! accuracy measurements report it (errors in units of full scale, 1.0 = 255 steps); the median
+//! and percentiles of a series of timings; and the digest that tells frames apart.
 
 use crate::render::Image;
 
@@ -145,6 +146,76 @@ pub fn split_error(
     })
 }
 
+/// The values sorted, NaN last.
+fn sorted(values: &[f64]) -> Vec<f64> {
+    let mut sorted = values.to_vec();
+    sorted.sort_by(f64::total_cmp);
+    sorted
+}
+
+/// The median of `values`: the middle one, or the mean of the two middle ones for an even
+/// count; NaN when there are none.
+pub fn median(values: &[f64]) -> f64 {
+    let sorted = sorted(values);
+    let n = sorted.len();
+    match n {
+        0 => f64::NAN,
+        _ if n % 2 == 1 => sorted[n / 2],
+        _ => 0.5 * (sorted[n / 2 - 1] + sorted[n / 2]),
+    }
+}
+
+/// The nearest-rank `percent`th percentile of `values` (`percent` from 1 to 100): the smallest
+/// value that at least `percent`% of them do not exceed; NaN when there are none.
+pub fn percentile(values: &[f64], percent: u32) -> f64 {
+    let sorted = sorted(values);
+    let rank = (sorted.len() * percent.min(100) as usize)
+        .div_ceil(100)
+        .max(1);
+    sorted.get(rank - 1).copied().unwrap_or(f64::NAN)
+}
+
+/// A 64-bit FNV-1a digest: cheap, and enough to tell frames (or cache keys) apart; not a
+/// defence against anyone making collisions on purpose.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct Digest(u64);
+
+impl Digest {
+    const OFFSET_BASIS: u64 = 0xcbf2_9ce4_8422_2325;
+    const PRIME: u64 = 0x0000_0100_0000_01b3;
+
+    /// The digest of nothing.
+    pub fn new() -> Self {
+        Self(Self::OFFSET_BASIS)
+    }
+
+    fn step(self, unit: u64) -> Self {
+        Self((self.0 ^ unit).wrapping_mul(Self::PRIME))
+    }
+
+    /// Continues with `bytes`, one step per byte.
+    pub fn bytes(self, bytes: &[u8]) -> Self {
+        bytes.iter().fold(self, |d, &b| d.step(b.into()))
+    }
+
+    /// Continues with `words`, one step per 32-bit word: a quarter of the steps for pixels
+    /// packed as 0x00RRGGBB.
+    pub fn words(self, words: &[u32]) -> Self {
+        words.iter().fold(self, |d, &w| d.step(w.into()))
+    }
+
+    /// The digest so far.
+    pub fn value(self) -> u64 {
+        self.0
+    }
+}
+
+impl Default for Digest {
+    fn default() -> Self {
+        Self::new()
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -207,5 +278,30 @@ mod tests {
     #[test]
     fn sizes_must_match() {
         assert!(compare(&image(vec![0; 3]), &image(vec![0; 6])).is_err());
+    }
+
+    #[test]
+    fn median_and_percentiles() {
+        let v: Vec<f64> = (1..=100).map(f64::from).collect();
+        assert_eq!((median(&v), percentile(&v, 95)), (50.5, 95.0));
+        let v = [3.0, 1.0, 2.0];
+        assert_eq!((median(&v), percentile(&v, 95)), (2.0, 3.0));
+        assert_eq!((percentile(&v, 1), percentile(&v, 100)), (1.0, 3.0));
+        assert_eq!((median(&[7.0]), percentile(&[7.0], 95)), (7.0, 7.0));
+        assert!(median(&[]).is_nan() && percentile(&[], 50).is_nan());
+    }
+
+    #[test]
+    fn the_digest_is_fnv_1a() {
+        // The published FNV-1a 64 test vectors.
+        assert_eq!(Digest::new().value(), 0xcbf2_9ce4_8422_2325);
+        assert_eq!(Digest::new().bytes(b"a").value(), 0xaf63_dc4c_8601_ec8c);
+        assert_eq!(
+            Digest::new().bytes(b"foobar").value(),
+            0x8594_4171_f739_67e8
+        );
+        // A word is one step: the same as a byte of the same value.
+        assert_eq!(Digest::new().words(&[0x61]), Digest::new().bytes(b"a"));
+        assert_ne!(Digest::new().words(&[1, 2]), Digest::new().words(&[2, 1]));
     }
 }

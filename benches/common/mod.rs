@@ -9,9 +9,3 @@ pub fn side_from_env(var: &str) -> u32 {
         .filter(|&n| n > 0)
         .unwrap_or(1000)
 }
-
-/// The median of `xs` (the upper one for an even count), which must not be empty.
-pub fn median(mut xs: Vec<f64>) -> f64 {
-    xs.sort_by(f64::total_cmp);
-    xs[xs.len() / 2]
-}
