@@ -1,7 +1,7 @@
 //! The command line: argument parsing, validation of what clap cannot check, and the run that
 //! ties scene, renderer, progress and output together. `main.rs` only calls [`run`].
 
-use crate::interactive;
+use crate::fps_test::fps_test;
 use crate::math::Real;
 use crate::output::{self, OutputError};
 use crate::progress::Progress;
@@ -208,7 +208,7 @@ pub fn run(args: &Args) -> Result<(), CliError> {
     };
     if let Some(frames) = args.fps_test {
         let threads = args.threads.map_or(0, usize::from);
-        let report = interactive::fps_test(&scene, args.size.0, args.size.1, frames, threads)?;
+        let report = fps_test(&scene, args.size.0, args.size.1, frames, threads)?;
         let (pw, ph) = report.preview;
         eprintln!(
             "fps-test: {}x{} previews at 1/{} scale ({pw}x{ph}), 1 sample/px, {} threads; frames digest {:016x}",

@@ -4,9 +4,9 @@
 //! Modules, from the bottom up: [`math`] (vectors, rays, Snell), [`shape`] (geometry),
 //! [`material`] and [`light`] (appearance), [`camera`], [`scene`] (the world and its ray
 //! queries), [`trace`] (the recursive shading), [`render`] (sampling, parallel rows),
-//! [`output`], [`progress`] and [`window`] (consumers of finished rows), [`orbit`] and
-//! [`interactive`] (camera controls, previews and the `--fps-test` benchmark behind the
-//! window), [`cli`] (the program).
+//! [`output`], [`progress`] and [`window`] (consumers of finished rows; the window with its
+//! camera controls, previews and schedule), [`fps_test`] (the window's previews as a
+//! benchmark), [`cli`] (the program).
 
 #![forbid(unsafe_code)]
 #![warn(missing_docs)]
@@ -15,12 +15,11 @@ pub mod accel;
 pub mod adaptive;
 pub mod camera;
 pub mod cli;
-pub mod interactive;
+pub mod fps_test;
 pub mod light;
 pub mod material;
 pub mod math;
 pub mod metrics;
-pub mod orbit;
 pub mod output;
 pub mod plan;
 pub mod progress;

@@ -1,0 +1,123 @@
+//! The director thread: runs the window's renders one at a time, with the render workers under
+//! it, and tells the event loop when each is over. The event loop only sends jobs and copies
+//! finished pixels, so closing, resizing and input are answered at once however long a render
+//! takes.
+
+use super::present::Frame;
+use super::preview::{render_preview, Preview};
+use crate::camera::Camera;
+use crate::math::Real;
+use crate::progress::Progress;
+use crate::render::{RenderError, RenderSettings, RenderStats, Renderer};
+use crate::scene::Scene;
+use std::sync::atomic::AtomicBool;
+use std::sync::{mpsc, Arc};
+use std::thread::JoinHandle;
+use winit::event_loop::EventLoopProxy;
+
+/// Messages from the director thread to the event loop.
+pub(super) enum Event {
+    /// A preview is over (finished, failed or cancelled).
+    Preview {
+        job: u64,
+        result: Result<Preview, RenderError>,
+    },
+    /// A refinement is over; its rows are all in its frame if it finished.
+    Refined {
+        job: u64,
+        result: Result<RenderStats, RenderError>,
+    },
+}
+
+/// A render for the director thread.
+pub(super) struct Job {
+    pub id: u64,
+    pub camera: Camera,
+    /// Size, N and threads of the render (a preview takes 1 sample per pixel whatever N is).
+    pub settings: RenderSettings,
+    pub cancel: Arc<AtomicBool>,
+    pub kind: JobKind,
+}
+
+pub(super) enum JobKind {
+    Preview {
+        scale: u32,
+    },
+    Refine {
+        frame: Arc<Frame>,
+        /// Report progress on stderr (the first render only, as a headless run would).
+        progress: bool,
+        /// Sample adaptively with this threshold, N×N the finest grid.
+        adaptive: Option<Real>,
+    },
+}
+
+/// The running director thread and the way to send it jobs.
+pub(super) struct Director {
+    jobs: mpsc::Sender<Job>,
+    thread: JoinHandle<()>,
+}
+
+impl Director {
+    /// Starts the thread; it renders `scene` and reports through `proxy`.
+    pub fn start(scene: Arc<Scene>, proxy: EventLoopProxy<Event>) -> Self {
+        let (jobs, rx) = mpsc::channel();
+        let thread = std::thread::spawn(move || direct(&scene, rx, proxy));
+        Self { jobs, thread }
+    }
+
+    /// Queues `job`; returns false if the thread has stopped (it panicked).
+    pub fn send(&self, job: Job) -> bool {
+        self.jobs.send(job).is_ok()
+    }
+
+    /// Hangs up and waits for the thread to end (after the job it is running).
+    pub fn stop(self) {
+        drop(self.jobs);
+        let _ = self.thread.join();
+    }
+}
+
+/// Runs jobs one after the other until the event loop hangs up.
+fn direct(scene: &Scene, jobs: mpsc::Receiver<Job>, proxy: EventLoopProxy<Event>) {
+    for job in jobs {
+        let settings = job.settings;
+        let event = match job.kind {
+            JobKind::Preview { scale } => Event::Preview {
+                job: job.id,
+                result: render_preview(scene, &job.camera, settings, scale, &job.cancel),
+            },
+            JobKind::Refine {
+                frame,
+                progress,
+                adaptive,
+            } => {
+                let progress = progress.then(|| Progress::new(settings.height));
+                let renderer = Renderer::with_camera(scene, &job.camera, settings);
+                let renderer = match adaptive {
+                    Some(threshold) => renderer.map(|r| r.adaptive(threshold)),
+                    None => renderer,
+                };
+                let result = renderer.and_then(|r| {
+                    r.render_streaming(&job.cancel, |y, row| {
+                        frame.store_row(y, row);
+                        if let Some(progress) = &progress {
+                            progress.row_done();
+                        }
+                    })
+                });
+                if let Some(progress) = &progress {
+                    progress.finish();
+                }
+                Event::Refined {
+                    job: job.id,
+                    result,
+                }
+            }
+        };
+        // The event loop may already be gone (window closed): nothing left to tell.
+        if proxy.send_event(event).is_err() {
+            return;
+        }
+    }
+}
