@@ -33,8 +33,6 @@ use winit::window::{Window, WindowId};
 /// The window's state on the event-loop thread; `F` runs once the first render is presented.
 pub(super) struct App<F> {
     scene: Arc<Scene>,
-    /// Image size and threads; `samples` is the N the window started with.
-    settings: RenderSettings,
     proxy: EventLoopProxy<Event>,
     /// Started on the first `resumed`; taken at shut-down.
     director: Option<Director>,
@@ -42,6 +40,7 @@ pub(super) struct App<F> {
     surface: Option<softbuffer::Surface<Rc<Window>, Rc<Window>>>,
 
     rig: Rig,
+    /// What to render next; holds the settings (size, N, threads) the window renders with.
     schedule: Schedule,
     /// The adaptive threshold of full-quality frames, if any.
     adaptive: Option<Real>,
@@ -84,12 +83,11 @@ impl<F: FnMut(&RenderStats)> App<F> {
         Self {
             rig: Rig::new(scene.camera.clone()),
             scene,
-            settings,
             proxy,
             director: None,
             window: None,
             surface: None,
-            schedule: Schedule::new(settings.width, settings.height, settings.samples),
+            schedule: Schedule::new(settings),
             adaptive,
             cancel: None,
             screen: Screen::new(settings.width, settings.height),
@@ -191,7 +189,7 @@ impl<F: FnMut(&RenderStats)> App<F> {
 
     fn start(&mut self, task: Task) {
         let cancel = Arc::new(AtomicBool::new(false));
-        let mut settings = self.settings;
+        let mut settings = self.schedule.settings();
         let kind = match task.kind {
             TaskKind::Preview { scale } => JobKind::Preview { scale },
             TaskKind::Refine { samples, first } => {
@@ -367,7 +365,7 @@ impl<F: FnMut(&RenderStats)> App<F> {
 impl<F: FnMut(&RenderStats)> ApplicationHandler<Event> for App<F> {
     fn resumed(&mut self, event_loop: &ActiveEventLoop) {
         if self.window.is_none() {
-            let settings = self.settings;
+            let settings = self.schedule.settings();
             let attributes = Window::default_attributes()
                 .with_title("whitted")
                 .with_inner_size(PhysicalSize::new(settings.width, settings.height));
@@ -419,7 +417,10 @@ impl<F: FnMut(&RenderStats)> ApplicationHandler<Event> for App<F> {
                         // Turntable: the scene turns with the cursor, so the eye goes the other
                         // way; dragging down shows the scene from higher up.
                         Drag::Orbit => self.rig.orbit(-dx * ORBIT_PER_PIXEL, dy * ORBIT_PER_PIXEL),
-                        Drag::Pan => self.rig.pan_pixels(dx, dy, self.settings.height),
+                        Drag::Pan => {
+                            let height = self.schedule.settings().height;
+                            self.rig.pan_pixels(dx, dy, height)
+                        }
                     };
                     if changed {
                         self.camera_changed();

@@ -2,6 +2,7 @@
 //! render next, what to cancel and what may be shown.
 
 use super::preview::PreviewScale;
+use crate::render::RenderSettings;
 
 /// How refined the image on screen is, for the camera it shows.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -58,7 +59,8 @@ pub enum TaskKind {
 ///   the order of their cameras: nothing rendered for a camera follows a newer camera's frame.
 #[derive(Clone, Debug)]
 pub struct Schedule {
-    samples: u32,
+    /// What the window renders: image size, threads and the N wanted now.
+    settings: RenderSettings,
     camera: u64,
     shown: u64,
     achieved: Quality,
@@ -68,22 +70,25 @@ pub struct Schedule {
 }
 
 impl Schedule {
-    /// A schedule for a `width`×`height` image at N = `samples`.
-    pub fn new(width: u32, height: u32, samples: u32) -> Self {
+    /// A schedule for images of `settings` (N at least 1).
+    pub fn new(settings: RenderSettings) -> Self {
         Self {
-            samples: samples.max(1),
+            settings: RenderSettings {
+                samples: settings.samples.max(1),
+                ..settings
+            },
             camera: 0,
             shown: 0,
             achieved: Quality::Nothing,
             running: None,
             next_id: 0,
-            scale: PreviewScale::new(width, height),
+            scale: PreviewScale::new(settings.width, settings.height),
         }
     }
 
-    /// The N wanted now.
-    pub fn samples(&self) -> u32 {
-        self.samples
+    /// What the window renders, with the N wanted now.
+    pub fn settings(&self) -> RenderSettings {
+        self.settings
     }
 
     /// The task running, if any.
@@ -98,7 +103,7 @@ impl Schedule {
 
     /// Whether the screen shows the current camera at full resolution and the wanted N.
     pub fn done(&self) -> bool {
-        self.shown == self.camera && self.achieved == Quality::Full(self.samples)
+        self.shown == self.camera && self.achieved == Quality::Full(self.settings.samples)
     }
 
     /// Whether the screen shows an older camera than the current one.
@@ -113,8 +118,8 @@ impl Schedule {
 
     /// The user chose N; returns whether it changed.
     pub fn set_samples(&mut self, samples: u32) -> bool {
-        let changed = samples.max(1) != self.samples;
-        self.samples = samples.max(1);
+        let changed = samples.max(1) != self.settings.samples;
+        self.settings.samples = samples.max(1);
         changed
     }
 
@@ -123,7 +128,7 @@ impl Schedule {
         match task.kind {
             TaskKind::Preview { .. } => true,
             TaskKind::Refine { samples, .. } => {
-                task.camera == self.camera && (samples == self.samples || samples == 1)
+                task.camera == self.camera && (samples == self.settings.samples || samples == 1)
             }
         }
     }
@@ -155,10 +160,10 @@ impl Schedule {
             return None;
         } else {
             let samples = match self.achieved {
-                Quality::Full(n) if n == self.samples => return None,
+                Quality::Full(n) if n == self.settings.samples => return None,
                 // First the whole image sharp at 1 sample, which is quick, then N×N.
-                Quality::Preview(_) if self.samples > 1 => 1,
-                _ => self.samples,
+                Quality::Preview(_) if self.settings.samples > 1 => 1,
+                _ => self.settings.samples,
             };
             TaskKind::Refine {
                 samples,
@@ -220,13 +225,23 @@ impl Schedule {
 mod tests {
     use super::*;
 
+    /// A schedule for a `side`×`side` image at N = `samples`.
+    fn schedule(side: u32, samples: u32) -> Schedule {
+        Schedule::new(RenderSettings {
+            width: side,
+            height: side,
+            samples,
+            threads: 1,
+        })
+    }
+
     fn refine(samples: u32, first: bool) -> TaskKind {
         TaskKind::Refine { samples, first }
     }
 
     #[test]
     fn start_up_renders_the_full_image_directly() {
-        let mut s = Schedule::new(1000, 1000, 4);
+        let mut s = schedule(1000, 4);
         let t = s.next(false).unwrap();
         assert_eq!((t.camera, t.kind), (0, refine(4, true)));
         assert_eq!(s.next(false), None, "one task at a time");
@@ -238,7 +253,7 @@ mod tests {
 
     #[test]
     fn motion_previews_then_refines_at_1x1_then_nxn() {
-        let mut s = Schedule::new(1000, 1000, 4);
+        let mut s = schedule(1000, 4);
         let t = s.next(false).unwrap();
         s.refine_done(t.id, true);
         s.camera_changed();
@@ -266,7 +281,7 @@ mod tests {
 
     #[test]
     fn input_cancels_a_refinement_and_its_rows_are_never_shown() {
-        let mut s = Schedule::new(1000, 1000, 16);
+        let mut s = schedule(1000, 16);
         let first = s.next(false).unwrap();
         assert!(s.shows_rows_of(first.id));
         s.camera_changed();
@@ -283,7 +298,7 @@ mod tests {
 
     #[test]
     fn a_new_n_cancels_the_nxn_level_but_not_the_1x1_step() {
-        let mut s = Schedule::new(1000, 1000, 2);
+        let mut s = schedule(1000, 2);
         let t = s.next(false).unwrap();
         s.refine_done(t.id, true);
         s.camera_changed();
@@ -304,7 +319,7 @@ mod tests {
 
     #[test]
     fn holding_a_key_holds_refinement_back() {
-        let mut s = Schedule::new(500, 500, 2);
+        let mut s = schedule(500, 2);
         let t = s.next(false).unwrap();
         s.refine_done(t.id, true);
         s.camera_changed();
@@ -329,7 +344,7 @@ mod tests {
             (seed >> 33) % n
         };
         for _ in 0..200 {
-            let mut s = Schedule::new(1000, 1000, 1 + random(8) as u32);
+            let mut s = schedule(1000, 1 + random(8) as u32);
             let mut camera = 0;
             let mut shown = 0;
             for _ in 0..100 {

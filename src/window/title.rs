@@ -35,16 +35,22 @@ pub(super) fn title(
         Some(s) => format!(", last frame {s:.2} s"),
         None => String::new(),
     };
-    format!("whitted: N={} | {mode}{last}", schedule.samples())
+    format!("whitted: N={} | {mode}{last}", schedule.settings().samples)
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::render::RenderSettings;
 
     #[test]
     fn the_title_says_n_the_mode_and_the_last_frame() {
-        let mut s = Schedule::new(1000, 1000, 4);
+        let mut s = Schedule::new(RenderSettings {
+            width: 1000,
+            height: 1000,
+            samples: 4,
+            threads: 1,
+        });
         assert_eq!(title(&s, 0, false, None), "whitted: N=4 | waiting");
         let first = s.next(false).unwrap();
         assert_eq!(
