@@ -1,12 +1,15 @@
 //! whitted: a Whitted-style recursive raytracer, ported from a COSC363 ray tracer written in C
 //! (see the README for the report it follows).
 //!
-//! Modules, from the bottom up: [`math`] (vectors, rays, Snell), [`shape`] (geometry),
-//! [`material`] and [`light`] (appearance), [`camera`], [`scene`] (the world and its ray
-//! queries), [`trace`] (the recursive shading), [`render`] (sampling, parallel rows),
-//! [`output`], [`progress`] and [`window`] (consumers of finished rows), [`orbit`] and
-//! [`interactive`] (camera controls, previews and the `--fps-test` benchmark behind the
-//! window), [`cli`] (the program).
+//! Modules, from the bottom up: [`math`] (vectors, rays, boxes, Snell), [`shape`] (geometry),
+//! [`material`] and [`light`] (appearance), [`camera`], [`scene`] (the world), [`stats`] (ray
+//! counters), [`visibility`] (the ray queries the tracer may ask, and the linear reference),
+//! [`trace`] (the recursive algorithm: Phong, shadows, reflection, refraction, fog),
+//! [`accel`] (the fast visibility: plan, light buffers, screen tiles, BVH), [`sample`] (where a
+//! pixel's samples go: uniform N×N or adaptive), [`render`] (rows in parallel), [`image`],
+//! [`output`], [`progress`] and [`window`] (consumers of finished rows; the window with its
+//! camera controls, previews and schedule), [`fps_test`] (the window's previews as a
+//! benchmark), [`metrics`] (image error), [`cli`] (the program).
 
 #![forbid(unsafe_code)]
 #![warn(missing_docs)]
@@ -14,13 +17,12 @@
 pub mod accel;
 pub mod camera;
 pub mod cli;
+pub mod fps_test;
 pub mod image;
-pub mod interactive;
 pub mod light;
 pub mod material;
 pub mod math;
 pub mod metrics;
-pub mod orbit;
 pub mod output;
 pub mod progress;
 pub mod render;
