@@ -16,6 +16,8 @@ pub struct ImageError {
     pub p999_err: f64,
     /// Share of pixels whose error exceeds 4/255.
     pub frac_over_4: f64,
+    /// Share of pixels with any error at all.
+    pub frac_differing: f64,
 }
 
 /// Why two images cannot be compared.
@@ -68,6 +70,7 @@ pub fn compare(image: &Image, reference: &Image) -> Result<ImageError, SizeMisma
         })
         .unwrap_or(max_step);
     let over_4: u64 = histogram[5..].iter().sum();
+    let differing: u64 = histogram[1..].iter().sum();
     Ok(ImageError {
         rmse,
         psnr_db: if rmse == 0.0 {
@@ -78,6 +81,7 @@ pub fn compare(image: &Image, reference: &Image) -> Result<ImageError, SizeMisma
         max_err: max_step as f64 / 255.0,
         p999_err: p999_step as f64 / 255.0,
         frac_over_4: over_4 as f64 / pixels as f64,
+        frac_differing: differing as f64 / pixels as f64,
     })
 }
 
@@ -163,7 +167,10 @@ mod tests {
         let e = compare(&a, &a).unwrap();
         assert_eq!(e.rmse, 0.0);
         assert_eq!(e.psnr_db, f64::INFINITY);
-        assert_eq!((e.max_err, e.p999_err, e.frac_over_4), (0.0, 0.0, 0.0));
+        assert_eq!(
+            (e.max_err, e.p999_err, e.frac_over_4, e.frac_differing),
+            (0.0, 0.0, 0.0, 0.0)
+        );
     }
 
     #[test]
@@ -179,6 +186,10 @@ mod tests {
             "the worst pixel is above the 99.9th percentile of 2"
         );
         assert_eq!(e.frac_over_4, 0.5);
+        // Off by 3 (under 4/255) still differs.
+        let c = image(vec![3, 0, 0, 0, 0, 0]);
+        let e3 = compare(&c, &a).unwrap();
+        assert_eq!((e3.frac_over_4, e3.frac_differing), (0.0, 0.5));
         assert!((e.psnr_db - 20.0 * (1.0 / e.rmse).log10()).abs() < 1e-12);
     }
 
