@@ -12,7 +12,7 @@
 use std::io::{BufRead, BufReader, Read};
 use std::path::Path;
 use std::process::{Child, ChildStdout, Command, Stdio};
-use std::sync::{mpsc, Mutex};
+use std::sync::mpsc;
 use std::time::{Duration, Instant};
 use whitted::render::Image;
 use x11rb::connection::Connection;
@@ -48,10 +48,6 @@ impl Drop for Xvfb {
     }
 }
 
-/// Held while a server starts: two Xvfb picking a display number at the same moment can both
-/// take the same one, and then one of them is unreachable.
-static STARTING: Mutex<()> = Mutex::new(());
-
 fn have(tool: &str) -> bool {
     Command::new("sh")
         .args(["-c", &format!("command -v {tool}")])
@@ -60,8 +56,13 @@ fn have(tool: &str) -> bool {
         .is_ok_and(|s| s.success())
 }
 
-/// Starts Xvfb on a free display number it picks itself (`-displayfd`: fixed numbers race with
-/// other servers), or explains why it cannot.
+/// Starts Xvfb on a free display number it picks itself (`-displayfd`), or explains why it
+/// cannot.
+///
+/// `-noreset`: by default an X server resets when its last client disconnects, and the reset
+/// drops every connection still in its setup. Until the binary's window is up, each `xdotool`
+/// run and each connection of ours is such a last client; a binary connecting at that moment
+/// could not open the display ("cannot connect to DISPLAY").
 pub fn start_xvfb() -> Option<Xvfb> {
     let missing: Vec<_> = ["Xvfb", "xdotool"]
         .into_iter()
@@ -76,39 +77,35 @@ pub fn start_xvfb() -> Option<Xvfb> {
         eprintln!("skipped: {reason}");
         return None;
     }
-    let _one_at_a_time = STARTING.lock().unwrap_or_else(|e| e.into_inner());
-    // A server started by another process at the same moment can still collide: then ours is
-    // not reachable, and we try again.
-    for _ in 0..5 {
-        // Depth 24: softbuffer refuses 16 and 8 bits.
-        let mut child = Command::new("Xvfb")
-            .args([
-                "-displayfd",
-                "1",
-                "-screen",
-                "0",
-                "1280x1024x24",
-                "-nolisten",
-                "tcp",
-            ])
-            .stdout(Stdio::piped())
-            .stderr(Stdio::null())
-            .spawn()
-            .expect("start Xvfb");
-        let mut number = String::new();
-        BufReader::new(child.stdout.take().unwrap())
-            .read_line(&mut number)
-            .expect("read the display number from Xvfb");
-        let display = format!(":{}", number.trim());
-        let x = Xvfb { child, display };
-        if number.trim().parse::<u32>().is_ok() && x11rb::connect(Some(&x.display)).is_ok() {
-            return Some(x);
-        }
-        eprintln!("Xvfb on {:?} is not reachable; starting another", x.display);
-        drop(x);
-        std::thread::sleep(Duration::from_millis(100));
-    }
-    panic!("cannot start a reachable Xvfb");
+    // Depth 24: softbuffer refuses 16 and 8 bits.
+    let mut child = Command::new("Xvfb")
+        .args([
+            "-displayfd",
+            "1",
+            "-noreset",
+            "-screen",
+            "0",
+            "1280x1024x24",
+            "-nolisten",
+            "tcp",
+        ])
+        .stdout(Stdio::piped())
+        .stderr(Stdio::null())
+        .spawn()
+        .expect("start Xvfb");
+    // Written once the server listens.
+    let mut number = String::new();
+    BufReader::new(child.stdout.take().unwrap())
+        .read_line(&mut number)
+        .expect("read the display number from Xvfb");
+    let number: u32 = number
+        .trim()
+        .parse()
+        .unwrap_or_else(|_| panic!("Xvfb gave no display number: {number:?}"));
+    Some(Xvfb {
+        child,
+        display: format!(":{number}"),
+    })
 }
 
 impl Xvfb {
@@ -192,31 +189,19 @@ pub struct Running {
     child: Child,
     lines: mpsc::Receiver<String>,
     stderr: Option<std::thread::JoinHandle<String>>,
-    /// How it was started, to start it again (see `window`).
-    args: Vec<String>,
-    dir: Option<std::path::PathBuf>,
-    display: String,
 }
 
 impl Running {
     /// Starts `whitted args` on `x`, in the working directory `dir` if given.
     pub fn start(x: &Xvfb, args: &[&str], dir: Option<&Path>) -> Self {
-        Self::spawn(
-            &x.display,
-            args.iter().map(|a| a.to_string()).collect(),
-            dir.map(Path::to_path_buf),
-        )
-    }
-
-    fn spawn(display: &str, args: Vec<String>, dir: Option<std::path::PathBuf>) -> Self {
         let mut command = Command::new(env!("CARGO_BIN_EXE_whitted"));
         command
-            .args(&args)
-            .env("DISPLAY", display)
+            .args(args)
+            .env("DISPLAY", &x.display)
             .env_remove("WAYLAND_DISPLAY")
             .stdout(Stdio::piped())
             .stderr(Stdio::piped());
-        if let Some(dir) = &dir {
+        if let Some(dir) = dir {
             command.current_dir(dir);
         }
         let mut child = command.spawn().expect("run whitted");
@@ -237,9 +222,6 @@ impl Running {
             child,
             lines,
             stderr: Some(stderr),
-            args,
-            dir,
-            display: display.to_owned(),
         }
     }
 
@@ -296,14 +278,8 @@ impl Drop for Running {
 impl Running {
     /// The binary's window, waiting for it to be mapped; fails with the binary's stderr if it
     /// exits first (so that a failure to open the display says why instead of timing out).
-    ///
-    /// One infrastructure failure is retried: on this VM the binary sometimes cannot open a
-    /// server that the test has just connected to ("cannot connect to DISPLAY"), in about 1
-    /// run in 4 of four servers started in a row. Such a run is started again, at most twice;
-    /// the no-display behaviour itself is tested in tests/cli.rs.
     pub fn window(&mut self, x: &Xvfb) -> Window {
         let deadline = Instant::now() + Duration::from_secs(20);
-        let mut retries = 2;
         loop {
             if let Some(window) = search_window(x) {
                 return window;
@@ -314,16 +290,6 @@ impl Running {
                     .take()
                     .map(|h| h.join().unwrap_or_default())
                     .unwrap_or_default();
-                if retries > 0 && status.code() == Some(2) && stderr.contains("cannot connect") {
-                    retries -= 1;
-                    eprintln!(
-                        "whitted could not connect to {}; starting it again",
-                        self.display
-                    );
-                    std::thread::sleep(Duration::from_millis(200));
-                    *self = Self::spawn(&self.display, self.args.clone(), self.dir.clone());
-                    continue;
-                }
                 panic!("whitted exited ({status}) before its window appeared; stderr:\n{stderr}");
             }
             assert!(
