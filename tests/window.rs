@@ -2,15 +2,20 @@
 //! Q and the window manager's close request exit with status 0, also in the middle of a long
 //! render.
 //!
-//! Needs `Xvfb` and `xdotool` (`.ci/run` installs them). Without them the tests are skipped with a
-//! printed reason, except under `CI=true`, where a missing tool is a failure.
+//! Needs `Xvfb` and `xdotool` (`.ci/run` installs them). Without them `build.rs` marks these
+//! tests ignored, and `cargo test` lists them so with the reason, except under `CI=true`, where a
+//! missing tool is a failure. `WHITTED_NO_XVFB=1 cargo test --test window` shows the skip on a
+//! machine that has the tools (see `tests/x11/mod.rs`).
 
 mod common;
 mod x11;
 
 use std::process::Command;
 use std::time::{Duration, Instant};
-use x11::{screenshot, send_close_request, start_xvfb, Running};
+use x11::{
+    screenshot, send_close_request, start_xvfb, wait_screenshot, Running, Xvfb, CLOSE_BOUND,
+};
+use x11rb::protocol::xproto::Window;
 use x11rb::rust_connection::RustConnection;
 
 /// The binary's headless render of `args`, written to `path` and read back.
@@ -31,19 +36,20 @@ const GREY: [u8; 3] = [0x60, 0x60, 0x60];
 const FILL: [u8; 3] = [0x20, 0x20, 0x20];
 
 #[test]
+#[cfg_attr(no_xvfb, ignore = "needs Xvfb and xdotool (see build.rs)")]
 fn window_shows_exactly_the_headless_image_and_escape_exits_0() {
-    let Some(x) = start_xvfb() else { return };
+    let x = start_xvfb();
     let dir = common::artifact_dir();
     let headless = dir.join("window-headless.png");
     let expected = headless_png(&["1", "--size", "300x300"], &headless);
 
     let mut run = Running::start(&x, &["1", "--size", "300x300"], None);
-    let summary = run.wait_for_line("rendered", Duration::from_secs(30));
+    let summary = run.wait_for_line("rendered");
     assert!(summary.starts_with("rendered 300x300 at 1x1"), "{summary}");
     let window = run.window(&x);
     let conn = x.connect();
-    // The summary follows the last present; allow the server a moment to process it.
-    let deadline = Instant::now() + Duration::from_secs(5);
+    // The summary follows the last present, which the server may not have drawn yet.
+    let deadline = Instant::now() + x11::HUNG;
     let shot = loop {
         let shot = screenshot(&conn, window);
         if shot == expected || Instant::now() > deadline {
@@ -59,71 +65,76 @@ fn window_shows_exactly_the_headless_image_and_escape_exits_0() {
     if shot != expected {
         let path = dir.join("window-screenshot.png");
         whitted::output::write_png(&path, &shot).unwrap();
-        let d = common::difference(&shot, &expected);
+        let e = whitted::metrics::compare(&shot, &expected).unwrap();
         panic!(
-            "window differs from the headless PNG: {d:?}; screenshot at {}",
+            "window differs from the headless PNG: {e:?}; screenshot at {}",
             path.display()
         );
     }
     x.key(window, "Escape");
-    let (code, _, stderr, _) = run.wait_exit(Duration::from_secs(5));
-    assert_eq!(code, Some(0), "{stderr}");
-    assert!(!stderr.contains("panicked"), "{stderr}");
+    let exit = run.wait_exit();
+    assert_eq!(exit.code, Some(0), "{}", exit.stderr);
+    assert!(!exit.stderr.contains("panicked"), "{}", exit.stderr);
 }
 
-/// Starts a render of about a minute (N = 16, 1000×1000), lets `interrupt` act on the window
-/// half a second in, and checks that the process then exits within a second with status 0.
-fn interrupted_mid_render(
-    interrupt: impl FnOnce(&x11::Xvfb, &RustConnection, x11rb::protocol::xproto::Window),
-) {
-    let Some(x) = start_xvfb() else { return };
+/// Starts a render of about a minute (N = 16, 1000×1000), waits until its first rows are on
+/// screen, lets `interrupt` act on the window, and checks that the process then exits with
+/// status 0, before the render finished and within [`CLOSE_BOUND`].
+fn interrupted_mid_render(what: &str, interrupt: impl FnOnce(&Xvfb, &RustConnection, Window)) {
+    let x = start_xvfb();
     let mut run = Running::start(&x, &["16", "--size", "1000x1000"], None);
     let window = run.window(&x);
-    std::thread::sleep(Duration::from_millis(500));
     // The connection stays open until the process has exited, so that nothing it sent is lost.
     let conn = x.connect();
+    let row = |shot: &whitted::render::Image, y: u32| {
+        let w = shot.width as usize * 3;
+        shot.pixels[y as usize * w..(y as usize + 1) * w].to_vec()
+    };
+    // Mid-render: the first row is on screen, the last still shows the neutral grey (before the
+    // first present the window is black).
+    wait_screenshot(&conn, window, "the first row, not the last", |s| {
+        row(s, 0).chunks_exact(3).any(|p| p != GREY)
+            && row(s, 999).chunks_exact(3).all(|p| p == GREY)
+    });
     interrupt(&x, &conn, window);
-    let (code, took, stderr, _) = run.wait_exit(Duration::from_secs(5));
-    assert_eq!(code, Some(0), "{stderr}");
-    assert!(took < Duration::from_secs(1), "took {took:?} to exit");
-    assert!(!stderr.contains("panicked"), "{stderr}");
+    let exit = run.wait_exit();
+    eprintln!("{what}: exited {:?} after the request", exit.took);
+    assert_eq!(exit.code, Some(0), "{}", exit.stderr);
+    assert!(!exit.stderr.contains("panicked"), "{}", exit.stderr);
+    // The progress bar never reached the end: the request stopped the render.
+    assert!(!exit.stderr.contains("rendering: 100%"), "{}", exit.stderr);
+    assert!(
+        exit.took < CLOSE_BOUND,
+        "{what}: took {:?} to exit",
+        exit.took
+    );
 }
 
 #[test]
-fn q_mid_render_exits_within_a_second_with_status_0() {
-    interrupted_mid_render(|x, conn, window| {
-        // The top rows are on screen already, the bottom ones still show the neutral grey.
-        let shot = screenshot(conn, window);
-        let row = |y: u32| {
-            &shot.pixels[(y * shot.width * 3) as usize..((y + 1) * shot.width * 3) as usize]
-        };
-        assert!(
-            row(0).chunks_exact(3).any(|p| p != GREY),
-            "the first row is presented mid-render"
-        );
-        assert!(
-            row(999).chunks_exact(3).all(|p| p == GREY),
-            "the last row is not rendered yet"
-        );
-        x.key(window, "q");
+#[cfg_attr(no_xvfb, ignore = "needs Xvfb and xdotool (see build.rs)")]
+fn q_mid_render_stops_the_render_and_exits_with_status_0() {
+    interrupted_mid_render("Q", |x, _, window| x.key(window, "q"));
+}
+
+#[test]
+#[cfg_attr(no_xvfb, ignore = "needs Xvfb and xdotool (see build.rs)")]
+fn close_request_mid_render_stops_the_render_and_exits_with_status_0() {
+    interrupted_mid_render("close request", |_, conn, window| {
+        send_close_request(conn, window)
     });
 }
 
 #[test]
-fn close_request_mid_render_exits_within_a_second_with_status_0() {
-    interrupted_mid_render(|_, conn, window| send_close_request(conn, window));
-}
-
-#[test]
+#[cfg_attr(no_xvfb, ignore = "needs Xvfb and xdotool (see build.rs)")]
 fn resizing_during_a_render_neither_crashes_nor_rerenders() {
-    let Some(x) = start_xvfb() else { return };
+    let x = start_xvfb();
     let mut run = Running::start(&x, &["2", "--size", "400x300"], None);
     let window = run.window(&x);
     for size in [["600", "500"], ["100", "80"], ["401", "301"]] {
         x.xdotool(&["windowsize", &window.to_string(), size[0], size[1]]);
         std::thread::sleep(Duration::from_millis(30));
     }
-    let summary = run.wait_for_line("rendered", Duration::from_secs(30));
+    let summary = run.wait_for_line("rendered");
     assert!(summary.starts_with("rendered 400x300"), "{summary}");
 
     // Larger than the image: the image unscaled at the top-left, the rest filled.
@@ -131,10 +142,8 @@ fn resizing_during_a_render_neither_crashes_nor_rerenders() {
     let headless = common::artifact_dir().join("window-resize-headless.png");
     let expected = headless_png(&["2", "--size", "400x300"], &headless);
     let conn = x.connect();
-    let deadline = Instant::now() + Duration::from_secs(5);
-    loop {
-        let shot = screenshot(&conn, window);
-        let matches = shot.width == 500 && shot.height == 350 && {
+    wait_screenshot(&conn, window, "the image at top-left", |shot| {
+        shot.width == 500 && shot.height == 350 && {
             let px = |x: u32, y: u32| {
                 let i = ((y * shot.width + x) * 3) as usize;
                 [shot.pixels[i], shot.pixels[i + 1], shot.pixels[i + 2]]
@@ -153,20 +162,12 @@ fn resizing_during_a_render_neither_crashes_nor_rerenders() {
             let fill_ok =
                 (0..350).all(|y| (0..500).all(|x| x < 400 && y < 300 || px(x, y) == FILL));
             image_ok && fill_ok
-        };
-        if matches {
-            break;
         }
-        assert!(
-            Instant::now() < deadline,
-            "resized window does not show the image at top-left"
-        );
-        std::thread::sleep(Duration::from_millis(50));
-    }
+    });
 
     x.key(window, "Escape");
-    let (code, _, stderr, _) = run.wait_exit(Duration::from_secs(5));
-    assert_eq!(code, Some(0), "{stderr}");
+    let exit = run.wait_exit();
+    assert_eq!(exit.code, Some(0), "{}", exit.stderr);
     // One render: the progress reached 100% exactly once.
-    assert_eq!(stderr.matches("100%").count(), 1, "{stderr}");
+    assert_eq!(exit.stderr.matches("100%").count(), 1, "{}", exit.stderr);
 }

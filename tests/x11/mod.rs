@@ -3,9 +3,14 @@
 //! read back its pixels and title, and ask it to close.
 //!
 //! Synthetic events (`xdotool key --window`, XSendEvent) are ignored by winit, so every input is
-//! sent to the focused window the way a real keyboard and mouse would send it. Needs `Xvfb` and
-//! `xdotool`; without them the tests are skipped with a printed reason, except under `CI=true`,
-//! where a missing tool is a failure.
+//! sent to the focused window the way a real keyboard and mouse would send it.
+//!
+//! The tests need `Xvfb` and `xdotool`. `build.rs` looks for them on `PATH`; without them every
+//! window test is built `#[ignore]` (`cfg(no_xvfb)`) and `cargo test` lists it as ignored, with
+//! the reason. Under `CI=true` they are never ignored, so a missing tool fails them.
+//! `WHITTED_NO_XVFB=1` makes both `build.rs` and [`start_xvfb`] act as if the tools were missing:
+//! `WHITTED_NO_XVFB=1 cargo test --test window` shows the skip, and with `CI=true` added, the
+//! failure.
 
 #![allow(dead_code)]
 
@@ -22,6 +27,19 @@ use x11rb::protocol::xproto::{
 };
 use x11rb::rust_connection::RustConnection;
 
+/// How long a wait may last before the test is declared hung. It only stops a test that would
+/// otherwise wait forever; nothing is measured against it.
+pub const HUNG: Duration = Duration::from_secs(60);
+
+/// How long the window may take to show a key pressed during a render in its title, from the
+/// moment the key has been sent: ten times the 50 ms the window aims at, so that a loaded
+/// machine does not fail the test while a window that stops answering does.
+pub const KEY_BOUND: Duration = Duration::from_millis(500);
+
+/// How long the process may take to exit after Q or a close request during a render: ten
+/// times the 100 ms the window aims at.
+pub const CLOSE_BOUND: Duration = Duration::from_secs(1);
+
 /// A private X server, killed on drop.
 pub struct Xvfb {
     child: Child,
@@ -31,7 +49,8 @@ pub struct Xvfb {
 
 impl Drop for Xvfb {
     fn drop(&mut self) {
-        // SIGTERM first, so the server removes its socket; SIGKILL if it does not go.
+        // SIGTERM first, so the server removes its socket and lock file; SIGKILL if it does
+        // not go.
         let _ = Command::new("kill")
             .arg(self.child.id().to_string())
             .stderr(Stdio::null())
@@ -56,27 +75,25 @@ fn have(tool: &str) -> bool {
         .is_ok_and(|s| s.success())
 }
 
-/// Starts Xvfb on a free display number it picks itself (`-displayfd`), or explains why it
-/// cannot.
+/// Starts Xvfb on a free display number it picks itself (`-displayfd`), or fails saying which
+/// tool is missing. A test only gets here if `build.rs` found the tools, or under `CI=true`.
 ///
 /// `-noreset`: by default an X server resets when its last client disconnects, and the reset
 /// drops every connection still in its setup. Until the binary's window is up, each `xdotool`
 /// run and each connection of ours is such a last client; a binary connecting at that moment
 /// could not open the display ("cannot connect to DISPLAY").
-pub fn start_xvfb() -> Option<Xvfb> {
+pub fn start_xvfb() -> Xvfb {
+    let hidden = std::env::var("WHITTED_NO_XVFB").is_ok_and(|v| v == "1");
     let missing: Vec<_> = ["Xvfb", "xdotool"]
         .into_iter()
-        .filter(|t| !have(t))
+        .filter(|t| hidden || !have(t))
         .collect();
-    if !missing.is_empty() {
-        let reason = format!(
-            "window tests need {}: apt-get install xvfb xdotool",
-            missing.join(", ")
-        );
-        assert!(std::env::var("CI").as_deref() != Ok("true"), "{reason}");
-        eprintln!("skipped: {reason}");
-        return None;
-    }
+    assert!(
+        missing.is_empty(),
+        "window tests need {}: apt-get install xvfb xdotool (without them, and without \
+         CI=true, build.rs marks these tests ignored; `touch build.rs` after installing)",
+        missing.join(", ")
+    );
     // Depth 24: softbuffer refuses 16 and 8 bits.
     let mut child = Command::new("Xvfb")
         .args([
@@ -102,10 +119,10 @@ pub fn start_xvfb() -> Option<Xvfb> {
         .trim()
         .parse()
         .unwrap_or_else(|_| panic!("Xvfb gave no display number: {number:?}"));
-    Some(Xvfb {
+    Xvfb {
         child,
         display: format!(":{number}"),
-    })
+    }
 }
 
 impl Xvfb {
@@ -226,46 +243,61 @@ impl Running {
     }
 
     /// The next stdout line starting with `prefix`, skipping others.
-    pub fn wait_for_line(&self, prefix: &str, timeout: Duration) -> String {
-        let deadline = Instant::now() + timeout;
+    pub fn wait_for_line(&self, prefix: &str) -> String {
+        let deadline = Instant::now() + HUNG;
         loop {
             let left = deadline.saturating_duration_since(Instant::now());
             match self.lines.recv_timeout(left) {
                 Ok(line) if line.starts_with(prefix) => return line,
                 Ok(_) => {}
-                Err(_) => panic!("no '{prefix}' line on stdout within {timeout:?}"),
+                Err(_) => panic!("no '{prefix}' line on stdout within {HUNG:?}"),
             }
         }
     }
 
-    /// Waits for the exit; returns its status code, how long it took, stderr and the stdout
-    /// lines not read yet.
-    pub fn wait_exit(mut self, timeout: Duration) -> (Option<i32>, Duration, String, Vec<String>) {
+    /// Waits for the process to exit (it has been asked to).
+    pub fn wait_exit(mut self) -> Exit {
         let start = Instant::now();
         loop {
             if let Some(status) = self.child.try_wait().unwrap() {
                 let took = start.elapsed();
-                let stderr = self
-                    .stderr
-                    .take()
-                    .map(|h| h.join().unwrap_or_default())
-                    .unwrap_or_default();
-                let rest = self.lines.try_iter().collect();
-                return (status.code(), took, stderr, rest);
+                return Exit {
+                    code: status.code(),
+                    took,
+                    stderr: self.take_stderr(),
+                    unread: self.lines.try_iter().collect(),
+                };
             }
-            if start.elapsed() > timeout {
+            if start.elapsed() > HUNG {
                 let _ = self.child.kill();
                 let _ = self.child.wait();
-                let stderr = self
-                    .stderr
-                    .take()
-                    .map(|h| h.join().unwrap_or_default())
-                    .unwrap_or_default();
-                panic!("whitted did not exit within {timeout:?}; stderr:\n{stderr}");
+                panic!(
+                    "whitted did not exit within {HUNG:?}; stderr:\n{}",
+                    self.take_stderr()
+                );
             }
             std::thread::sleep(Duration::from_millis(2));
         }
     }
+
+    /// Everything the process wrote on stderr; call once it has exited.
+    fn take_stderr(&mut self) -> String {
+        self.stderr
+            .take()
+            .map(|h| h.join().unwrap_or_default())
+            .unwrap_or_default()
+    }
+}
+
+/// How the binary ended.
+pub struct Exit {
+    /// Its exit status (`None` if a signal ended it).
+    pub code: Option<i32>,
+    /// From the call to [`Running::wait_exit`] to the exit.
+    pub took: Duration,
+    pub stderr: String,
+    /// The stdout lines not read yet.
+    pub unread: Vec<String>,
 }
 
 impl Drop for Running {
@@ -279,22 +311,18 @@ impl Running {
     /// The binary's window, waiting for it to be mapped; fails with the binary's stderr if it
     /// exits first (so that a failure to open the display says why instead of timing out).
     pub fn window(&mut self, x: &Xvfb) -> Window {
-        let deadline = Instant::now() + Duration::from_secs(20);
+        let deadline = Instant::now() + HUNG;
         loop {
             if let Some(window) = search_window(x) {
                 return window;
             }
             if let Ok(Some(status)) = self.child.try_wait() {
-                let stderr = self
-                    .stderr
-                    .take()
-                    .map(|h| h.join().unwrap_or_default())
-                    .unwrap_or_default();
+                let stderr = self.take_stderr();
                 panic!("whitted exited ({status}) before its window appeared; stderr:\n{stderr}");
             }
             assert!(
                 Instant::now() < deadline,
-                "no whitted window appeared within 20 s"
+                "no whitted window appeared within {HUNG:?}"
             );
             std::thread::sleep(Duration::from_millis(20));
         }
@@ -363,7 +391,6 @@ pub fn title(conn: &RustConnection, window: Window) -> String {
 pub fn wait_title(
     conn: &RustConnection,
     window: Window,
-    timeout: Duration,
     done: impl Fn(&str) -> bool,
 ) -> (String, Duration) {
     let start = Instant::now();
@@ -372,10 +399,7 @@ pub fn wait_title(
         if done(&t) {
             return (t, start.elapsed());
         }
-        assert!(
-            start.elapsed() < timeout,
-            "title still {t:?} after {timeout:?}"
-        );
+        assert!(start.elapsed() < HUNG, "title still {t:?} after {HUNG:?}");
         std::thread::sleep(Duration::from_millis(1));
     }
 }
@@ -384,17 +408,16 @@ pub fn wait_title(
 pub fn wait_screenshot(
     conn: &RustConnection,
     window: Window,
-    timeout: Duration,
     what: &str,
     done: impl Fn(&Image) -> bool,
 ) -> Image {
-    let deadline = Instant::now() + timeout;
+    let deadline = Instant::now() + HUNG;
     loop {
         let shot = screenshot(conn, window);
         if done(&shot) {
             return shot;
         }
-        assert!(Instant::now() < deadline, "{what}: not within {timeout:?}");
+        assert!(Instant::now() < deadline, "{what}: not within {HUNG:?}");
         std::thread::sleep(Duration::from_millis(20));
     }
 }
