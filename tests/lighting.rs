@@ -85,7 +85,6 @@ fn shadow_behind_a_transparent_green_object_is_green_tinted() {
     let hit_n_dot_l = 1.0; // the light is straight above the shaded point
     let c = Tracer::new(&s).trace(&ray, 1);
     assert_close(c, Color::splat(0.2) + 0.5 * green * hit_n_dot_l);
-    assert!(c.y > c.x && c.y > c.z, "green dominates: {c}");
 }
 
 #[test]

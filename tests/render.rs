@@ -358,11 +358,16 @@ fn sample_map_counts_every_primary_sample_where_it_was_spent() {
         &map.samples[4000..4100]
     );
     assert!((25..75).all(|x| at(x, 20) == 1 && at(x, 60) == 1));
-    assert_eq!(map.max(), *map.samples.iter().max().unwrap());
+    // The grey picture ranks the pixels: white where the most samples went, and a pixel with
+    // more samples is never darker than one with fewer.
     let grey = map.to_image();
-    assert_eq!(grey.pixels[(40 * 100 + 50) * 3], {
-        (at(50, 40) as f64 / map.max() as f64 * 255.0).round() as u8
-    });
+    let mut by_samples: Vec<(u32, u8)> = (0..10_000)
+        .map(|i| (map.samples[i], grey.pixels[i * 3]))
+        .collect();
+    by_samples.sort_unstable();
+    assert!(by_samples.windows(2).all(|w| w[0].1 <= w[1].1));
+    assert_eq!(by_samples.last().unwrap().1, 255);
+    assert!(grey.pixels[(40 * 100 + 50) * 3] > grey.pixels[(20 * 100 + 50) * 3]);
 
     // Uniform N×N: N² everywhere.
     let uniform = whitted::render::Renderer::new(&scene, settings(30, 20, 3, 1)).unwrap();

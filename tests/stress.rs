@@ -10,12 +10,10 @@ use std::cell::Cell;
 use whitted::light::Light;
 use whitted::material::Material;
 use whitted::math::{spawn_ray, Color, Ray, Real, Vec3};
-use whitted::render::{render_image, Image, RenderSettings};
+use whitted::render::{render_image, RenderSettings};
 use whitted::scene::{default_scene, parse_placed, Object, Placement, Scene, DEFAULT_SCENE_RON};
 use whitted::shape::{Cone, Cube, JuliaPlane, Plane, Shape, Sphere};
 use whitted::trace::Tracer;
-
-mod common;
 
 const EPS: Real = Real::EPSILON;
 
@@ -535,15 +533,6 @@ fn settings(size: u32) -> RenderSettings {
     }
 }
 
-fn max_channel_difference(a: &Image, b: &Image) -> u8 {
-    a.pixels
-        .iter()
-        .zip(&b.pixels)
-        .map(|(x, y)| x.abs_diff(*y))
-        .max()
-        .unwrap_or(0)
-}
-
 #[test]
 fn an_index_1_sphere_without_absorption_is_invisible() {
     let clear = Material {
@@ -564,10 +553,11 @@ fn an_index_1_sphere_without_absorption_is_invisible() {
     ));
     let a = render_image(&without, settings(200)).unwrap();
     let b = render_image(&with, settings(200)).unwrap();
-    let d = max_channel_difference(&a, &b);
+    let e = whitted::metrics::compare(&a, &b).unwrap();
     assert!(
-        d <= 1,
-        "the index-1 sphere shows: a channel differs by {d}/255"
+        e.max_err <= 1.0 / 255.0,
+        "the index-1 sphere shows: a channel differs by {:.0}/255",
+        e.max_err * 255.0
     );
 }
 
@@ -672,7 +662,7 @@ fn default_scene_is_invariant_under_translation_and_scale() {
         let scene = parse_placed(DEFAULT_SCENE_RON, "default.ron", placement).unwrap();
         let scene = off_the_knife_edge(scene, placement.scale);
         let image = render_image(&scene, settings(200)).unwrap();
-        let d = common::difference(&image, &reference);
+        let e = whitted::metrics::compare(&image, &reference).unwrap();
         // Shadow acne shows as isolated dark speckles on lit surfaces: pixels far darker than
         // the reference.
         let speckles = image
@@ -688,10 +678,10 @@ fn default_scene_is_invariant_under_translation_and_scale() {
             })
             .count();
         println!(
-            "invariance, {label}: PSNR {:.1} dB, max channel difference {}, {} pixels differ, {speckles} darker speckles",
-            d.psnr_db, d.max_channel, d.pixels_differing
+            "invariance, {label}: PSNR {:.1} dB, max channel difference {:.0}, {:.2}% of pixels differ, {speckles} darker speckles",
+            e.psnr_db, e.max_err * 255.0, 100.0 * e.frac_differing
         );
-        assert!(d.psnr_db >= 40.0, "{label}: PSNR {:.1} dB", d.psnr_db);
+        assert!(e.psnr_db >= 40.0, "{label}: PSNR {:.1} dB", e.psnr_db);
         assert_eq!(speckles, 0, "{label}: shadow-acne speckles");
     }
 }

@@ -1,53 +1,10 @@
-//! Shared test helpers: golden-image comparison with a stated tolerance.
+//! Shared test helpers: golden-image comparison with a stated tolerance ([`whitted::metrics`]
+//! measures the difference), the artifact directory, PNG reading and the example scenes.
 
 #![allow(dead_code)]
 
 use std::path::PathBuf;
 use whitted::render::Image;
-
-/// How two images differ.
-#[derive(Debug)]
-pub struct Difference {
-    /// Peak signal-to-noise ratio in dB (infinite for identical images).
-    pub psnr_db: f64,
-    /// Largest difference of any channel of any pixel, in 8-bit steps.
-    pub max_channel: u8,
-    /// Pixels with any channel different.
-    pub pixels_differing: usize,
-}
-
-/// Compares two images of the same size.
-pub fn difference(a: &Image, b: &Image) -> Difference {
-    assert_eq!(
-        (a.width, a.height),
-        (b.width, b.height),
-        "image sizes differ"
-    );
-    let mut squared = 0.0;
-    let mut max_channel = 0;
-    for (x, y) in a.pixels.iter().zip(&b.pixels) {
-        let d = x.abs_diff(*y);
-        max_channel = max_channel.max(d);
-        squared += (d as f64).powi(2);
-    }
-    let pixels_differing = a
-        .pixels
-        .chunks_exact(3)
-        .zip(b.pixels.chunks_exact(3))
-        .filter(|(p, q)| p != q)
-        .count();
-    let mse = squared / a.pixels.len() as f64;
-    let psnr_db = if mse == 0.0 {
-        f64::INFINITY
-    } else {
-        10.0 * (255.0f64.powi(2) / mse).log10()
-    };
-    Difference {
-        psnr_db,
-        max_channel,
-        pixels_differing,
-    }
-}
 
 /// Where tests write images for a person to look at.
 pub fn artifact_dir() -> PathBuf {
@@ -72,9 +29,9 @@ pub fn read_png(path: &std::path::Path) -> Image {
 }
 
 /// Compares `actual` with the golden `tests/snapshots/<name>.png`: fails if the PSNR is under
-/// `min_psnr_db` or any channel differs by more than `max_channel`. On failure the actual image
-/// and an amplified difference image go to `target/snapshots/`. With
-/// `WHITTED_UPDATE_SNAPSHOTS=1` the golden is rewritten instead.
+/// `min_psnr_db` or any channel differs by more than `max_channel` 8-bit steps. On failure the
+/// actual image and an amplified difference image go to `target/snapshots/`, and the message
+/// gives the figures. With `WHITTED_UPDATE_SNAPSHOTS=1` the golden is rewritten instead.
 pub fn check_snapshot(name: &str, actual: &Image, min_psnr_db: f64, max_channel: u8) {
     let golden = PathBuf::from(env!("CARGO_MANIFEST_DIR"))
         .join("tests/snapshots")
@@ -90,8 +47,9 @@ pub fn check_snapshot(name: &str, actual: &Image, min_psnr_db: f64, max_channel:
         golden.display()
     );
     let expected = read_png(&golden);
-    let d = difference(actual, &expected);
-    if d.psnr_db >= min_psnr_db && d.max_channel <= max_channel {
+    let e = whitted::metrics::compare(actual, &expected).unwrap_or_else(|e| panic!("{name}: {e}"));
+    let max_steps = (e.max_err * 255.0).round() as u8;
+    if e.psnr_db >= min_psnr_db && max_steps <= max_channel {
         return;
     }
     let dir = artifact_dir();
@@ -110,11 +68,10 @@ pub fn check_snapshot(name: &str, actual: &Image, min_psnr_db: f64, max_channel:
     };
     whitted::output::write_png(&diff_path, &diff).expect("write diff");
     panic!(
-        "snapshot {name} differs: PSNR {:.2} dB (min {min_psnr_db}), max channel difference {} \
-         (max {max_channel}), {} pixels differ; actual: {}, diff (x16): {}",
-        d.psnr_db,
-        d.max_channel,
-        d.pixels_differing,
+        "snapshot {name} differs: PSNR {:.2} dB (min {min_psnr_db}), max channel difference \
+         {max_steps} (max {max_channel}), {:.3}% of pixels differ; actual: {}, diff (x16): {}",
+        e.psnr_db,
+        100.0 * e.frac_differing,
         actual_path.display(),
         diff_path.display()
     );
