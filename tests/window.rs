@@ -91,7 +91,7 @@ fn interrupted_mid_render(what: &str, interrupt: impl FnOnce(&Xvfb, &RustConnect
         shot.pixels[y as usize * w..(y as usize + 1) * w].to_vec()
     };
     // Mid-render: the first row is on screen, the last still shows the neutral grey (before the
-    // first present the window is black).
+    // first present the window is not grey either).
     wait_screenshot(&conn, window, "the first row, not the last", |s| {
         row(s, 0).chunks_exact(3).any(|p| p != GREY)
             && row(s, 999).chunks_exact(3).all(|p| p == GREY)
@@ -101,7 +101,7 @@ fn interrupted_mid_render(what: &str, interrupt: impl FnOnce(&Xvfb, &RustConnect
     eprintln!("{what}: exited {:?} after the request", exit.took);
     assert_eq!(exit.code, Some(0), "{}", exit.stderr);
     assert!(!exit.stderr.contains("panicked"), "{}", exit.stderr);
-    // The progress bar never reached the end: the request stopped the render.
+    // The progress lines never reached 100%: the request stopped the render.
     assert!(!exit.stderr.contains("rendering: 100%"), "{}", exit.stderr);
     assert!(
         exit.took < CLOSE_BOUND,

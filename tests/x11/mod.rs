@@ -242,6 +242,26 @@ impl Running {
         }
     }
 
+    /// The binary's window, waiting for it to be mapped; fails with the binary's stderr if it
+    /// exits first (so that a failure to open the display says why instead of timing out).
+    pub fn window(&mut self, x: &Xvfb) -> Window {
+        let deadline = Instant::now() + HUNG;
+        loop {
+            if let Some(window) = search_window(x) {
+                return window;
+            }
+            if let Ok(Some(status)) = self.child.try_wait() {
+                let stderr = self.take_stderr();
+                panic!("whitted exited ({status}) before its window appeared; stderr:\n{stderr}");
+            }
+            assert!(
+                Instant::now() < deadline,
+                "no whitted window appeared within {HUNG:?}"
+            );
+            std::thread::sleep(Duration::from_millis(20));
+        }
+    }
+
     /// The next stdout line starting with `prefix`, skipping others.
     pub fn wait_for_line(&self, prefix: &str) -> String {
         let deadline = Instant::now() + HUNG;
@@ -295,6 +315,7 @@ pub struct Exit {
     pub code: Option<i32>,
     /// From the call to [`Running::wait_exit`] to the exit.
     pub took: Duration,
+    /// Everything it wrote on stderr.
     pub stderr: String,
     /// The stdout lines not read yet.
     pub unread: Vec<String>,
@@ -304,28 +325,6 @@ impl Drop for Running {
     fn drop(&mut self) {
         let _ = self.child.kill();
         let _ = self.child.wait();
-    }
-}
-
-impl Running {
-    /// The binary's window, waiting for it to be mapped; fails with the binary's stderr if it
-    /// exits first (so that a failure to open the display says why instead of timing out).
-    pub fn window(&mut self, x: &Xvfb) -> Window {
-        let deadline = Instant::now() + HUNG;
-        loop {
-            if let Some(window) = search_window(x) {
-                return window;
-            }
-            if let Ok(Some(status)) = self.child.try_wait() {
-                let stderr = self.take_stderr();
-                panic!("whitted exited ({status}) before its window appeared; stderr:\n{stderr}");
-            }
-            assert!(
-                Instant::now() < deadline,
-                "no whitted window appeared within {HUNG:?}"
-            );
-            std::thread::sleep(Duration::from_millis(20));
-        }
     }
 }
 
