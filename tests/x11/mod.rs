@@ -3,16 +3,21 @@
 //! read back its pixels and title, and ask it to close.
 //!
 //! Synthetic events (`xdotool key --window`, XSendEvent) are ignored by winit, so every input is
-//! sent to the focused window the way a real keyboard and mouse would send it. Needs `Xvfb` and
-//! `xdotool`; without them the tests are skipped with a printed reason, except under `CI=true`,
-//! where a missing tool is a failure.
+//! sent to the focused window the way a real keyboard and mouse would send it.
+//!
+//! The tests need `Xvfb` and `xdotool`. `build.rs` looks for them on `PATH`; without them every
+//! window test is built `#[ignore]` (`cfg(no_xvfb)`) and `cargo test` lists it as ignored, with
+//! the reason. Under `CI=true` they are never ignored, so a missing tool fails them.
+//! `WHITTED_NO_XVFB=1` makes both `build.rs` and [`start_xvfb`] act as if the tools were missing:
+//! `WHITTED_NO_XVFB=1 cargo test --test window` shows the skip, and with `CI=true` added, the
+//! failure.
 
 #![allow(dead_code)]
 
 use std::io::{BufRead, BufReader, Read};
 use std::path::Path;
 use std::process::{Child, ChildStdout, Command, Stdio};
-use std::sync::{mpsc, Mutex};
+use std::sync::mpsc;
 use std::time::{Duration, Instant};
 use whitted::render::Image;
 use x11rb::connection::Connection;
@@ -21,6 +26,19 @@ use x11rb::protocol::xproto::{
     CLIENT_MESSAGE_EVENT,
 };
 use x11rb::rust_connection::RustConnection;
+
+/// How long a wait may last before the test is declared hung. It only stops a test that would
+/// otherwise wait forever; nothing is measured against it.
+pub const HUNG: Duration = Duration::from_secs(60);
+
+/// How long the window may take to show a key pressed during a render in its title, from the
+/// moment the key has been sent: ten times the 50 ms the window aims at, so that a loaded
+/// machine does not fail the test while a window that stops answering does.
+pub const KEY_BOUND: Duration = Duration::from_millis(500);
+
+/// How long the process may take to exit after Q or a close request during a render: ten
+/// times the 100 ms the window aims at.
+pub const CLOSE_BOUND: Duration = Duration::from_secs(1);
 
 /// A private X server, killed on drop.
 pub struct Xvfb {
@@ -31,7 +49,8 @@ pub struct Xvfb {
 
 impl Drop for Xvfb {
     fn drop(&mut self) {
-        // SIGTERM first, so the server removes its socket; SIGKILL if it does not go.
+        // SIGTERM first, so the server removes its socket and lock file; SIGKILL if it does
+        // not go.
         let _ = Command::new("kill")
             .arg(self.child.id().to_string())
             .stderr(Stdio::null())
@@ -48,10 +67,6 @@ impl Drop for Xvfb {
     }
 }
 
-/// Held while a server starts: two Xvfb picking a display number at the same moment can both
-/// take the same one, and then one of them is unreachable.
-static STARTING: Mutex<()> = Mutex::new(());
-
 fn have(tool: &str) -> bool {
     Command::new("sh")
         .args(["-c", &format!("command -v {tool}")])
@@ -60,55 +75,54 @@ fn have(tool: &str) -> bool {
         .is_ok_and(|s| s.success())
 }
 
-/// Starts Xvfb on a free display number it picks itself (`-displayfd`: fixed numbers race with
-/// other servers), or explains why it cannot.
-pub fn start_xvfb() -> Option<Xvfb> {
+/// Starts Xvfb on a free display number it picks itself (`-displayfd`), or fails saying which
+/// tool is missing. A test only gets here if `build.rs` found the tools, or under `CI=true`.
+///
+/// `-noreset`: by default an X server resets when its last client disconnects, and the reset
+/// drops every connection still in its setup. Until the binary's window is up, each `xdotool`
+/// run and each connection of ours is such a last client; a binary connecting at that moment
+/// could not open the display ("cannot connect to DISPLAY").
+pub fn start_xvfb() -> Xvfb {
+    let hidden = std::env::var("WHITTED_NO_XVFB").is_ok_and(|v| v == "1");
     let missing: Vec<_> = ["Xvfb", "xdotool"]
         .into_iter()
-        .filter(|t| !have(t))
+        .filter(|t| hidden || !have(t))
         .collect();
-    if !missing.is_empty() {
-        let reason = format!(
-            "window tests need {}: apt-get install xvfb xdotool",
-            missing.join(", ")
-        );
-        assert!(std::env::var("CI").as_deref() != Ok("true"), "{reason}");
-        eprintln!("skipped: {reason}");
-        return None;
+    assert!(
+        missing.is_empty(),
+        "window tests need {}: apt-get install xvfb xdotool (without them, and without \
+         CI=true, build.rs marks these tests ignored; `touch build.rs` after installing)",
+        missing.join(", ")
+    );
+    // Depth 24: softbuffer refuses 16 and 8 bits.
+    let mut child = Command::new("Xvfb")
+        .args([
+            "-displayfd",
+            "1",
+            "-noreset",
+            "-screen",
+            "0",
+            "1280x1024x24",
+            "-nolisten",
+            "tcp",
+        ])
+        .stdout(Stdio::piped())
+        .stderr(Stdio::null())
+        .spawn()
+        .expect("start Xvfb");
+    // Written once the server listens.
+    let mut number = String::new();
+    BufReader::new(child.stdout.take().unwrap())
+        .read_line(&mut number)
+        .expect("read the display number from Xvfb");
+    let number: u32 = number
+        .trim()
+        .parse()
+        .unwrap_or_else(|_| panic!("Xvfb gave no display number: {number:?}"));
+    Xvfb {
+        child,
+        display: format!(":{number}"),
     }
-    let _one_at_a_time = STARTING.lock().unwrap_or_else(|e| e.into_inner());
-    // A server started by another process at the same moment can still collide: then ours is
-    // not reachable, and we try again.
-    for _ in 0..5 {
-        // Depth 24: softbuffer refuses 16 and 8 bits.
-        let mut child = Command::new("Xvfb")
-            .args([
-                "-displayfd",
-                "1",
-                "-screen",
-                "0",
-                "1280x1024x24",
-                "-nolisten",
-                "tcp",
-            ])
-            .stdout(Stdio::piped())
-            .stderr(Stdio::null())
-            .spawn()
-            .expect("start Xvfb");
-        let mut number = String::new();
-        BufReader::new(child.stdout.take().unwrap())
-            .read_line(&mut number)
-            .expect("read the display number from Xvfb");
-        let display = format!(":{}", number.trim());
-        let x = Xvfb { child, display };
-        if number.trim().parse::<u32>().is_ok() && x11rb::connect(Some(&x.display)).is_ok() {
-            return Some(x);
-        }
-        eprintln!("Xvfb on {:?} is not reachable; starting another", x.display);
-        drop(x);
-        std::thread::sleep(Duration::from_millis(100));
-    }
-    panic!("cannot start a reachable Xvfb");
 }
 
 impl Xvfb {
@@ -192,31 +206,19 @@ pub struct Running {
     child: Child,
     lines: mpsc::Receiver<String>,
     stderr: Option<std::thread::JoinHandle<String>>,
-    /// How it was started, to start it again (see `window`).
-    args: Vec<String>,
-    dir: Option<std::path::PathBuf>,
-    display: String,
 }
 
 impl Running {
     /// Starts `whitted args` on `x`, in the working directory `dir` if given.
     pub fn start(x: &Xvfb, args: &[&str], dir: Option<&Path>) -> Self {
-        Self::spawn(
-            &x.display,
-            args.iter().map(|a| a.to_string()).collect(),
-            dir.map(Path::to_path_buf),
-        )
-    }
-
-    fn spawn(display: &str, args: Vec<String>, dir: Option<std::path::PathBuf>) -> Self {
         let mut command = Command::new(env!("CARGO_BIN_EXE_whitted"));
         command
-            .args(&args)
-            .env("DISPLAY", display)
+            .args(args)
+            .env("DISPLAY", &x.display)
             .env_remove("WAYLAND_DISPLAY")
             .stdout(Stdio::piped())
             .stderr(Stdio::piped());
-        if let Some(dir) = &dir {
+        if let Some(dir) = dir {
             command.current_dir(dir);
         }
         let mut child = command.spawn().expect("run whitted");
@@ -237,101 +239,92 @@ impl Running {
             child,
             lines,
             stderr: Some(stderr),
-            args,
-            dir,
-            display: display.to_owned(),
+        }
+    }
+
+    /// The binary's window, waiting for it to be mapped; fails with the binary's stderr if it
+    /// exits first (so that a failure to open the display says why instead of timing out).
+    pub fn window(&mut self, x: &Xvfb) -> Window {
+        let deadline = Instant::now() + HUNG;
+        loop {
+            if let Some(window) = search_window(x) {
+                return window;
+            }
+            if let Ok(Some(status)) = self.child.try_wait() {
+                let stderr = self.take_stderr();
+                panic!("whitted exited ({status}) before its window appeared; stderr:\n{stderr}");
+            }
+            assert!(
+                Instant::now() < deadline,
+                "no whitted window appeared within {HUNG:?}"
+            );
+            std::thread::sleep(Duration::from_millis(20));
         }
     }
 
     /// The next stdout line starting with `prefix`, skipping others.
-    pub fn wait_for_line(&self, prefix: &str, timeout: Duration) -> String {
-        let deadline = Instant::now() + timeout;
+    pub fn wait_for_line(&self, prefix: &str) -> String {
+        let deadline = Instant::now() + HUNG;
         loop {
             let left = deadline.saturating_duration_since(Instant::now());
             match self.lines.recv_timeout(left) {
                 Ok(line) if line.starts_with(prefix) => return line,
                 Ok(_) => {}
-                Err(_) => panic!("no '{prefix}' line on stdout within {timeout:?}"),
+                Err(_) => panic!("no '{prefix}' line on stdout within {HUNG:?}"),
             }
         }
     }
 
-    /// Waits for the exit; returns its status code, how long it took, stderr and the stdout
-    /// lines not read yet.
-    pub fn wait_exit(mut self, timeout: Duration) -> (Option<i32>, Duration, String, Vec<String>) {
+    /// Waits for the process to exit (it has been asked to).
+    pub fn wait_exit(mut self) -> Exit {
         let start = Instant::now();
         loop {
             if let Some(status) = self.child.try_wait().unwrap() {
                 let took = start.elapsed();
-                let stderr = self
-                    .stderr
-                    .take()
-                    .map(|h| h.join().unwrap_or_default())
-                    .unwrap_or_default();
-                let rest = self.lines.try_iter().collect();
-                return (status.code(), took, stderr, rest);
+                return Exit {
+                    code: status.code(),
+                    took,
+                    stderr: self.take_stderr(),
+                    unread: self.lines.try_iter().collect(),
+                };
             }
-            if start.elapsed() > timeout {
+            if start.elapsed() > HUNG {
                 let _ = self.child.kill();
                 let _ = self.child.wait();
-                let stderr = self
-                    .stderr
-                    .take()
-                    .map(|h| h.join().unwrap_or_default())
-                    .unwrap_or_default();
-                panic!("whitted did not exit within {timeout:?}; stderr:\n{stderr}");
+                panic!(
+                    "whitted did not exit within {HUNG:?}; stderr:\n{}",
+                    self.take_stderr()
+                );
             }
             std::thread::sleep(Duration::from_millis(2));
         }
     }
+
+    /// Everything the process wrote on stderr; call once it has exited.
+    fn take_stderr(&mut self) -> String {
+        self.stderr
+            .take()
+            .map(|h| h.join().unwrap_or_default())
+            .unwrap_or_default()
+    }
+}
+
+/// How the binary ended.
+pub struct Exit {
+    /// Its exit status (`None` if a signal ended it).
+    pub code: Option<i32>,
+    /// From the call to [`Running::wait_exit`] to the exit.
+    pub took: Duration,
+    /// Everything it wrote on stderr.
+    pub stderr: String,
+    /// The stdout lines not read yet.
+    pub unread: Vec<String>,
 }
 
 impl Drop for Running {
     fn drop(&mut self) {
         let _ = self.child.kill();
         let _ = self.child.wait();
-    }
-}
-
-impl Running {
-    /// The binary's window, waiting for it to be mapped; fails with the binary's stderr if it
-    /// exits first (so that a failure to open the display says why instead of timing out).
-    ///
-    /// One infrastructure failure is retried: on this VM the binary sometimes cannot open a
-    /// server that the test has just connected to ("cannot connect to DISPLAY"), in about 1
-    /// run in 4 of four servers started in a row. Such a run is started again, at most twice;
-    /// the no-display behaviour itself is tested in tests/cli.rs.
-    pub fn window(&mut self, x: &Xvfb) -> Window {
-        let deadline = Instant::now() + Duration::from_secs(20);
-        let mut retries = 2;
-        loop {
-            if let Some(window) = search_window(x) {
-                return window;
-            }
-            if let Ok(Some(status)) = self.child.try_wait() {
-                let stderr = self
-                    .stderr
-                    .take()
-                    .map(|h| h.join().unwrap_or_default())
-                    .unwrap_or_default();
-                if retries > 0 && status.code() == Some(2) && stderr.contains("cannot connect") {
-                    retries -= 1;
-                    eprintln!(
-                        "whitted could not connect to {}; starting it again",
-                        self.display
-                    );
-                    std::thread::sleep(Duration::from_millis(200));
-                    *self = Self::spawn(&self.display, self.args.clone(), self.dir.clone());
-                    continue;
-                }
-                panic!("whitted exited ({status}) before its window appeared; stderr:\n{stderr}");
-            }
-            assert!(
-                Instant::now() < deadline,
-                "no whitted window appeared within 20 s"
-            );
-            std::thread::sleep(Duration::from_millis(20));
-        }
     }
 }
 
@@ -397,7 +390,6 @@ pub fn title(conn: &RustConnection, window: Window) -> String {
 pub fn wait_title(
     conn: &RustConnection,
     window: Window,
-    timeout: Duration,
     done: impl Fn(&str) -> bool,
 ) -> (String, Duration) {
     let start = Instant::now();
@@ -406,10 +398,7 @@ pub fn wait_title(
         if done(&t) {
             return (t, start.elapsed());
         }
-        assert!(
-            start.elapsed() < timeout,
-            "title still {t:?} after {timeout:?}"
-        );
+        assert!(start.elapsed() < HUNG, "title still {t:?} after {HUNG:?}");
         std::thread::sleep(Duration::from_millis(1));
     }
 }
@@ -418,17 +407,16 @@ pub fn wait_title(
 pub fn wait_screenshot(
     conn: &RustConnection,
     window: Window,
-    timeout: Duration,
     what: &str,
     done: impl Fn(&Image) -> bool,
 ) -> Image {
-    let deadline = Instant::now() + timeout;
+    let deadline = Instant::now() + HUNG;
     loop {
         let shot = screenshot(conn, window);
         if done(&shot) {
             return shot;
         }
-        assert!(Instant::now() < deadline, "{what}: not within {timeout:?}");
+        assert!(Instant::now() < deadline, "{what}: not within {HUNG:?}");
         std::thread::sleep(Duration::from_millis(20));
     }
 }
