@@ -15,8 +15,9 @@ use std::sync::Arc;
 /// N used when none, or an unusable one, is given (the report's default).
 pub const DEFAULT_SAMPLES: u32 = 2;
 /// The adaptive threshold when `--adaptive` is given without one: on the quality benchmark's
-/// default scene (README), at finest 4×4, the worst pixel stays uniform 4×4's own up to 0.05
-/// and jumps at 0.2, and lower thresholds buy 0.6% of RMSE for 12% more samples.
+/// default scene (docs/adaptive-sampling.md), at finest 4×4, the worst pixel stays uniform
+/// 4×4's own up to 0.05 and jumps at 0.2, and lower thresholds buy 0.6% of RMSE for 12% more
+/// samples.
 pub const DEFAULT_ADAPTIVE_THRESHOLD: &str = "0.02";
 
 /// Largest N accepted: 16×16 = 256 samples per pixel.
