@@ -10,9 +10,8 @@ use crate::light::LightSample;
 use crate::math::{reflect, refract, spawn_origin, spawn_ray, Color, Ray, Real, Vec3};
 use crate::scene::{Hit, Scene};
 use crate::shape::Surface;
+use crate::stats::RayCounts;
 use crate::visibility::Visibility;
-
-pub use crate::stats::RayCounts;
 
 /// `r_dot_v` to the power `shininess`, the Phong highlight. Shininess is nearly always a whole
 /// number, and then squaring (six products for 50) is several times cheaper than `powf`'s

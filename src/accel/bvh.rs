@@ -160,16 +160,15 @@ mod tests {
     use super::*;
     use crate::math::Vec3;
 
-    fn cube_at(x: Real) -> Aabb {
-        Aabb {
-            min: Vec3::new(x - 0.5, -0.5, -0.5),
-            max: Vec3::new(x + 0.5, 0.5, 0.5),
-        }
-    }
-
     #[test]
     fn traversal_visits_exactly_the_crossed_boxes_nearest_first() {
-        let boxes: Vec<Aabb> = (0..20).map(|i| cube_at(3.0 * i as Real)).collect();
+        // Unit boxes along x, 3 apart.
+        let boxes: Vec<Aabb> = (0..20)
+            .map(|i| {
+                let centre = Vec3::new(3.0 * i as Real, 0.0, 0.0);
+                Aabb::from_points([centre - Vec3::splat(0.5), centre + Vec3::splat(0.5)])
+            })
+            .collect();
         let bvh = Bvh::new(&boxes);
         let ray = Ray::new(Vec3::new(-10.0, 0.0, 0.0), Vec3::X);
         let mut seen = Vec::new();
