@@ -7,6 +7,7 @@ use crate::output::{self, OutputError};
 use crate::progress::Progress;
 use crate::render::{RenderError, RenderSettings, RenderStats, Renderer};
 use crate::scene::{default_scene, load_file, SceneError, DEFAULT_SCENE_RON};
+use crate::trace::RayCounts;
 use crate::window::{self, WindowError};
 use clap::Parser;
 use std::path::PathBuf;
@@ -171,27 +172,37 @@ pub fn summary_line(settings: &RenderSettings, stats: &RenderStats) -> String {
     )
 }
 
+/// The `--stats-json` file: the settings of the render and what it counted.
+#[derive(serde::Serialize)]
+struct StatsJson {
+    width: u32,
+    height: u32,
+    supersampling: u32,
+    samples_per_pixel: f64,
+    adaptive_threshold: Option<Real>,
+    threads: usize,
+    seconds: f64,
+    #[serde(flatten)]
+    rays: RayCounts,
+    total_rays: u64,
+}
+
 fn stats_json(settings: &RenderSettings, stats: &RenderStats) -> String {
-    let r = &stats.rays;
-    let value = serde_json::json!({
-        "width": settings.width,
-        "height": settings.height,
-        "supersampling": settings.samples,
-        "samples_per_pixel": stats.rays.primary as f64
+    let json = StatsJson {
+        width: settings.width,
+        height: settings.height,
+        supersampling: settings.samples,
+        samples_per_pixel: stats.rays.primary as f64
             / (settings.width as f64 * settings.height as f64).max(1.0),
-        "adaptive_threshold": stats.adaptive.map(|a| a.threshold),
-        "threads": stats.threads,
-        "seconds": stats.seconds,
-        "primary": r.primary,
-        "shadow": r.shadow,
-        "reflected": r.reflected,
-        "refracted": r.refracted,
-        "total_rays": r.total(),
-        "intersection_tests": r.intersection_tests,
-        "shadow_rays_skipped": r.shadow_rays_skipped,
-        "rays_cut": r.rays_cut,
-        "shadow_rays_reused": r.shadow_rays_reused,
-    });
+        adaptive_threshold: stats.adaptive.map(|a| a.threshold),
+        threads: stats.threads,
+        seconds: stats.seconds,
+        rays: stats.rays,
+        total_rays: stats.rays.total(),
+    };
+    // Through a `Value`, whose object map is sorted: the keys come out in alphabetical order, as
+    // they always have, not in the struct's order.
+    let value = serde_json::to_value(json).expect("numbers and options always serialise");
     format!("{value:#}\n")
 }
 
