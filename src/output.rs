@@ -4,9 +4,11 @@
 
 use crate::render::Image;
 use image::{codecs::png::PngEncoder, ExtendedColorType, ImageEncoder};
+use std::ffi::OsString;
 use std::fs::File;
 use std::io::{BufWriter, Write};
 use std::path::{Path, PathBuf};
+use tempfile::NamedTempFile;
 
 /// Why an output file could not be written.
 #[derive(Debug, thiserror::Error)]
@@ -56,15 +58,10 @@ pub fn write_bytes(path: &Path, bytes: &[u8]) -> Result<(), OutputError> {
     })
 }
 
-/// Checks, before a long render, that `path` can be written: creates and removes the temporary
-/// file the final write will use. The target itself is not touched.
+/// Checks, before a long render, that `path` can be written: creates and removes a temporary
+/// file where the final write will make its own. The target itself is not touched.
 pub fn check_writable(path: &Path) -> Result<(), OutputError> {
-    let tmp = temporary_path(path)?;
-    File::create(&tmp).map_err(|source| OutputError::Io {
-        path: path.to_owned(),
-        source,
-    })?;
-    let _ = std::fs::remove_file(&tmp);
+    drop(temporary_file(path)?);
     if path.is_dir() {
         return Err(OutputError::Io {
             path: path.to_owned(),
@@ -74,41 +71,54 @@ pub fn check_writable(path: &Path) -> Result<(), OutputError> {
     Ok(())
 }
 
-/// The hidden temporary file beside `path` that a write goes through.
-fn temporary_path(path: &Path) -> Result<PathBuf, OutputError> {
-    let name = path.file_name().ok_or_else(|| OutputError::Io {
+/// A new hidden temporary file in `path`'s directory (the rename that replaces `path` with it
+/// stays on one file system), removed when dropped unless persisted.
+fn temporary_file(path: &Path) -> Result<NamedTempFile, OutputError> {
+    let io_err = |source| OutputError::Io {
         path: path.to_owned(),
-        source: std::io::Error::new(std::io::ErrorKind::InvalidInput, "not a file name"),
+        source,
+    };
+    let name = path.file_name().ok_or_else(|| {
+        io_err(std::io::Error::new(
+            std::io::ErrorKind::InvalidInput,
+            "not a file name",
+        ))
     })?;
-    let mut tmp_name = std::ffi::OsString::from(".");
-    tmp_name.push(name);
-    tmp_name.push(format!(".tmp-{}", std::process::id()));
-    Ok(path.with_file_name(tmp_name))
+    let dir = match path.parent() {
+        Some(dir) if !dir.as_os_str().is_empty() => dir,
+        _ => Path::new("."),
+    };
+    let mut prefix = OsString::from(".");
+    prefix.push(name);
+    prefix.push(".tmp-");
+    // Opened here rather than by `tempfile`: the file gets `File::create`'s permissions (the
+    // umask's, not tempfile's owner-only 0600), as the output file it becomes should, and an
+    // error is the system's own, without tempfile's added path.
+    tempfile::Builder::new()
+        .prefix(&prefix)
+        .make_in(dir, |tmp| {
+            File::options().write(true).create_new(true).open(tmp)
+        })
+        .map_err(io_err)
 }
 
 /// Runs `fill` on a temporary file next to `path` and renames it over `path` only if every
 /// step succeeded; otherwise the temporary file is removed.
 fn write_atomic(
     path: &Path,
-    fill: impl FnOnce(&mut BufWriter<File>) -> Result<(), OutputError>,
+    fill: impl FnOnce(&mut BufWriter<&File>) -> Result<(), OutputError>,
 ) -> Result<(), OutputError> {
     let io_err = |source| OutputError::Io {
         path: path.to_owned(),
         source,
     };
-    let tmp = temporary_path(path)?;
-
-    let result = (|| {
-        let mut w = BufWriter::new(File::create(&tmp).map_err(io_err)?);
-        fill(&mut w)?;
-        let file = w.into_inner().map_err(|e| io_err(e.into_error()))?;
-        file.sync_all().map_err(io_err)?;
-        std::fs::rename(&tmp, path).map_err(io_err)
-    })();
-    if result.is_err() {
-        let _ = std::fs::remove_file(&tmp);
-    }
-    result
+    let tmp = temporary_file(path)?;
+    let mut w = BufWriter::new(tmp.as_file());
+    fill(&mut w)?;
+    let file = w.into_inner().map_err(|e| io_err(e.into_error()))?;
+    file.sync_all().map_err(io_err)?;
+    tmp.persist(path).map_err(|e| io_err(e.error))?;
+    Ok(())
 }
 
 #[cfg(test)]
@@ -133,6 +143,24 @@ mod tests {
             .map(|e| e.unwrap().file_name())
             .collect();
         assert_eq!(names, vec![std::ffi::OsString::from("tiny.png")]);
+        std::fs::remove_dir_all(&dir).unwrap();
+    }
+
+    #[test]
+    fn a_failed_write_leaves_neither_the_target_nor_a_temporary_file() {
+        let dir = std::env::temp_dir().join(format!("whitted-output-fail-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let path = dir.join("half.png");
+        let err = write_atomic(&path, |w| {
+            w.write_all(b"half an image").unwrap();
+            Err(OutputError::Io {
+                path: path.clone(),
+                source: std::io::Error::other("stopped half-way"),
+            })
+        })
+        .unwrap_err();
+        assert!(err.to_string().contains("stopped half-way"), "{err}");
+        assert_eq!(std::fs::read_dir(&dir).unwrap().count(), 0);
         std::fs::remove_dir_all(&dir).unwrap();
     }
 
