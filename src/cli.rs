@@ -7,7 +7,7 @@ use crate::output::{self, OutputError};
 use crate::progress::Progress;
 use crate::render::{RenderError, RenderSettings, RenderStats, Renderer};
 use crate::scene::{default_scene, load_file, SceneError, DEFAULT_SCENE_RON};
-use crate::trace::RayCounts;
+use crate::stats::RayCounts;
 use crate::window::{self, WindowError};
 use clap::Parser;
 use std::path::PathBuf;
