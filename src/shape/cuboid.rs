@@ -74,8 +74,10 @@ impl Shape for Cuboid {
         let inv = self.to_local(ray.dir).recip();
         let t_a = (-self.half - o) * inv;
         let t_b = (self.half - o) * inv;
-        let near = t_a.min(t_b).max_element();
-        let far = t_a.max(t_b).min_element();
+        // Component by component with Real::min/max, which drop the NaN of 0·inf (a ray lying
+        // in a face plane); glam's vector `min`/`max` are plain comparisons that pass it on.
+        let near = t_a.x.min(t_b.x).max(t_a.y.min(t_b.y).max(t_a.z.min(t_b.z)));
+        let far = t_a.x.max(t_b.x).min(t_a.y.max(t_b.y).min(t_a.z.max(t_b.z)));
         if near > far {
             return None;
         }
