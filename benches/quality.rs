@@ -9,8 +9,9 @@
 //!   each timed as the median of 3 rounds (one render of every configuration per round, so
 //!   that a slow spell of the machine falls on all of them alike) and compared with the
 //!   reference;
-//! - a table on stdout, `target/quality/<scene>.csv`, and `target/quality/<scene>.png`: error
-//!   against time on log–log axes, one line per mode, the Pareto front marked;
+//! - a table on stdout, `target/quality/<scene>.csv`, and `target/quality/<scene>.svg`: error
+//!   against time on log–log axes, one line per mode, the Pareto front marked (SVG, so that the
+//!   viewer draws the text and no font ships with the benchmark);
 //! - for each uniform point from N = 2 up, whether an adaptive point beats it in both time and
 //!   RMSE (the dominance target), and if not, the best adaptive point within its time;
 //! - how much of uniform N×N's error lies in pixels with pattern detail finer than the pixel,
@@ -265,7 +266,7 @@ fn csv(rows: &[Row]) -> String {
 
 fn chart(name: &str, rows: &[Row], path: &Path) -> Result<(), Box<dyn std::error::Error>> {
     let front = pareto(rows);
-    let root = BitMapBackend::new(path, (900, 640)).into_drawing_area();
+    let root = SVGBackend::new(path, (900, 640)).into_drawing_area();
     root.fill(&WHITE)?;
     let (t_min, t_max) = rows.iter().fold((f64::MAX, 0.0f64), |(a, b), r| {
         (a.min(r.seconds), b.max(r.seconds))
@@ -362,13 +363,6 @@ fn chart(name: &str, rows: &[Row], path: &Path) -> Result<(), Box<dyn std::error
 }
 
 fn main() {
-    plotters::style::register_font(
-        "sans-serif",
-        FontStyle::Normal,
-        include_bytes!("../assets/fonts/DejaVuSans.ttf"),
-    )
-    .map_err(|_| "font")
-    .expect("bundled font loads");
     let dir = out_dir();
     for (name, text) in SCENES {
         let scene = parse(text, name).expect("example scenes are valid");
@@ -422,11 +416,11 @@ fn main() {
         }
         let csv_path = dir.join(format!("{name}.csv"));
         std::fs::write(&csv_path, csv(&rows)).expect("write csv");
-        let png_path = dir.join(format!("{name}.png"));
-        if let Err(e) = chart(name, &rows, &png_path) {
+        let svg_path = dir.join(format!("{name}.svg"));
+        if let Err(e) = chart(name, &rows, &svg_path) {
             println!("  chart failed: {e}");
         }
-        println!("  wrote {} and {}", csv_path.display(), png_path.display());
+        println!("  wrote {} and {}", csv_path.display(), svg_path.display());
     }
 }
 
