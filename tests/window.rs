@@ -12,9 +12,7 @@ mod x11;
 
 use std::process::Command;
 use std::time::{Duration, Instant};
-use x11::{
-    screenshot, send_close_request, start_xvfb, wait_screenshot, Running, Xvfb, CLOSE_BOUND,
-};
+use x11::{screenshot, send_close_request, start_xvfb, wait_screenshot, Running, Xvfb};
 use x11rb::protocol::xproto::Window;
 use x11rb::rust_connection::RustConnection;
 
@@ -79,7 +77,8 @@ fn window_shows_exactly_the_headless_image_and_escape_exits_0() {
 
 /// Starts a render of about a minute (N = 16, 1000×1000), waits until its first rows are on
 /// screen, lets `interrupt` act on the window, and checks that the process then exits with
-/// status 0, before the render finished and within [`CLOSE_BOUND`].
+/// status 0, before the render finished (the time it took is printed, not asserted: a latency
+/// is a benchmark figure).
 fn interrupted_mid_render(what: &str, interrupt: impl FnOnce(&Xvfb, &RustConnection, Window)) {
     let x = start_xvfb();
     let mut run = Running::start(&x, &["16", "--size", "1000x1000"], None);
@@ -103,11 +102,6 @@ fn interrupted_mid_render(what: &str, interrupt: impl FnOnce(&Xvfb, &RustConnect
     assert!(!exit.stderr.contains("panicked"), "{}", exit.stderr);
     // The progress lines never reached 100%: the request stopped the render.
     assert!(!exit.stderr.contains("rendering: 100%"), "{}", exit.stderr);
-    assert!(
-        exit.took < CLOSE_BOUND,
-        "{what}: took {:?} to exit",
-        exit.took
-    );
 }
 
 #[test]

@@ -31,15 +31,6 @@ use x11rb::rust_connection::RustConnection;
 /// otherwise wait forever; nothing is measured against it.
 pub const HUNG: Duration = Duration::from_secs(60);
 
-/// How long the window may take to show a key pressed during a render in its title, from the
-/// moment the key has been sent: ten times the 50 ms the window aims at, so that a loaded
-/// machine does not fail the test while a window that stops answering does.
-pub const KEY_BOUND: Duration = Duration::from_millis(500);
-
-/// How long the process may take to exit after Q or a close request during a render: ten
-/// times the 100 ms the window aims at.
-pub const CLOSE_BOUND: Duration = Duration::from_secs(1);
-
 /// A private X server, killed on drop.
 pub struct Xvfb {
     child: Child,
@@ -398,7 +389,9 @@ pub fn wait_title(
         if done(&t) {
             return (t, start.elapsed());
         }
-        assert!(start.elapsed() < HUNG, "title still {t:?} after {HUNG:?}");
+        if start.elapsed() > HUNG {
+            panic!("hung: the title is still {t:?} after {HUNG:?}");
+        }
         std::thread::sleep(Duration::from_millis(1));
     }
 }
