@@ -2,7 +2,7 @@
 //! accuracy measurements report it (errors in units of full scale, 1.0 = 255 steps); the median
 //! and percentiles of a series of timings; and the digest that tells frames apart.
 
-use crate::render::Image;
+use crate::image::Image;
 
 /// How an image differs from a reference of the same size.
 #[derive(Clone, Copy, Debug, PartialEq)]

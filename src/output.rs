@@ -2,7 +2,7 @@
 //! beside the target, then a rename), so that a failed or interrupted run leaves no half-written
 //! file behind.
 
-use crate::render::Image;
+use crate::image::Image;
 use image::{codecs::png::PngEncoder, ExtendedColorType, ImageEncoder};
 use std::ffi::OsString;
 use std::fs::File;

@@ -6,7 +6,7 @@
 //! while the event loop copies rows to the screen; the event loop presents what is finished at
 //! most every [`FRAME_INTERVAL`], and once more when the last row is in.
 
-use crate::render::Image;
+use crate::image::Image;
 use softbuffer::{Rect, SoftBufferError, Surface};
 use std::num::NonZeroU32;
 use std::rc::Rc;

@@ -2,8 +2,8 @@
 //! time it was taken (from a calendar of its own, so that no date library is needed), never over
 //! a file already there.
 
+use crate::image::Image;
 use crate::output;
-use crate::render::Image;
 use std::path::{Path, PathBuf};
 use std::thread::JoinHandle;
 use std::time::{SystemTime, UNIX_EPOCH};
