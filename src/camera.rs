@@ -1,6 +1,6 @@
 //! The pinhole camera that turns image positions into primary rays.
 
-use crate::math::{Ray, Real, Vec3};
+use crate::math::{Ray, Real, Similarity, Vec3};
 
 /// A pinhole camera. Pixels are square: `fov_y_deg` spans the image height, and the width
 /// follows from the aspect ratio. In a scene file every field is optional and defaults to the
@@ -46,11 +46,26 @@ pub struct Projection {
 }
 
 impl Camera {
-    /// Prepares the camera for a `width`×`height` image.
-    pub fn projection(&self, width: u32, height: u32) -> Projection {
+    /// The camera's unit axes: to the right of the image, up it, and the view direction.
+    pub fn axes(&self) -> [Vec3; 3] {
         let forward = (self.look_at - self.eye).normalize();
         let right = forward.cross(self.up).normalize();
-        let up = right.cross(forward);
+        [right, right.cross(forward), forward]
+    }
+
+    /// The same camera moved by `by`: it sees the moved scene as this one sees the scene.
+    pub fn transformed(&self, by: &Similarity) -> Self {
+        Self {
+            eye: by.point(self.eye),
+            look_at: by.point(self.look_at),
+            up: by.vector(self.up),
+            fov_y_deg: self.fov_y_deg,
+        }
+    }
+
+    /// Prepares the camera for a `width`×`height` image.
+    pub fn projection(&self, width: u32, height: u32) -> Projection {
+        let [right, up, forward] = self.axes();
         let half_h = (0.5 * self.fov_y_deg).to_radians().tan();
         let half_w = half_h * width as Real / height as Real;
         Projection {

@@ -1,6 +1,6 @@
 //! Light sources: point lights and spotlights (report sections 3.4 and 3.5).
 
-use crate::math::{Color, Real, Vec3};
+use crate::math::{Color, Real, Similarity, Vec3};
 
 /// A light in the scene. A closed set, so an enum rather than a trait object.
 #[derive(Clone, Debug, PartialEq)]
@@ -54,6 +54,27 @@ impl Light {
             direction: direction.normalize(),
             cos_cutoff: cutoff_deg.to_radians().cos(),
             color,
+        }
+    }
+
+    /// The same light moved by `by` (it has no fall-off, so its intensity stays).
+    pub fn transformed(&self, by: &Similarity) -> Self {
+        match *self {
+            Self::Point { position, color } => Self::Point {
+                position: by.point(position),
+                color,
+            },
+            Self::Spot {
+                position,
+                direction,
+                cos_cutoff,
+                color,
+            } => Self::Spot {
+                position: by.point(position),
+                direction: by.vector(direction),
+                cos_cutoff,
+                color,
+            },
         }
     }
 

@@ -1,5 +1,6 @@
 //! Numeric building blocks shared by every module: the vector and colour types, rays,
-//! reflection and Snell refraction, a numerically stable quadratic solver, and bounding boxes.
+//! reflection and Snell refraction, a numerically stable quadratic solver, bounding boxes, and
+//! the similarity transforms that move a whole scene.
 //!
 //! All geometry is in [`Real`]: `f64` by default, `f32` with the `f32` cargo feature, which exists
 //! to measure what single precision would cost in accuracy and gain in speed
@@ -7,8 +8,10 @@
 //! points on their surfaces without per-shape epsilon tuning.
 
 mod aabb;
+mod similarity;
 
 pub use aabb::Aabb;
+pub use similarity::Similarity;
 
 use std::ops::Range;
 

@@ -13,7 +13,7 @@ pub const DEFAULT_SCENE_RON: &str = include_str!("../assets/scenes/default.ron")
 use crate::camera::Camera;
 use crate::light::Light;
 use crate::material::Material;
-use crate::math::{spawn_ray, Color, Ray, Real, Vec3};
+use crate::math::{spawn_ray, Color, Ray, Real, Similarity, Vec3};
 use crate::shape::Shape;
 
 /// Name the built-in scene goes by in messages.
@@ -47,7 +47,8 @@ impl Object {
     }
 }
 
-/// Linear fog towards `color`, complete at `end` units from the eye (report section 3.8).
+/// Linear fog towards `color`, complete at `end` units from the eye (report section 3.8), as a
+/// scene file gives it; [`FogView`] is the same fog seen from a camera.
 #[derive(Clone, Debug, PartialEq, serde::Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct Fog {
@@ -55,8 +56,9 @@ pub struct Fog {
     pub color: Color,
     /// Distance at which the fog is opaque.
     pub end: Real,
-    /// How much more the sideways (x) distance counts than the rest: values above 1 darken the
-    /// left and right edges, the report's vignette. Defaults to 1 (none) in a scene file.
+    /// How much more the sideways distance (along the camera's right, world x for the course
+    /// camera) counts than the rest: values above 1 darken the left and right edges of the
+    /// view, the report's vignette. Defaults to 1 (none) in a scene file.
     #[serde(default = "no_vignette")]
     pub vignette: Real,
 }
@@ -66,11 +68,50 @@ fn no_vignette() -> Real {
 }
 
 impl Fog {
-    /// The length of the path segment `d` as the fog counts it: its sideways (x) part weighted
-    /// by `vignette`.
+    /// The fog as `camera` sees it: its vignette follows the camera's sideways axis.
+    pub fn seen_by(&self, camera: &Camera) -> FogView {
+        FogView {
+            color: self.color,
+            end: self.end,
+            vignette: self.vignette,
+            axes: camera.axes(),
+        }
+    }
+
+    /// The same fog for a scene moved by `by`: its end scales with the scene.
+    pub fn transformed(&self, by: &Similarity) -> Self {
+        Self {
+            end: by.length(self.end),
+            ..self.clone()
+        }
+    }
+}
+
+/// A [`Fog`] seen from a camera: the report weights the sideways part of each path segment, so
+/// that the left and right edges of the view fade first (section 3.8). Sideways is the
+/// camera's right, not a world axis: the picture must not change when the scene and camera
+/// turn together, nor the vignette slide onto the depth axis when the camera orbits.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct FogView {
+    /// The colour everything fades to.
+    pub color: Color,
+    /// Weighted distance at which the fog is opaque.
+    pub end: Real,
+    /// The weight of the sideways part ([`Fog::vignette`]).
+    pub vignette: Real,
+    /// The camera's right, up and view direction ([`Camera::axes`]). For the course camera
+    /// they are ±x, y and −z exactly, so the weighted length below is bit for bit the
+    /// report's, which weighted world x.
+    axes: [Vec3; 3],
+}
+
+impl FogView {
+    /// The length of the path segment `d` as the fog counts it: its part along the camera's
+    /// right weighted by `vignette`.
     #[inline]
     pub fn weighted_length(&self, d: Vec3) -> Real {
-        Vec3::new(self.vignette * d.x, d.y, d.z).length()
+        let [right, up, forward] = self.axes;
+        Vec3::new(self.vignette * d.dot(right), d.dot(up), d.dot(forward)).length()
     }
 
     /// The fog's share of the colour at the end of a path of weighted length `distance`:
@@ -156,6 +197,27 @@ impl Hit<'_> {
 }
 
 impl Scene {
+    /// The whole scene moved by `by`, camera, lights and fog included: it renders the same
+    /// picture (the invariance tests hold the renderer to that, docs/accuracy.md).
+    pub fn transformed(&self, by: &Similarity) -> Self {
+        Self {
+            camera: self.camera.transformed(by),
+            background: self.background,
+            ambient: self.ambient,
+            max_depth: self.max_depth,
+            fog: self.fog.as_ref().map(|fog| fog.transformed(by)),
+            lights: self.lights.iter().map(|l| l.transformed(by)).collect(),
+            objects: self
+                .objects
+                .iter()
+                .map(|o| Object {
+                    shape: o.shape.transformed(by),
+                    material: o.material.clone(),
+                })
+                .collect(),
+        }
+    }
+
     /// The hit of `ray` at `t` on object `index`, by value, for a caller that uses it at once
     /// ([`Self::hit_into`] fills a slot that is read later; writing this one through a slot
     /// and copying it out would stall on the store forwarding that function avoids).

@@ -19,8 +19,7 @@ pub use julia::JuliaPlane;
 pub use plane::{Checker, Plane};
 pub use sphere::Sphere;
 
-use crate::math::Aabb;
-use crate::math::{Color, Ray, Real, Vec3};
+use crate::math::{Aabb, Color, Ray, Real, Similarity, Vec3};
 use std::fmt::Debug;
 use std::ops::Range;
 
@@ -97,6 +96,10 @@ pub trait Shape: Hints + Send + Sync + Debug {
     fn encloses_volume(&self) -> bool {
         true
     }
+
+    /// The same surface moved by `by`, its pattern with it (a checker's squares scale with the
+    /// quad): what [`crate::scene::Scene::transformed`] builds a moved scene from.
+    fn transformed(&self, by: &Similarity) -> Box<dyn Shape>;
 
     /// Whether the surface blocks `ray` anywhere in `(0, t_max)`: the shadow-ray query.
     fn occludes(&self, ray: &Ray, t_max: Real) -> bool {

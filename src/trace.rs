@@ -8,7 +8,7 @@
 
 use crate::light::LightSample;
 use crate::math::{reflect, refract, spawn_origin, spawn_ray, Color, Ray, Real, Vec3};
-use crate::scene::{Hit, Scene};
+use crate::scene::{FogView, Hit, Scene};
 use crate::shape::Surface;
 use crate::stats::RayCounts;
 use crate::visibility::Visibility;
@@ -112,6 +112,8 @@ pub struct Tracer<'a, V: ?Sized> {
     scene: &'a Scene,
     visibility: &'a V,
     cutoff: Cutoff,
+    /// The scene's fog as its camera sees it.
+    fog: Option<FogView>,
     /// Rays cast so far by this tracer.
     pub counts: RayCounts,
 }
@@ -123,6 +125,7 @@ impl<'a, V: Visibility + ?Sized> Tracer<'a, V> {
             scene,
             visibility,
             cutoff: Cutoff::new(scene),
+            fog: scene.fog.as_ref().map(|fog| fog.seen_by(&scene.camera)),
             counts: RayCounts::default(),
         }
     }
@@ -183,7 +186,7 @@ impl<'a, V: Visibility + ?Sized> Tracer<'a, V> {
             // A miss is infinitely far: behind the fog, if there is one.
             return scene.fog.as_ref().map_or(scene.background, |fog| fog.color);
         };
-        let path = match &scene.fog {
+        let path = match &self.fog {
             Some(fog) => path.along(fog.weighted_length(hit.point - ray.origin)),
             None => path,
         };
@@ -210,7 +213,7 @@ impl<'a, V: Visibility + ?Sized> Tracer<'a, V> {
         let n = hit.normal_facing(ray.dir);
 
         let mut color = self.direct_light(ray, hit, n, base, log);
-        if let Some(fog) = &self.scene.fog {
+        if let Some(fog) = &self.fog {
             color = color.lerp(fog.color, fog.amount_at(path.travelled));
         }
 
@@ -336,7 +339,7 @@ impl<'a, V: Visibility + ?Sized> Tracer<'a, V> {
                 Some(p) => p,
                 None => match shape.intersect(&inside, 0.0..Real::INFINITY) {
                     Some(t) => {
-                        if let Some(fog) = &self.scene.fog {
+                        if let Some(fog) = &self.fog {
                             path = path.along(fog.weighted_length(t * inside.dir));
                         }
                         inside.at(t)
@@ -368,7 +371,7 @@ impl<'a, V: Visibility + ?Sized> Tracer<'a, V> {
 struct Path {
     /// 0 for a primary ray.
     depth: u32,
-    /// Fog-weighted length so far ([`crate::scene::Fog::weighted_length`]).
+    /// Fog-weighted length so far ([`crate::scene::FogView::weighted_length`]).
     travelled: Real,
     /// The share of the pixel this path's colour makes up.
     weight: Real,

@@ -2,6 +2,7 @@
 //! spotlight cone, and fog at its two ends.
 
 use whitted::accel::Plan;
+use whitted::camera::Camera;
 use whitted::light::Light;
 use whitted::material::Material;
 use whitted::math::{consts, Color, Ray, Real, Vec3};
@@ -154,7 +155,8 @@ fn fog_is_absent_at_the_eye_and_complete_from_its_end() {
         color: Color::new(0.1, 0.2, 0.3),
         end: 100.0,
         vignette: 2.0,
-    };
+    }
+    .seen_by(&Camera::default());
     let c = Color::new(0.9, 0.5, 0.1);
     let eye = Vec3::ZERO;
     assert_eq!(fog.apply(c, eye, eye), c);
@@ -168,6 +170,37 @@ fn fog_is_absent_at_the_eye_and_complete_from_its_end() {
     assert_close(
         fog.apply(c, eye, Vec3::new(25.0, 0.0, 0.0)),
         c.lerp(fog.color, 0.5),
+    );
+}
+
+#[test]
+fn the_vignette_weights_the_cameras_sideways_axis_not_world_x() {
+    let fog = Fog {
+        color: Color::new(0.1, 0.2, 0.3),
+        end: 100.0,
+        vignette: 2.0,
+    };
+    // A camera looking down −x: its right is −z.
+    let camera = Camera {
+        look_at: Vec3::new(-40.0, 0.0, 0.0),
+        ..Camera::default()
+    };
+    let fog = fog.seen_by(&camera);
+    let c = Color::new(0.9, 0.5, 0.1);
+    let eye = Vec3::ZERO;
+    // 25 units sideways (along z) count double; 50 along the view count once; 25 along world x,
+    // now the depth axis, count once: the quarter the old world-x rule made a half.
+    assert_close(
+        fog.apply(c, eye, Vec3::new(0.0, 0.0, 25.0)),
+        c.lerp(fog.color, 0.5),
+    );
+    assert_close(
+        fog.apply(c, eye, Vec3::new(-50.0, 0.0, 0.0)),
+        c.lerp(fog.color, 0.5),
+    );
+    assert_close(
+        fog.apply(c, eye, Vec3::new(25.0, 0.0, 0.0)),
+        c.lerp(fog.color, 0.25),
     );
 }
 

@@ -1,34 +1,61 @@
-//! Upright cone with an open base (report section 3.1).
+//! Cone with an open base (report section 3.1), standing on its base along an axis: upright
+//! (+y) in scene files, any direction once a scene is turned ([`crate::math::Similarity`]).
 
 use super::{Hints, Reentry, Shape};
-use crate::math::Aabb;
-use crate::math::{first_root, solve_quadratic, Ray, Real, Vec3};
+use crate::math::{first_root, solve_quadratic, Aabb, Ray, Real, Similarity, Vec3};
 use std::ops::Range;
 
-/// A cone standing on `base` (the centre of its open base circle) with its apex `height` above.
+/// A cone standing on `base` (the centre of its open base circle) with its apex `height` away
+/// along its axis.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Cone {
     /// Centre of the base circle.
     pub base: Vec3,
     /// Radius of the base, positive.
     pub radius: Real,
-    /// Height of the apex above the base, positive.
+    /// Distance of the apex from the base, positive.
     pub height: Real,
+    /// The cone's own frame: two unit vectors across the base and, between them, the unit axis
+    /// from the base towards the apex. The report's upright cone is x, y, z, and in that frame
+    /// every change of coordinates below is exact (products with 0 and 1), so an upright
+    /// cone's hits are bit for bit those of the report's formulas.
+    frame: [Vec3; 3],
 }
 
 impl Cone {
-    /// A cone on `base` with `radius` and `height`.
+    /// An upright cone (axis +y) on `base` with `radius` and `height`.
     pub fn new(base: Vec3, radius: Real, height: Real) -> Self {
         Self {
             base,
             radius,
             height,
+            frame: [Vec3::X, Vec3::Y, Vec3::Z],
         }
+    }
+
+    /// The unit axis, from the base towards the apex.
+    pub fn axis(&self) -> Vec3 {
+        self.frame[1]
+    }
+
+    /// World direction to the cone's frame, in which the axis is y.
+    #[inline]
+    fn to_local(&self, v: Vec3) -> Vec3 {
+        let [u, axis, w] = self.frame;
+        Vec3::new(v.dot(u), v.dot(axis), v.dot(w))
+    }
+
+    /// The cone's frame to world.
+    #[inline]
+    fn to_world(&self, v: Vec3) -> Vec3 {
+        let [u, axis, w] = self.frame;
+        u * v.x + axis * v.y + w * v.z
     }
 }
 
 impl Shape for Cone {
-    /// The report's quadratic (section 3.1) with α = (R/H)², solved with the stable formula.
+    /// The report's quadratic (section 3.1) with α = (R/H)², solved with the stable formula, in
+    /// the cone's frame.
     ///
     /// Fix over the report: it only tested the nearer root against the height range. When that
     /// root lies on the mirrored upper nappe or below the base, the farther root can still be on
@@ -39,9 +66,11 @@ impl Shape for Cone {
     /// not from the ray's origin, so that a far origin does not make b² and 4ac huge and nearly
     /// equal (the cancellation that Haines et al., Ray Tracing Gems ch. 7, remove for spheres).
     fn intersect(&self, ray: &Ray, t_range: Range<Real>) -> Option<Real> {
-        let middle = self.base + Vec3::new(0.0, 0.5 * self.height, 0.0);
+        let axis = self.axis();
+        let middle = self.base + axis * (0.5 * self.height);
         let t_near = (middle - ray.origin).dot(ray.dir);
-        let (d, p) = (ray.dir, ray.origin + t_near * ray.dir - self.base);
+        let d = self.to_local(ray.dir);
+        let p = self.to_local(ray.origin + t_near * ray.dir - self.base);
         let alpha = (self.radius / self.height).powi(2);
         let h = self.height - p.y; // distance below the apex
         let a = d.x * d.x + d.z * d.z - alpha * d.y * d.y;
@@ -49,17 +78,17 @@ impl Shape for Cone {
         let c = p.x * p.x + p.z * p.z - alpha * h * h;
         let (t0, t1) = solve_quadratic(a, b, c)?;
         first_root((t_near + t0, t_near + t1), &t_range, |t| {
-            let y = ray.origin.y + t * d.y - self.base.y;
+            let y = (ray.origin + t * ray.dir - self.base).dot(axis);
             (0.0..=self.height).contains(&y)
         })
     }
 
     fn bounds(&self) -> Aabb {
-        let r = self.radius;
-        Aabb {
-            min: self.base - Vec3::new(r, 0.0, r),
-            max: self.base + Vec3::new(r, self.height, r),
-        }
+        // The base circle reaches r·√(uᵢ² + wᵢ²) along world axis i.
+        let [u, _, w] = self.frame;
+        let reach = self.radius * (u * u + w * w).map(Real::sqrt);
+        let apex = self.base + self.axis() * self.height;
+        Aabb::from_points([self.base - reach, self.base + reach, apex])
     }
 
     /// The base is open, so the cone is a thin shell.
@@ -69,14 +98,24 @@ impl Shape for Cone {
 
     /// Fix over the report: it took α = arctan(x/z), which loses the quadrant (points with z < 0
     /// got normals pointing into the cone). The same normal, (sin α cos θ, sin θ, cos α cos θ)
-    /// with tan θ = R/H, is written directly as normalise(x, r·R/H, z), r = √(x² + z²).
+    /// with tan θ = R/H, is written directly as normalise(x, r·R/H, z), r = √(x² + z²), in the
+    /// cone's frame.
     fn normal(&self, p: Vec3) -> Vec3 {
-        let q = p - self.base;
+        let q = self.to_local(p - self.base);
         let r = (q.x * q.x + q.z * q.z).sqrt();
         if r == 0.0 {
-            return Vec3::Y; // the apex: any direction in the normal cone is as good
+            return self.axis(); // the apex: any direction in the normal cone is as good
         }
-        Vec3::new(q.x, r * self.radius / self.height, q.z).normalize()
+        self.to_world(Vec3::new(q.x, r * self.radius / self.height, q.z).normalize())
+    }
+
+    fn transformed(&self, by: &Similarity) -> Box<dyn Shape> {
+        Box::new(Self {
+            base: by.point(self.base),
+            radius: by.length(self.radius),
+            height: by.length(self.height),
+            frame: self.frame.map(|v| by.vector(v)),
+        })
     }
 }
 
@@ -88,10 +127,10 @@ impl Hints for Cone {
         let mut points: Vec<Vec3> = (0..sides)
             .map(|k| {
                 let angle = 2.0 * crate::math::consts::PI * k as Real / sides as Real;
-                self.base + reach * Vec3::new(angle.cos(), 0.0, angle.sin())
+                self.base + reach * self.to_world(Vec3::new(angle.cos(), 0.0, angle.sin()))
             })
             .collect();
-        points.push(self.base + Vec3::new(0.0, self.height, 0.0));
+        points.push(self.base + self.axis() * self.height);
         Some(points)
     }
 
@@ -188,5 +227,37 @@ mod tests {
         let ray = Ray::new(c.base + Vec3::new(0.0, 2.0, 0.0), Vec3::X);
         let t = c.intersect(&ray, ALL).unwrap();
         assert!((t - 3.0).abs() < 1e-12);
+    }
+
+    #[test]
+    fn a_turned_cone_is_hit_where_the_turned_ray_hits_the_upright_one() {
+        let turn = Similarity::translation(Vec3::new(3.0, -1.0, 2.0))
+            .after(&Similarity::rotation(Vec3::new(1.0, 1.0, 0.3), 1.1))
+            .after(&Similarity::scaling(2.0));
+        let c = cone();
+        let turned = c.transformed(&turn);
+        let ray = Ray::new(Vec3::new(10.0, 4.0, -20.0), -Vec3::X);
+        let moved = Ray::new(turn.point(ray.origin), turn.vector(ray.dir));
+        let (t, t_turned) = (
+            c.intersect(&ray, ALL).unwrap(),
+            turned.intersect(&moved, ALL).unwrap(),
+        );
+        assert!(
+            (t_turned - 2.0 * t).abs() < 1e-12,
+            "{t_turned} against 2 × {t}"
+        );
+        let p = ray.at(t);
+        let n = turned.normal(moved.at(t_turned));
+        assert!((n - turn.vector(c.normal(p))).length() < 1e-12);
+        let b = turned.bounds();
+        for q in [
+            turn.point(c.base + Vec3::new(4.0, 0.0, 0.0)),
+            turn.point(c.base + 8.0 * Vec3::Y),
+        ] {
+            assert!(
+                b.min.cmple(q + 1e-12).all() && b.max.cmpge(q - 1e-12).all(),
+                "{q} outside {b:?}"
+            );
+        }
     }
 }

@@ -1,30 +1,31 @@
-//! A box (cuboid) with faces aligned to its own axes, optionally rotated about the world y
-//! axis.
+//! A box (cuboid) with faces aligned to its own axes: rotated about the world y axis in scene
+//! files, any way once a scene is turned ([`crate::math::Similarity`]).
 
 use super::{Hints, Reentry, Shape};
-use crate::math::Aabb;
-use crate::math::{Ray, Real, Vec3};
+use crate::math::{Aabb, Ray, Real, Similarity, Vec3};
 use std::ops::Range;
 
-/// A box given by centre and half extents, turned by `rotation_y` radians about the vertical
-/// axis through its centre (positive turns x towards −z, the right-hand rule about +y).
+/// A box given by centre and half extents along its own three axes.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Cuboid {
     center: Vec3,
     half: Vec3,
-    /// cos and sin of the rotation, precomputed for the per-ray change of frame.
-    cos: Real,
-    sin: Real,
+    /// The box's axes in world space (unit, orthogonal). For a turn about y by an angle a they
+    /// are (cos a, 0, −sin a), y and (sin a, 0, cos a), and the changes of frame below reduce
+    /// exactly (products with 0 and 1) to the two-term rotation about y.
+    axes: [Vec3; 3],
 }
 
 impl Cuboid {
-    /// A box with `center`, `half` extents (all positive) and a rotation about y in radians.
+    /// A box with `center`, `half` extents (all positive), turned by `rotation_y` radians about
+    /// the vertical axis through its centre (positive turns x towards −z, the right-hand rule
+    /// about +y).
     pub fn new(center: Vec3, half: Vec3, rotation_y: Real) -> Self {
+        let (sin, cos) = (rotation_y.sin(), rotation_y.cos());
         Self {
             center,
             half,
-            cos: rotation_y.cos(),
-            sin: rotation_y.sin(),
+            axes: [Vec3::new(cos, 0.0, -sin), Vec3::Y, Vec3::new(sin, 0.0, cos)],
         }
     }
 
@@ -46,22 +47,18 @@ impl Cuboid {
         })
     }
 
-    /// World direction to the box's frame: rotation by −angle about y.
+    /// World direction to the box's frame.
+    #[inline]
     fn to_local(&self, v: Vec3) -> Vec3 {
-        Vec3::new(
-            self.cos * v.x - self.sin * v.z,
-            v.y,
-            self.sin * v.x + self.cos * v.z,
-        )
+        let [x, y, z] = self.axes;
+        Vec3::new(v.dot(x), v.dot(y), v.dot(z))
     }
 
-    /// The box's frame to world: rotation by +angle about y.
+    /// The box's frame to world.
+    #[inline]
     fn to_world(&self, v: Vec3) -> Vec3 {
-        Vec3::new(
-            self.cos * v.x + self.sin * v.z,
-            v.y,
-            -self.sin * v.x + self.cos * v.z,
-        )
+        let [x, y, z] = self.axes;
+        x * v.x + y * v.y + z * v.z
     }
 }
 
@@ -99,6 +96,14 @@ impl Shape for Cuboid {
             Vec3::new(0.0, 0.0, q.z.signum())
         };
         self.to_world(local)
+    }
+
+    fn transformed(&self, by: &Similarity) -> Box<dyn Shape> {
+        Box::new(Self {
+            center: by.point(self.center),
+            half: by.scale() * self.half,
+            axes: self.axes.map(|v| by.vector(v)),
+        })
     }
 }
 

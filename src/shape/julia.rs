@@ -2,8 +2,7 @@
 //! set z ← z² + c at the hit point.
 
 use super::{Flat, Hints, Plane, Shape, Surface, SurfaceDetail};
-use crate::math::Aabb;
-use crate::math::{Color, Ray, Real, Vec3};
+use crate::math::{Aabb, Color, Ray, Real, Similarity, Vec3};
 use std::ops::Range;
 
 /// A [`Plane`] coloured by a Julia set: the hit's s,t map linearly onto [−r, r] × [−r, r] of the
@@ -236,6 +235,14 @@ impl Shape for JuliaPlane {
 
     fn bounds(&self) -> Aabb {
         self.plane.bounds()
+    }
+
+    /// The set stays on the quad's own s,t: it moves and scales with it.
+    fn transformed(&self, by: &Similarity) -> Box<dyn Shape> {
+        Box::new(Self {
+            plane: self.plane.moved(by),
+            ..self.clone()
+        })
     }
 
     fn surface(&self, p: Vec3, _base: Color) -> Surface {

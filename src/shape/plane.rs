@@ -2,8 +2,7 @@
 //! coordinates and an optional two-colour checker pattern.
 
 use super::{Flat, Hints, Shape, Surface};
-use crate::math::Aabb;
-use crate::math::{Color, Ray, Real, Vec3};
+use crate::math::{Aabb, Color, Ray, Real, Similarity, Vec3};
 use std::ops::Range;
 
 /// A checkerboard of square cells `size` units wide, measured along the quad's edges from its
@@ -56,6 +55,18 @@ impl Plane {
     pub fn with_checker(mut self, checker: Checker) -> Self {
         self.checker = Some(checker);
         self
+    }
+
+    /// The quad moved by `by`, its checker scaled with it.
+    pub fn moved(&self, by: &Similarity) -> Self {
+        let [a, b, c, d] = self.corners.map(|p| by.point(p));
+        Self {
+            checker: self.checker.as_ref().map(|checker| Checker {
+                size: by.length(checker.size),
+                colors: checker.colors,
+            }),
+            ..Self::new(a, b, c, d)
+        }
     }
 
     /// The corners, in order.
@@ -112,6 +123,10 @@ impl Shape for Plane {
 
     fn bounds(&self) -> Aabb {
         Aabb::from_points(self.corners)
+    }
+
+    fn transformed(&self, by: &Similarity) -> Box<dyn Shape> {
+        Box::new(self.moved(by))
     }
 
     fn surface(&self, p: Vec3, base: Color) -> Surface {

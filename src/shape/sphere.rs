@@ -1,8 +1,7 @@
 //! Sphere given by centre and radius.
 
 use super::{Hints, Reentry, Shape};
-use crate::math::Aabb;
-use crate::math::{Ray, Real, Vec3};
+use crate::math::{Aabb, Ray, Real, Similarity, Vec3};
 use std::ops::Range;
 
 /// A sphere.
@@ -52,6 +51,10 @@ impl Shape for Sphere {
             min: self.center - r,
             max: self.center + r,
         }
+    }
+
+    fn transformed(&self, by: &Similarity) -> Box<dyn Shape> {
+        Box::new(Self::new(by.point(self.center), by.length(self.radius)))
     }
 }
 
