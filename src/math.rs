@@ -138,24 +138,22 @@ pub fn refract(incident: Vec3, n: Vec3, eta: Real) -> Option<Vec3> {
 ///
 /// Uses the cancellation-free form q = −(b + sign(b)·√Δ)/2, t₀ = q/a, t₁ = c/q
 /// (Press et al., *Numerical Recipes*, §5.6) so that neither root loses digits when b² ≫ 4ac.
-/// A vanishing `a` degrades to the linear equation, whose single root is returned twice.
+/// The same form covers a vanishing `a` without a threshold: then q → −b, t₁ = c/q tends to the
+/// linear equation's root −c/b, and t₀ = q/a to ±∞ (exactly ∞ for a = 0), the root that went to
+/// infinity. A test such as |a| < ε·(|b| + |c|) would compare a dimensionless coefficient with a
+/// length and an area, and so depend on the scene's scale: scaled up, every ray's equation
+/// became "linear" and lost its far root.
 #[inline]
 pub fn solve_quadratic(a: Real, b: Real, c: Real) -> Option<(Real, Real)> {
-    if a.abs() < 1e-12 * (b.abs() + c.abs()).max(Real::MIN_POSITIVE) {
-        if b == 0.0 {
-            return None;
-        }
-        let t = -c / b;
-        return Some((t, t));
-    }
     let disc = b * b - 4.0 * a * c;
     if disc < 0.0 {
         return None;
     }
     let q = -0.5 * (b + disc.sqrt().copysign(b));
     if q == 0.0 {
-        // b = 0 and c = 0: both roots are zero.
-        return Some((0.0, 0.0));
+        // b = 0 and ac = 0: both roots zero if a ≠ 0; if a = 0 too, c ≠ 0 has no root and
+        // c = 0 is the degenerate everywhere (a ray lying in the surface), which is no hit.
+        return (a != 0.0).then_some((0.0, 0.0));
     }
     let (t0, t1) = (q / a, c / q);
     Some(if t0 <= t1 { (t0, t1) } else { (t1, t0) })
@@ -178,11 +176,34 @@ mod tests {
     use super::*;
 
     #[test]
+    fn quadratic_roots_scale_with_the_equation() {
+        // a is dimensionless, b a length, c an area: scaling lengths by k scales the roots by
+        // k. A degeneracy threshold on |a| against |b| + |c| broke this from k ≈ 1e5 on.
+        let (a, b, c) = (0.01, -3.0, 2.0);
+        let (r0, r1) = solve_quadratic(a, b, c).unwrap();
+        for k in [1e-9, 1e-6, 1e-3, 1.0, 1e3, 1e6, 1e9, 1e12] {
+            let (t0, t1) = solve_quadratic(a, b * k, c * k * k).unwrap();
+            assert!((t0 / k - r0).abs() <= 1e-14 * r0, "k = {k}: t0 = {t0}");
+            assert!((t1 / k - r1).abs() <= 1e-14 * r1, "k = {k}: t1 = {t1}");
+        }
+    }
+
+    #[test]
+    fn a_linear_equation_has_its_root_and_one_at_infinity() {
+        // The infinite root's sign is the limit's from the side the zero's sign gives.
+        let root = |a, b, c| solve_quadratic(a, b, c);
+        assert_eq!(root(0.0, 2.0, -4.0), Some((Real::NEG_INFINITY, 2.0)));
+        assert_eq!(root(-0.0, 2.0, -4.0), Some((2.0, Real::INFINITY)));
+        assert_eq!(root(0.0, -2.0, -4.0), Some((-2.0, Real::INFINITY)));
+        assert_eq!(solve_quadratic(0.0, 0.0, 1.0), None);
+        assert_eq!(solve_quadratic(0.0, 0.0, 0.0), None);
+        assert_eq!(solve_quadratic(3.0, 0.0, 0.0), Some((0.0, 0.0)));
+    }
+
+    #[test]
     fn quadratic_roots_are_exact_for_simple_cases() {
         assert_eq!(solve_quadratic(1.0, -3.0, 2.0), Some((1.0, 2.0)));
         assert_eq!(solve_quadratic(1.0, 0.0, 1.0), None);
-        assert_eq!(solve_quadratic(0.0, 2.0, -4.0), Some((2.0, 2.0)));
-        assert_eq!(solve_quadratic(0.0, 0.0, 1.0), None);
     }
 
     #[test]

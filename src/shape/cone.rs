@@ -260,4 +260,20 @@ mod tests {
             );
         }
     }
+
+    #[test]
+    fn a_scaled_cone_is_hit_at_the_scaled_distance() {
+        // Radius 5, height 12; a ray along −x at height 4 meets the side at x = 10/3. Scaled
+        // by k the hit scales by k: the solver's degeneracy test must not depend on the scale.
+        for k in [1e-6, 1.0, 3e5, 1e6, 1e8] {
+            let c = Cone::new(Vec3::ZERO, 5.0 * k, 12.0 * k);
+            let ray = Ray::new(Vec3::new(20.0, 4.0, 0.0) * k, -Vec3::X);
+            let t = c.intersect(&ray, ALL).expect("the side is hit");
+            let want = (20.0 - 10.0 / 3.0) * k;
+            assert!(
+                (t - want).abs() <= 1e-12 * want,
+                "k = {k}: t = {t}, want {want}"
+            );
+        }
+    }
 }
