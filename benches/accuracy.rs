@@ -11,7 +11,7 @@
 //! render time and its difference from the f64 render (if `target/accuracy/f64.png` exists).
 
 use std::time::Instant;
-use whitted::math::{spawn_offset, spawn_ray, Ray, Real, Vec3};
+use whitted::math::{spawn_offset, Ray, Real, Vec3};
 use whitted::metrics::{median, percentile};
 use whitted::render::{render_image, Image, RenderSettings};
 use whitted::scene::default_scene;
@@ -53,10 +53,10 @@ fn self_hits() {
                             origin: hit.point + eps * n,
                             dir: sample.to_light,
                         },
-                        None => spawn_ray(hit.point, n, sample.to_light),
+                        None => hit.spawn_ray(sample.to_light),
                     };
                     rays += 1;
-                    let t_max = sample.distance - spawn_offset(hit.point);
+                    let t_max = sample.distance - spawn_offset(hit.point, 0.0);
                     if hit.object.shape.occludes(&shadow, t_max) {
                         self_hits += 1;
                     }

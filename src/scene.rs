@@ -13,7 +13,7 @@ pub const DEFAULT_SCENE_RON: &str = include_str!("../assets/scenes/default.ron")
 use crate::camera::Camera;
 use crate::light::Light;
 use crate::material::Material;
-use crate::math::{spawn_ray, Color, Ray, Real, Similarity, Vec3};
+use crate::math::{spawn_origin, spawn_ray, Color, Ray, Real, Similarity, Vec3};
 use crate::shape::Shape;
 
 /// Name the built-in scene goes by in messages.
@@ -35,15 +35,31 @@ pub struct Object {
     pub shape: Box<dyn Shape>,
     /// How it looks.
     pub material: Material,
+    /// The largest side of the shape's bounds, which the spawn offset of a ray leaving it
+    /// follows ([`crate::math::spawn_offset`]): kept here so a hit reads it without a call.
+    size: Real,
 }
 
 impl Object {
     /// Joins `shape` and `material`.
     pub fn new(shape: impl Shape + 'static, material: Material) -> Self {
+        Self::boxed(Box::new(shape), material)
+    }
+
+    /// Joins a boxed `shape` and `material`.
+    pub fn boxed(shape: Box<dyn Shape>, material: Material) -> Self {
+        let bounds = shape.bounds();
         Self {
-            shape: Box::new(shape),
+            size: (bounds.max - bounds.min).max_element(),
+            shape,
             material,
         }
+    }
+
+    /// The largest side of the shape's bounds.
+    #[inline]
+    pub fn size(&self) -> Real {
+        self.size
     }
 }
 
@@ -181,7 +197,13 @@ impl Hit<'_> {
     /// A ray leaving the hit point along unit `dir`, lifted off the surface to the side it goes.
     #[inline]
     pub fn spawn_ray(&self, dir: Vec3) -> Ray {
-        spawn_ray(self.point, self.normal, dir)
+        spawn_ray(self.point, self.object.size, self.normal, dir)
+    }
+
+    /// The hit point lifted off the surface to the side the unit normal `n` faces.
+    #[inline]
+    pub fn spawn_origin(&self, n: Vec3) -> Vec3 {
+        spawn_origin(self.point, self.object.size, n)
     }
 
     /// The unit normal on the side a ray along `dir` sees: the side that is lit (the inside of
@@ -210,10 +232,7 @@ impl Scene {
             objects: self
                 .objects
                 .iter()
-                .map(|o| Object {
-                    shape: o.shape.transformed(by),
-                    material: o.material.clone(),
-                })
+                .map(|o| Object::boxed(o.shape.transformed(by), o.material.clone()))
                 .collect(),
         }
     }

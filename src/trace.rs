@@ -7,7 +7,7 @@
 //! ([`crate::accel`]) and where primary rays come from ([`crate::sample`]) are not its concern.
 
 use crate::light::LightSample;
-use crate::math::{reflect, refract, spawn_origin, spawn_ray, Color, Ray, Real, Vec3};
+use crate::math::{reflect, refract, spawn_ray, Color, Ray, Real, Vec3};
 use crate::scene::{FogView, Hit, Scene};
 use crate::shape::Surface;
 use crate::stats::RayCounts;
@@ -265,7 +265,7 @@ impl<'a, V: Visibility + ?Sized> Tracer<'a, V> {
         let m = &hit.object.material;
         let mut color = m.ambient * self.scene.ambient * base;
         // Every shadow ray leaves on the lit side, the side `n` faces: one origin for all.
-        let shadow_origin = spawn_origin(hit.point, n);
+        let shadow_origin = hit.spawn_origin(n);
         for (i, light) in self.scene.lights.iter().enumerate() {
             // None also when the light is behind the surface: then there is nothing to shadow.
             let Some(sample) = light.sample_facing(hit.point, Some(n)) else {
@@ -352,12 +352,12 @@ impl<'a, V: Visibility + ?Sized> Tracer<'a, V> {
             // The outward normal faces away from the inner ray; Snell wants the facing one.
             match refract(inside.dir, -n, ior) {
                 Some(dir) => {
-                    let out = spawn_ray(p, n, dir.normalize());
+                    let out = spawn_ray(p, hit.object.size(), n, dir.normalize());
                     return self.trace_path(&out, path);
                 }
                 None => {
                     self.counts.refracted += 1;
-                    inside = spawn_ray(p, n, reflect(inside.dir, n));
+                    inside = spawn_ray(p, hit.object.size(), n, reflect(inside.dir, n));
                 }
             }
         }

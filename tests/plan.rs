@@ -24,7 +24,7 @@ fn shadow_query(scene: &Scene, hit: &Hit<'_>, l: usize) -> (Ray, LightSample) {
         distance,
         from_light: -offset,
     };
-    (whitted::math::spawn_ray(hit.point, hit.normal, dir), sample)
+    (hit.spawn_ray(dir), sample)
 }
 
 fn rays(scene: &Scene, count: usize) -> Vec<Ray> {
@@ -242,7 +242,7 @@ fn objects_that_shadow_only_others_never_shadow_what_the_eye_sees_of_them() {
                 if n.dot(sample.to_light) <= 0.0 {
                     continue;
                 }
-                let shadow = Ray::new(whitted::math::spawn_origin(hit.point, n), sample.to_light);
+                let shadow = Ray::new(hit.spawn_origin(n), sample.to_light);
                 checked += 1;
                 assert!(
                     hit.object

@@ -339,10 +339,17 @@ fn check_hit(
     Ok(())
 }
 
+/// The largest side of a shape's bounds, which its spawn offset follows.
+fn size_of(shape: &dyn Shape) -> Real {
+    let b = shape.bounds();
+    (b.max - b.min).max_element()
+}
+
 fn run_case(case: &Case, kind: usize, worst: &Worst) -> Result<(), TestCaseError> {
     let [u0, u1, u2, u3, u4, u5] = case.u;
     let p = probe(kind, case.log_r, case.log_c, u0, u1);
     let shape = p.shape();
+    let size = size_of(shape);
     let (q, n) = p.surface(u2, u3);
     let distance = (10.0 as Real).powf(case.log_d);
     match case.mode {
@@ -384,7 +391,7 @@ fn run_case(case: &Case, kind: usize, worst: &Worst) -> Result<(), TestCaseError
             if dir.dot(n) < 0.0 {
                 dir = -dir;
             }
-            let ray = spawn_ray(q, n, dir);
+            let ray = spawn_ray(q, size, n, dir);
             let again = shape.intersect(&ray, ALL);
             prop_assert!(
                 again.is_none(),
@@ -393,7 +400,7 @@ fn run_case(case: &Case, kind: usize, worst: &Worst) -> Result<(), TestCaseError
             );
             if kind >= 3 {
                 // A quad is not re-hit from its back either.
-                let back = spawn_ray(q, n, -dir);
+                let back = spawn_ray(q, size, n, -dir);
                 prop_assert!(
                     shape.intersect(&back, ALL).is_none(),
                     "quad re-hit from the back"
@@ -406,7 +413,7 @@ fn run_case(case: &Case, kind: usize, worst: &Worst) -> Result<(), TestCaseError
             if dir.dot(n) > 0.0 {
                 dir = -dir;
             }
-            let ray = spawn_ray(q, n, dir);
+            let ray = spawn_ray(q, size, n, dir);
             if let Some(t) = shape.intersect(&ray, ALL) {
                 check_hit(p.as_ref(), &ray, t, worst, SURFACE_BOUND_ULPS[kind])?;
                 if kind == 0 {
@@ -414,7 +421,7 @@ fn run_case(case: &Case, kind: usize, worst: &Worst) -> Result<(), TestCaseError
                     // measured from the spawned origin, which the offset moved: compare loosely.)
                     let r = (10.0 as Real).powf(case.log_r);
                     let chord = 2.0 * r * (-dir.dot(n));
-                    let offset = whitted::math::spawn_offset(q);
+                    let offset = whitted::math::spawn_offset(q, size);
                     prop_assert!(
                         chord < 100.0 * offset || t > 0.5 * chord,
                         "sphere chord {t}, expected {chord}"
@@ -479,10 +486,7 @@ fn no_colour_is_ever_nan_or_infinite() {
             // The shape in a scene with lights on both sides and fog, so that every branch of
             // trace can run.
             let scene = Scene {
-                objects: vec![Object {
-                    shape: p.boxed(),
-                    material: material(case.u),
-                }],
+                objects: vec![Object::boxed(p.boxed(), material(case.u))],
                 lights: vec![
                     Light::point(q + 3.0 * r * n, Color::ONE),
                     Light::spot(q - 3.0 * r * n, n, 30.0, Color::splat(0.5)),
@@ -501,7 +505,7 @@ fn no_colour_is_ever_nan_or_infinite() {
             for ray in [
                 Ray::new(q + distance * w, -w),
                 Ray::new(q - distance * w, w),
-                spawn_ray(q, n, w),
+                spawn_ray(q, scene.objects[0].size(), n, w),
                 Ray::new(q, w),
             ] {
                 let c = tracer.trace(&ray);
@@ -595,10 +599,7 @@ fn total_internal_reflection_never_adds_energy() {
         let scene = Scene {
             objects: vec![
                 Object::new(Sphere::new(Vec3::ZERO, 50.0), walls.clone()),
-                Object {
-                    shape: glass_shape,
-                    material: glass.clone(),
-                },
+                Object::boxed(glass_shape, glass.clone()),
             ],
             max_depth: 10,
             ..Scene::default()

@@ -120,7 +120,7 @@ impl LightBuffer {
                 // The light must be well off the plane, so that where a shadow ray from the
                 // light's side would meet the plane (past the light) is far beyond rounding.
                 let side = (position - point).dot(normal);
-                let clear = 1e3 * spawn_offset(position);
+                let clear = 1e3 * spawn_offset(position, 0.0);
                 (side.abs() > clear).then(|| Sheet {
                     point,
                     normal: normal * side.signum(),
@@ -237,7 +237,7 @@ mod tests {
     #[test]
     fn a_sheet_shields_only_points_across_it_from_the_light() {
         // As the shadow loop asks: lifted by the origin's own spawn offset.
-        let beside = |b: &LightBuffer, p: Vec3| b.sheet_beside(0, p, spawn_offset(p));
+        let beside = |b: &LightBuffer, p: Vec3| b.sheet_beside(0, p, spawn_offset(p, 0.0));
         let floor = || {
             let c = [(-5.0, -5.0), (5.0, -5.0), (5.0, 5.0), (-5.0, 5.0)]
                 .map(|(x, z)| Vec3::new(x, 0.0, z));

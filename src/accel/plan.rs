@@ -68,12 +68,13 @@ impl Plan {
             .map(|o| o.shape.bounds().padded())
             .collect();
         // The farthest any shadow ray's origin is lifted off its surface: the spawn offset at the
-        // scene's largest coordinate.
+        // scene's largest coordinate on its largest object.
         let extent = boxes.iter().fold(0.0 as Real, |m, b| {
             m.max(b.min.abs().max_element())
                 .max(b.max.abs().max_element())
         });
-        let spawn_slack = spawn_offset(Vec3::splat(extent));
+        let size = scene.objects.iter().fold(0.0, |m, o| o.size().max(m));
+        let spawn_slack = spawn_offset(Vec3::splat(extent), size);
         Self {
             reentry: scene.objects.iter().map(|o| o.shape.reentry()).collect(),
             light_buffers: scene
@@ -289,6 +290,7 @@ impl Visibility for Plan {
         if candidates.len() > LINEAR_SEARCH_MAX && self.bvh.is_some() {
             return self.transmittance_along(scene, ray, distance, counts);
         }
+        let size = receiver.object.size();
         let receiver = Receiver {
             index: receiver.index,
             test: self.may_reenter(receiver.index, receiver.normal.dot(sample.to_light)),
@@ -300,7 +302,7 @@ impl Visibility for Plan {
             return Color::ONE;
         };
         let t_max = ray.short_of(distance);
-        let lift = spawn_offset(ray.origin);
+        let lift = spawn_offset(ray.origin, size);
         // An object wholly farther from the light than the ray's origin cannot be in the way.
         let reach = distance + 2.0 * lift;
         let mut filter = Color::ONE;

@@ -410,10 +410,10 @@ fn build(f: SceneFile, place: &Placement) -> Checked<Scene> {
                 })?,
                 MaterialRef::Inline(m) => check_material(&format!("{path}.material"), *m)?,
             };
-            Ok(Object {
-                shape: check_shape(&format!("{path}.shape"), o.shape, place)?,
+            Ok(Object::boxed(
+                check_shape(&format!("{path}.shape"), o.shape, place)?,
                 material,
-            })
+            ))
         })
         .collect::<Checked<Vec<_>>>()?;
     Ok(Scene {
