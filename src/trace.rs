@@ -165,9 +165,24 @@ impl<'a, V: Visibility + ?Sized> Tracer<'a, V> {
 
     /// The colour along `ray`, the next segment of `path`.
     fn trace_path(&mut self, ray: &Ray, path: Path) -> Color {
-        let hit = self
-            .visibility
-            .nearest_hit(self.scene, ray, &mut self.counts);
+        let hit = match path.innermost() {
+            Some(medium) => {
+                let hit = self.visibility.nearest_hit_inside(
+                    self.scene,
+                    ray,
+                    medium.index,
+                    &mut self.counts,
+                );
+                if hit.is_none() {
+                    // Rounding let the ray slip out of the solid: it carries on outside.
+                    return self.trace_path(ray, path.outside(medium.index));
+                }
+                hit
+            }
+            None => self
+                .visibility
+                .nearest_hit(self.scene, ray, &mut self.counts),
+        };
         self.follow(ray, hit.as_ref(), path, None, &mut Unrecorded)
     }
 
@@ -190,6 +205,12 @@ impl<'a, V: Visibility + ?Sized> Tracer<'a, V> {
             Some(fog) => path.along(fog.weighted_length(hit.point - ray.origin)),
             None => path,
         };
+        if let Some(medium) = path.medium_of(hit.index) {
+            if ray.dir.dot(hit.normal) > 0.0 {
+                // The far side of a solid the ray runs in: an interface, nothing of its own.
+                return self.leave(ray, hit, medium.ior, path);
+            }
+        }
         let m = &hit.object.material;
         let base = surface
             .copied()
@@ -203,7 +224,7 @@ impl<'a, V: Visibility + ?Sized> Tracer<'a, V> {
     fn shade(
         &mut self,
         ray: &Ray,
-        hit: &Hit<'_>,
+        hit: &Hit<'a>,
         base: Color,
         path: Path,
         log: &mut impl ShadowLog,
@@ -313,56 +334,73 @@ impl<'a, V: Visibility + ?Sized> Tracer<'a, V> {
     }
 
     /// The colour seen through the object hit, passing in with relative index `ior` (1 for plain
-    /// transparency) and out again (report 3.2). Inside a solid, the ray is followed to where it
-    /// leaves the same object, reflecting internally while Snell's law allows no exit. A surface
-    /// that encloses no volume (a quad, the open cone) is a thin sheet: light passes it unbent.
-    fn transmit(&mut self, ray: &Ray, hit: &Hit<'_>, ior: Real, path: Path) -> Color {
-        let shape = &hit.object.shape;
+    /// transparency) and out again (report 3.2). A surface that encloses no volume (a quad, the
+    /// open cone) is a thin sheet: light passes it unbent.
+    ///
+    /// Inside a solid the ray meets whatever it meets first, as any ray does: the solid's far
+    /// side, where it leaves ([`Self::leave`]), or an object inside the solid or cutting into it,
+    /// which is then lit and shaded as any hit, and whose rays leave the solid where they meet
+    /// it from inside. The index ratio at every interface is the solid's against the outside,
+    /// index 1 (docs/scene-format.md, "Transparent solids"): exact for anything inside one
+    /// glass and for index-1 solids anywhere, not for one glass inside or through another of a
+    /// different index.
+    fn transmit(&mut self, ray: &Ray, hit: &Hit<'a>, ior: Real, path: Path) -> Color {
         self.counts.refracted += 1;
-        if !shape.encloses_volume() {
+        if !hit.object.shape.encloses_volume() {
             return self.trace_path(&hit.spawn_ray(ray.dir), path);
         }
-        // The fog counts the path inside the object too.
-        let mut path = path;
-        // Where the ray is inside now, and the exit it is known to reach (if it was already
-        // inside, as from a camera placed in the glass, this hit is that exit).
-        let (mut inside, mut exit) = if ray.dir.dot(hit.normal) < 0.0 {
-            match refract(ray.dir, hit.normal, 1.0 / ior) {
-                Some(dir) => (hit.spawn_ray(dir.normalize()), None),
-                None => return Color::ZERO, // ior < 1 beyond the critical angle
+        if ray.dir.dot(hit.normal) >= 0.0 {
+            // Already inside, on a path that did not come in through this surface (a camera
+            // placed in the glass): this hit is the way out.
+            return self.leave(ray, hit, ior, path);
+        }
+        match refract(ray.dir, hit.normal, 1.0 / ior) {
+            Some(dir) => {
+                let inside = hit.spawn_ray(dir.normalize());
+                let medium = Medium {
+                    index: hit.index,
+                    ior,
+                };
+                self.trace_path(&inside, path.inside(medium))
             }
-        } else {
-            (*ray, Some(hit.point))
-        };
-        for _ in 0..MAX_INTERNAL_BOUNCES {
-            let p = match exit.take() {
-                Some(p) => p,
-                None => match shape.intersect(&inside, 0.0..Real::INFINITY) {
-                    Some(t) => {
-                        if let Some(fog) = &self.fog {
-                            path = path.along(fog.weighted_length(t * inside.dir));
-                        }
-                        inside.at(t)
-                    }
-                    // Rounding let the ray slip out through the entry point: it carries on.
-                    None => return self.trace_path(&inside, path),
-                },
-            };
-            let n = shape.normal(p);
-            // The outward normal faces away from the inner ray; Snell wants the facing one.
-            match refract(inside.dir, -n, ior) {
-                Some(dir) => {
-                    let out = spawn_ray(p, hit.object.size(), n, dir.normalize());
-                    return self.trace_path(&out, path);
+            None => Color::ZERO, // ior < 1 beyond the critical angle
+        }
+    }
+
+    /// The colour of `ray` meeting `hit` from inside its solid, whose index against the outside
+    /// is `ior`: the refracted ray out, or, while Snell's law allows no exit, the ray reflected
+    /// back inside (total internal reflection, at most [`MAX_INTERNAL_BOUNCES`] times).
+    fn leave(&mut self, ray: &Ray, hit: &Hit<'a>, ior: Real, path: Path) -> Color {
+        let (p, n, size) = (hit.point, hit.normal, hit.object.size());
+        // The outward normal faces away from the inner ray; Snell wants the facing one.
+        match refract(ray.dir, -n, ior) {
+            Some(dir) => {
+                let out = spawn_ray(p, size, n, dir.normalize());
+                self.trace_path(&out, path.outside(hit.index))
+            }
+            None => {
+                if path.internal_bounces + 1 >= MAX_INTERNAL_BOUNCES {
+                    return Color::ZERO;
                 }
-                None => {
-                    self.counts.refracted += 1;
-                    inside = spawn_ray(p, hit.object.size(), n, reflect(inside.dir, n));
-                }
+                self.counts.refracted += 1;
+                let back = spawn_ray(p, size, n, reflect(ray.dir, n));
+                let medium = Medium {
+                    index: hit.index,
+                    ior,
+                };
+                self.trace_path(&back, path.reflected_inside(medium))
             }
         }
-        Color::ZERO
     }
+}
+
+/// The solid a path runs inside and the index of its surface against the outside.
+#[derive(Clone, Copy, Debug, PartialEq)]
+struct Medium {
+    /// The solid's index in [`Scene::objects`].
+    index: usize,
+    /// Its refractive index against the outside (1 for plain transparency).
+    ior: Real,
 }
 
 /// Where a ray's path from the eye stands: how deep in the recursion, how long as the fog counts
@@ -375,7 +413,16 @@ struct Path {
     travelled: Real,
     /// The share of the pixel this path's colour makes up.
     weight: Real,
+    /// The solids the path runs inside, having entered them through their surfaces, the
+    /// innermost last: a ray that meets one of them from inside is at its far side.
+    media: [Option<Medium>; MAX_MEDIA],
+    /// Total internal reflections since the path last entered or left a solid.
+    internal_bounces: u32,
 }
+
+/// How many solids inside one another a path keeps track of; entering one more forgets the
+/// outermost, whose far side then counts as a surface met from inside (lit and shaded).
+const MAX_MEDIA: usize = 4;
 
 impl Path {
     /// A primary ray, leaving the eye.
@@ -383,6 +430,8 @@ impl Path {
         depth: 0,
         travelled: 0.0,
         weight: 1.0,
+        media: [None; MAX_MEDIA],
+        internal_bounces: 0,
     };
 
     /// The path after `length` more (fog-weighted).
@@ -390,6 +439,71 @@ impl Path {
     fn along(self, length: Real) -> Self {
         Self {
             travelled: self.travelled + length,
+            ..self
+        }
+    }
+
+    /// The solid the path entered last and is still inside.
+    #[inline]
+    fn innermost(&self) -> Option<Medium> {
+        self.media.iter().rev().find_map(|m| *m)
+    }
+
+    /// The medium of object `index`, if the path runs inside it.
+    #[inline]
+    fn medium_of(&self, index: usize) -> Option<Medium> {
+        self.media
+            .iter()
+            .flatten()
+            .find(|m| m.index == index)
+            .copied()
+    }
+
+    /// The path continued inside `medium`, having entered it.
+    #[inline]
+    fn inside(self, medium: Medium) -> Self {
+        let mut media = self.media;
+        if media[MAX_MEDIA - 1].is_some() {
+            media.rotate_left(1);
+        }
+        let free = media
+            .iter()
+            .position(Option::is_none)
+            .unwrap_or(MAX_MEDIA - 1);
+        media[free] = Some(medium);
+        Self {
+            media,
+            internal_bounces: 0,
+            ..self
+        }
+    }
+
+    /// The path reflected back inside `medium` at its surface.
+    #[inline]
+    fn reflected_inside(self, medium: Medium) -> Self {
+        let path = match self.medium_of(medium.index) {
+            Some(_) => self,
+            None => self.inside(medium),
+        };
+        Self {
+            internal_bounces: self.internal_bounces + 1,
+            ..path
+        }
+    }
+
+    /// The path continued outside object `index`, having left it.
+    #[inline]
+    fn outside(self, index: usize) -> Self {
+        let mut media = [None; MAX_MEDIA];
+        for (slot, m) in media
+            .iter_mut()
+            .zip(self.media.iter().flatten().filter(|m| m.index != index))
+        {
+            *slot = Some(*m);
+        }
+        Self {
+            media,
+            internal_bounces: 0,
             ..self
         }
     }

@@ -8,7 +8,7 @@
 //! screen tiles and a bounding-volume hierarchy.
 
 use crate::light::LightSample;
-use crate::math::{Color, Ray, Real};
+use crate::math::{spawn_offset, Color, Ray, Real};
 use crate::scene::{Hit, Scene};
 use crate::stats::RayCounts;
 
@@ -38,6 +38,22 @@ pub trait Visibility: Sync {
         hits.extend(rays.iter().map(|ray| self.nearest_hit(scene, ray, counts)));
     }
 
+    /// [`Self::nearest_hit`] of a ray that starts inside the solid object `solid` (a ray
+    /// refracted into glass): the solid's own far side, or anything inside the solid or cutting
+    /// into it, which is met first. The default asks [`Self::nearest_hit`]; an implementation
+    /// that knows nothing else reaches inside the solid may test the solid alone. `None` means
+    /// the ray met nothing it was asked about, and the caller traces it as an ordinary ray.
+    fn nearest_hit_inside<'s>(
+        &self,
+        scene: &'s Scene,
+        ray: &Ray,
+        solid: usize,
+        counts: &mut RayCounts,
+    ) -> Option<Hit<'s>> {
+        let nearest = self.nearest_hit(scene, ray, counts)?;
+        Some(own_face_first(scene, ray, solid, nearest, counts))
+    }
+
     /// How much of light `light` gets through along the shadow `ray`, which leaves `receiver`
     /// towards the light that `sample` describes: zero when an opaque object is in the way, the
     /// product of the filters of the transmitting objects crossed (each once, however often the
@@ -51,6 +67,30 @@ pub trait Visibility: Sync {
         sample: &LightSample,
         counts: &mut RayCounts,
     ) -> Color;
+}
+
+/// `nearest`, the nearest hit of `ray` from inside the solid `solid`, unless the solid's own face
+/// lies within rounding of it (the spawn offset there): then that face. A glass block standing
+/// on the floor has its bottom face in the floor's plane, and which of the two a ray inside
+/// meets first would be decided by the last bit of a coordinate, differently wherever the scene
+/// is moved or turned; the face is the answer that does not depend on it.
+pub fn own_face_first<'s>(
+    scene: &'s Scene,
+    ray: &Ray,
+    solid: usize,
+    nearest: Hit<'s>,
+    counts: &mut RayCounts,
+) -> Hit<'s> {
+    if nearest.index == solid {
+        return nearest;
+    }
+    let object = &scene.objects[solid];
+    let window = nearest.t + spawn_offset(nearest.point, object.size());
+    counts.intersection_tests += 1;
+    match object.shape.intersect(ray, 0.0..window) {
+        Some(t) => scene.hit(ray, t, solid),
+        None => nearest,
+    }
 }
 
 /// The reference: every query tests every object.

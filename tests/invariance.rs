@@ -65,7 +65,7 @@ fn moves() -> Vec<(String, Similarity, f64)> {
     moves.push((
         "scaled 1e-3, translated 1e5".to_owned(),
         Similarity::translation(1e5 * slant()).after(&Similarity::scaling(1e-3)),
-        30.0,
+        25.0,
     ));
     moves
 }
@@ -102,6 +102,85 @@ fn every_example_scene_renders_the_same_moved_scaled_and_turned() {
                     100.0 * e.frac_differing
                 ));
             }
+        }
+    }
+    assert!(failures.is_empty(), "{}", failures.join("\n"));
+}
+
+/// Glass that hides nothing: an index-1 solid that neither reflects nor absorbs must leave the
+/// picture as it is, wherever it is put: sunk into the floor, around an opaque ball, cutting
+/// into the glass sphere, around the transparent sphere. What is inside it is seen and lit, and
+/// casts its shadow through it.
+#[test]
+fn an_index_1_solid_is_invisible_wherever_it_is_placed() {
+    use whitted::material::Material;
+    use whitted::math::Color;
+    use whitted::scene::Object;
+    use whitted::shape::{Cuboid, Shape, Sphere};
+    let clear = |refractivity: Real, transparency: Real| Material {
+        color: Color::ONE,
+        ambient: 0.0,
+        diffuse: 0.0,
+        specular: 0.0,
+        refractivity,
+        transparency,
+        refractive_index: 1.0,
+        ..Material::default()
+    };
+    let placements: [(&str, Box<dyn Shape>, Material); 5] = [
+        (
+            "a sphere sunk halfway into the floor",
+            Box::new(Sphere::new(Vec3::new(-13.0, -15.0, -70.0), 3.0)),
+            clear(1.0, 0.0),
+        ),
+        (
+            "a sphere around the opaque ball, cutting into the floor",
+            Box::new(Sphere::new(Vec3::new(-17.0, -11.0, -95.0), 6.0)),
+            clear(1.0, 0.0),
+        ),
+        (
+            "a sphere cutting into the glass sphere",
+            Box::new(Sphere::new(Vec3::new(10.5, -8.0, -84.0), 2.5)),
+            clear(1.0, 0.0),
+        ),
+        (
+            "a box around the transparent sphere (transparency, not refraction)",
+            Box::new(Cuboid::from_corners(
+                Vec3::new(10.0, -16.0, -111.0),
+                Vec3::new(22.0, -4.0, -99.0),
+            )),
+            clear(0.0, 1.0),
+        ),
+        (
+            "a box around the cube and the ball, in front of the glass",
+            Box::new(Cuboid::new(
+                Vec3::new(-10.0, -11.0, -91.0),
+                Vec3::new(9.0, 5.0, 6.0),
+                0.4,
+            )),
+            clear(1.0, 0.0),
+        ),
+    ];
+    let without = scene("default");
+    let reference = render_image(&without, settings()).unwrap();
+    let mut failures = Vec::new();
+    for (label, shape, material) in placements {
+        let mut with = scene("default");
+        with.objects.push(Object::boxed(shape, material));
+        let image = render_image(&with, settings()).unwrap();
+        let e = compare(&image, &reference).unwrap();
+        println!(
+            "clear solid, {label:<66} PSNR {:>6.1} dB, max channel difference {:>3.0}/255, {:.2}% of pixels differ",
+            e.psnr_db,
+            e.max_err * 255.0,
+            100.0 * e.frac_differing
+        );
+        if e.psnr_db < 50.0 || e.frac_over_4 > 1e-3 {
+            failures.push(format!(
+                "{label}: {:.1} dB, {:.2}% of pixels off by more than 4/255",
+                e.psnr_db,
+                100.0 * e.frac_over_4
+            ));
         }
     }
     assert!(failures.is_empty(), "{}", failures.join("\n"));

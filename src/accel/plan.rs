@@ -20,7 +20,7 @@ use crate::math::{spawn_offset, Color, Ray, Real, Vec3};
 use crate::scene::{Hit, Scene};
 use crate::shape::Reentry;
 use crate::stats::RayCounts;
-use crate::visibility::Visibility;
+use crate::visibility::{own_face_first, Visibility};
 
 /// Scenes with at most this many objects are searched object by object: when a few large boxes
 /// (a floor, a wall) span most rays, walking the hierarchy costs more than the few shape tests it
@@ -39,6 +39,39 @@ pub struct Plan {
     /// Per object, when a ray leaving it can meet it again ([`crate::shape::Shape::reentry`]),
     /// asked once per render instead of once per shadow ray.
     reentry: Vec<Reentry>,
+    /// Per object, whether it is a solid that no other object reaches into: a ray inside it
+    /// can only meet its far side ([`Visibility::nearest_hit_inside`]).
+    alone: Vec<bool>,
+}
+
+/// Per object, whether it encloses a volume whose bounds no other object's bounds reach into.
+/// Boxes that only touch count as apart (a ball or a glass block resting on the floor), also
+/// where rounding makes them overlap by a hair, as it does once the scene is moved or turned:
+/// there the surfaces meet at most in a point or along a face, where which of the two a ray
+/// inside meets first is a matter of rounding, and the solid's own face is the stable answer.
+fn alone(scene: &Scene) -> Vec<bool> {
+    let bounds: Vec<Aabb> = scene.objects.iter().map(|o| o.shape.bounds()).collect();
+    let overlap = |a: &Aabb, b: &Aabb| {
+        let scale = [a.min, a.max, b.min, b.max]
+            .iter()
+            .fold(0.0 as Real, |m, v| m.max(v.abs().max_element()));
+        // Far above the rounding of the bounds (an ulp is 1.1e-16 of the scale), far below
+        // any overlap that is meant.
+        let margin = Vec3::splat(1e-9 * scale);
+        (a.min + margin).cmplt(b.max).all() && (b.min + margin).cmplt(a.max).all()
+    };
+    scene
+        .objects
+        .iter()
+        .enumerate()
+        .map(|(i, o)| {
+            o.shape.encloses_volume()
+                && bounds
+                    .iter()
+                    .enumerate()
+                    .all(|(j, b)| j == i || !overlap(&bounds[i], b))
+        })
+        .collect()
 }
 
 /// The surface a shadow ray leaves, and whether the ray can meet it again.
@@ -84,6 +117,7 @@ impl Plan {
                 .collect(),
             bvh: (scene.objects.len() > LINEAR_SEARCH_MAX).then(|| Bvh::new(&boxes)),
             any_transmissive: scene.objects.iter().any(|o| o.material.transmits()),
+            alone: alone(scene),
         }
     }
 
@@ -228,6 +262,24 @@ impl Visibility for Plan {
             }
         });
         nearest.map(|(t, i)| scene.hit(ray, t, i))
+    }
+
+    fn nearest_hit_inside<'s>(
+        &self,
+        scene: &'s Scene,
+        ray: &Ray,
+        solid: usize,
+        counts: &mut RayCounts,
+    ) -> Option<Hit<'s>> {
+        if !self.alone[solid] {
+            let nearest = self.nearest_hit(scene, ray, counts)?;
+            return Some(own_face_first(scene, ray, solid, nearest, counts));
+        }
+        counts.intersection_tests += 1;
+        let t = scene.objects[solid]
+            .shape
+            .intersect(ray, 0.0..Real::INFINITY)?;
+        Some(scene.hit(ray, t, solid))
     }
 
     /// Where the candidates are few enough to search linearly, the batch is tested candidate
