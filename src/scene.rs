@@ -86,11 +86,14 @@ fn no_vignette() -> Real {
 impl Fog {
     /// The fog as `camera` sees it: its vignette follows the camera's sideways axis.
     pub fn seen_by(&self, camera: &Camera) -> FogView {
+        let right = camera.axes()[0];
         FogView {
             color: self.color,
             end: self.end,
             vignette: self.vignette,
-            axes: camera.axes(),
+            right,
+            right_is_x: right.y == 0.0 && right.z == 0.0,
+            stretch: self.vignette * self.vignette - 1.0,
         }
     }
 
@@ -115,10 +118,14 @@ pub struct FogView {
     pub end: Real,
     /// The weight of the sideways part ([`Fog::vignette`]).
     pub vignette: Real,
-    /// The camera's right, up and view direction ([`Camera::axes`]). For the course camera
-    /// they are ±x, y and −z exactly, so the weighted length below is bit for bit the
-    /// report's, which weighted world x.
-    axes: [Vec3; 3],
+    /// The camera's unit right ([`Camera::axes`]).
+    right: Vec3,
+    /// Whether that is ±x, as for the course camera and any camera whose right stays
+    /// horizontal along x: then the report's own formula, which weighted world x, is the same
+    /// length bit for bit at a third of the work.
+    right_is_x: bool,
+    /// vignette² − 1.
+    stretch: Real,
 }
 
 impl FogView {
@@ -126,8 +133,12 @@ impl FogView {
     /// right weighted by `vignette`.
     #[inline]
     pub fn weighted_length(&self, d: Vec3) -> Real {
-        let [right, up, forward] = self.axes;
-        Vec3::new(self.vignette * d.dot(right), d.dot(up), d.dot(forward)).length()
+        if self.right_is_x {
+            return Vec3::new(self.vignette * d.x, d.y, d.z).length();
+        }
+        // |d|² with the sideways part d·r counted vignette² times instead of once.
+        let sideways = d.dot(self.right);
+        (d.length_squared() + self.stretch * sideways * sideways).sqrt()
     }
 
     /// The fog's share of the colour at the end of a path of weighted length `distance`:

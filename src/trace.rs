@@ -114,6 +114,9 @@ pub struct Tracer<'a, V: ?Sized> {
     cutoff: Cutoff,
     /// The scene's fog as its camera sees it.
     fog: Option<FogView>,
+    /// The solids the ray being traced runs inside: set around the recursion into a solid and
+    /// restored after it, so that a path's value stays small.
+    media: Media,
     /// Rays cast so far by this tracer.
     pub counts: RayCounts,
 }
@@ -126,6 +129,7 @@ impl<'a, V: Visibility + ?Sized> Tracer<'a, V> {
             visibility,
             cutoff: Cutoff::new(scene),
             fog: scene.fog.as_ref().map(|fog| fog.seen_by(&scene.camera)),
+            media: Media::NONE,
             counts: RayCounts::default(),
         }
     }
@@ -165,17 +169,17 @@ impl<'a, V: Visibility + ?Sized> Tracer<'a, V> {
 
     /// The colour along `ray`, the next segment of `path`.
     fn trace_path(&mut self, ray: &Ray, path: Path) -> Color {
-        let hit = match path.innermost() {
+        let hit = match self.media.innermost() {
             Some(medium) => {
                 let hit = self.visibility.nearest_hit_inside(
                     self.scene,
                     ray,
-                    medium.index,
+                    medium.index as usize,
                     &mut self.counts,
                 );
                 if hit.is_none() {
                     // Rounding let the ray slip out of the solid: it carries on outside.
-                    return self.trace_path(ray, path.outside(medium.index));
+                    return self.within(self.media.left(medium.index), |t| t.trace_path(ray, path));
                 }
                 hit
             }
@@ -205,7 +209,7 @@ impl<'a, V: Visibility + ?Sized> Tracer<'a, V> {
             Some(fog) => path.along(fog.weighted_length(hit.point - ray.origin)),
             None => path,
         };
-        if let Some(medium) = path.medium_of(hit.index) {
+        if let Some(medium) = self.media.of(hit.index) {
             if ray.dir.dot(hit.normal) > 0.0 {
                 // The far side of a solid the ray runs in: an interface, nothing of its own.
                 return self.leave(ray, hit, medium.ior, path);
@@ -357,11 +361,8 @@ impl<'a, V: Visibility + ?Sized> Tracer<'a, V> {
         match refract(ray.dir, hit.normal, 1.0 / ior) {
             Some(dir) => {
                 let inside = hit.spawn_ray(dir.normalize());
-                let medium = Medium {
-                    index: hit.index,
-                    ior,
-                };
-                self.trace_path(&inside, path.inside(medium))
+                let media = self.media.entered(Medium::new(hit.index, ior));
+                self.within(media, |t| t.trace_path(&inside, path))
             }
             None => Color::ZERO, // ior < 1 beyond the critical angle
         }
@@ -376,31 +377,118 @@ impl<'a, V: Visibility + ?Sized> Tracer<'a, V> {
         match refract(ray.dir, -n, ior) {
             Some(dir) => {
                 let out = spawn_ray(p, size, n, dir.normalize());
-                self.trace_path(&out, path.outside(hit.index))
+                self.within(self.media.left(hit.index as u32), |t| {
+                    t.trace_path(&out, path)
+                })
             }
             None => {
-                if path.internal_bounces + 1 >= MAX_INTERNAL_BOUNCES {
+                if self.media.bounces + 1 >= MAX_INTERNAL_BOUNCES {
                     return Color::ZERO;
                 }
                 self.counts.refracted += 1;
                 let back = spawn_ray(p, size, n, reflect(ray.dir, n));
-                let medium = Medium {
-                    index: hit.index,
-                    ior,
-                };
-                self.trace_path(&back, path.reflected_inside(medium))
+                let media = self.media.reflected(Medium::new(hit.index, ior));
+                self.within(media, |t| t.trace_path(&back, path))
             }
+        }
+    }
+
+    /// `f` run with the media set to `media`, the tracer's own restored after.
+    #[inline]
+    fn within(&mut self, media: Media, f: impl FnOnce(&mut Self) -> Color) -> Color {
+        let saved = std::mem::replace(&mut self.media, media);
+        let color = f(self);
+        self.media = saved;
+        color
+    }
+}
+
+/// A solid a ray runs inside and the index of its surface against the outside.
+#[derive(Clone, Copy, Debug, PartialEq)]
+struct Medium {
+    /// Its refractive index against the outside (1 for plain transparency).
+    ior: Real,
+    /// The solid's index in [`Scene::objects`].
+    index: u32,
+}
+
+impl Medium {
+    fn new(index: usize, ior: Real) -> Self {
+        Self {
+            ior,
+            index: index as u32,
         }
     }
 }
 
-/// The solid a path runs inside and the index of its surface against the outside.
-#[derive(Clone, Copy, Debug, PartialEq)]
-struct Medium {
-    /// The solid's index in [`Scene::objects`].
-    index: usize,
-    /// Its refractive index against the outside (1 for plain transparency).
-    ior: Real,
+/// How many solids inside one another a ray keeps track of; entering one more forgets the
+/// outermost, whose far side then counts as a surface met from inside (lit and shaded).
+const MAX_MEDIA: usize = 4;
+
+/// The solids a ray runs inside, having entered them through their surfaces, the innermost
+/// last: a ray that meets one of them from inside is at its far side.
+#[derive(Clone, Copy, Debug)]
+struct Media {
+    items: [Medium; MAX_MEDIA],
+    len: usize,
+    /// Total internal reflections since the ray last entered or left a solid.
+    bounces: u32,
+}
+
+impl Media {
+    /// Outside every solid.
+    const NONE: Self = Self {
+        items: [Medium { ior: 1.0, index: 0 }; MAX_MEDIA],
+        len: 0,
+        bounces: 0,
+    };
+
+    /// The solid entered last.
+    #[inline]
+    fn innermost(&self) -> Option<Medium> {
+        self.len.checked_sub(1).map(|last| self.items[last])
+    }
+
+    /// The medium of object `index`, if the ray runs inside it.
+    #[inline]
+    fn of(&self, index: usize) -> Option<Medium> {
+        self.items[..self.len]
+            .iter()
+            .find(|m| m.index as usize == index)
+            .copied()
+    }
+
+    /// These media with `medium` entered.
+    fn entered(mut self, medium: Medium) -> Self {
+        if self.len == MAX_MEDIA {
+            self.items.rotate_left(1);
+            self.len -= 1;
+        }
+        self.items[self.len] = medium;
+        self.len += 1;
+        self.bounces = 0;
+        self
+    }
+
+    /// These media after a total internal reflection inside `medium`.
+    fn reflected(self, medium: Medium) -> Self {
+        let mut media = match self.of(medium.index as usize) {
+            Some(_) => self,
+            None => self.entered(medium),
+        };
+        media.bounces = self.bounces + 1;
+        media
+    }
+
+    /// These media with object `index` left.
+    fn left(mut self, index: u32) -> Self {
+        if let Some(at) = self.items[..self.len].iter().position(|m| m.index == index) {
+            self.items.copy_within(at + 1..self.len, at);
+            self.len -= 1;
+        }
+        self.bounces = 0;
+        self
+    }
 }
 
 /// Where a ray's path from the eye stands: how deep in the recursion, how long as the fog counts
@@ -413,16 +501,7 @@ struct Path {
     travelled: Real,
     /// The share of the pixel this path's colour makes up.
     weight: Real,
-    /// The solids the path runs inside, having entered them through their surfaces, the
-    /// innermost last: a ray that meets one of them from inside is at its far side.
-    media: [Option<Medium>; MAX_MEDIA],
-    /// Total internal reflections since the path last entered or left a solid.
-    internal_bounces: u32,
 }
-
-/// How many solids inside one another a path keeps track of; entering one more forgets the
-/// outermost, whose far side then counts as a surface met from inside (lit and shaded).
-const MAX_MEDIA: usize = 4;
 
 impl Path {
     /// A primary ray, leaving the eye.
@@ -430,8 +509,6 @@ impl Path {
         depth: 0,
         travelled: 0.0,
         weight: 1.0,
-        media: [None; MAX_MEDIA],
-        internal_bounces: 0,
     };
 
     /// The path after `length` more (fog-weighted).
@@ -439,71 +516,6 @@ impl Path {
     fn along(self, length: Real) -> Self {
         Self {
             travelled: self.travelled + length,
-            ..self
-        }
-    }
-
-    /// The solid the path entered last and is still inside.
-    #[inline]
-    fn innermost(&self) -> Option<Medium> {
-        self.media.iter().rev().find_map(|m| *m)
-    }
-
-    /// The medium of object `index`, if the path runs inside it.
-    #[inline]
-    fn medium_of(&self, index: usize) -> Option<Medium> {
-        self.media
-            .iter()
-            .flatten()
-            .find(|m| m.index == index)
-            .copied()
-    }
-
-    /// The path continued inside `medium`, having entered it.
-    #[inline]
-    fn inside(self, medium: Medium) -> Self {
-        let mut media = self.media;
-        if media[MAX_MEDIA - 1].is_some() {
-            media.rotate_left(1);
-        }
-        let free = media
-            .iter()
-            .position(Option::is_none)
-            .unwrap_or(MAX_MEDIA - 1);
-        media[free] = Some(medium);
-        Self {
-            media,
-            internal_bounces: 0,
-            ..self
-        }
-    }
-
-    /// The path reflected back inside `medium` at its surface.
-    #[inline]
-    fn reflected_inside(self, medium: Medium) -> Self {
-        let path = match self.medium_of(medium.index) {
-            Some(_) => self,
-            None => self.inside(medium),
-        };
-        Self {
-            internal_bounces: self.internal_bounces + 1,
-            ..path
-        }
-    }
-
-    /// The path continued outside object `index`, having left it.
-    #[inline]
-    fn outside(self, index: usize) -> Self {
-        let mut media = [None; MAX_MEDIA];
-        for (slot, m) in media
-            .iter_mut()
-            .zip(self.media.iter().flatten().filter(|m| m.index != index))
-        {
-            *slot = Some(*m);
-        }
-        Self {
-            media,
-            internal_bounces: 0,
             ..self
         }
     }

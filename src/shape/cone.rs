@@ -20,6 +20,9 @@ pub struct Cone {
     /// every change of coordinates below is exact (products with 0 and 1), so an upright
     /// cone's hits are bit for bit those of the report's formulas.
     frame: [Vec3; 3],
+    /// Whether the frame is x, y, z: then the changes of frame are skipped, as they change
+    /// nothing.
+    upright: bool,
 }
 
 impl Cone {
@@ -30,6 +33,7 @@ impl Cone {
             radius,
             height,
             frame: [Vec3::X, Vec3::Y, Vec3::Z],
+            upright: true,
         }
     }
 
@@ -69,8 +73,12 @@ impl Shape for Cone {
         let axis = self.axis();
         let middle = self.base + axis * (0.5 * self.height);
         let t_near = (middle - ray.origin).dot(ray.dir);
-        let d = self.to_local(ray.dir);
-        let p = self.to_local(ray.origin + t_near * ray.dir - self.base);
+        let near = ray.origin + t_near * ray.dir - self.base;
+        let (d, p) = if self.upright {
+            (ray.dir, near)
+        } else {
+            (self.to_local(ray.dir), self.to_local(near))
+        };
         let alpha = (self.radius / self.height).powi(2);
         let h = self.height - p.y; // distance below the apex
         let a = d.x * d.x + d.z * d.z - alpha * d.y * d.y;
@@ -78,7 +86,11 @@ impl Shape for Cone {
         let c = p.x * p.x + p.z * p.z - alpha * h * h;
         let (t0, t1) = solve_quadratic(a, b, c)?;
         first_root((t_near + t0, t_near + t1), &t_range, |t| {
-            let y = (ray.origin + t * ray.dir - self.base).dot(axis);
+            let y = if self.upright {
+                ray.origin.y + t * ray.dir.y - self.base.y
+            } else {
+                (ray.origin + t * ray.dir - self.base).dot(axis)
+            };
             (0.0..=self.height).contains(&y)
         })
     }
@@ -110,11 +122,13 @@ impl Shape for Cone {
     }
 
     fn transformed(&self, by: &Similarity) -> Box<dyn Shape> {
+        let frame = self.frame.map(|v| by.vector(v));
         Box::new(Self {
             base: by.point(self.base),
             radius: by.length(self.radius),
             height: by.length(self.height),
-            frame: self.frame.map(|v| by.vector(v)),
+            frame,
+            upright: frame == [Vec3::X, Vec3::Y, Vec3::Z],
         })
     }
 }

@@ -14,6 +14,9 @@ pub struct Cuboid {
     /// are (cos a, 0, −sin a), y and (sin a, 0, cos a), and the changes of frame below reduce
     /// exactly (products with 0 and 1) to the two-term rotation about y.
     axes: [Vec3; 3],
+    /// Whether the box is turned about y only (every box of a scene file): then the changes of
+    /// frame are the two-term rotation, without the products with 0.
+    upright: bool,
 }
 
 impl Cuboid {
@@ -26,6 +29,7 @@ impl Cuboid {
             center,
             half,
             axes: [Vec3::new(cos, 0.0, -sin), Vec3::Y, Vec3::new(sin, 0.0, cos)],
+            upright: true,
         }
     }
 
@@ -51,6 +55,9 @@ impl Cuboid {
     #[inline]
     fn to_local(&self, v: Vec3) -> Vec3 {
         let [x, y, z] = self.axes;
+        if self.upright {
+            return Vec3::new(x.x * v.x + x.z * v.z, v.y, z.x * v.x + z.z * v.z);
+        }
         Vec3::new(v.dot(x), v.dot(y), v.dot(z))
     }
 
@@ -58,6 +65,9 @@ impl Cuboid {
     #[inline]
     fn to_world(&self, v: Vec3) -> Vec3 {
         let [x, y, z] = self.axes;
+        if self.upright {
+            return Vec3::new(x.x * v.x + z.x * v.z, v.y, x.z * v.x + z.z * v.z);
+        }
         x * v.x + y * v.y + z * v.z
     }
 }
@@ -99,10 +109,12 @@ impl Shape for Cuboid {
     }
 
     fn transformed(&self, by: &Similarity) -> Box<dyn Shape> {
+        let axes = self.axes.map(|v| by.vector(v));
         Box::new(Self {
             center: by.point(self.center),
             half: by.scale() * self.half,
-            axes: self.axes.map(|v| by.vector(v)),
+            axes,
+            upright: axes[1] == Vec3::Y && axes[0].y == 0.0 && axes[2].y == 0.0,
         })
     }
 }
