@@ -9,7 +9,8 @@
 //! pixel's samples go: uniform N×N or adaptive), [`render`] (rows in parallel), [`image`],
 //! [`output`], [`progress`] and [`window`] (consumers of finished rows; the window with its
 //! camera controls, previews and schedule), [`fps_test`] (the window's previews as a
-//! benchmark), [`metrics`] (image error), [`cli`] (the program).
+//! benchmark), [`metrics`] (image error), [`error_chain`] (an error and its causes on one line),
+//! [`cli`] (the program).
 
 #![forbid(unsafe_code)]
 #![warn(missing_docs)]
@@ -17,6 +18,7 @@
 pub mod accel;
 pub mod camera;
 pub mod cli;
+pub mod error_chain;
 pub mod fps_test;
 pub mod image;
 pub mod light;

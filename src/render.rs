@@ -69,7 +69,7 @@ pub enum RenderError {
         samples: u32,
     },
     /// The worker threads could not be started.
-    #[error("cannot start {threads} render threads: {source}")]
+    #[error("cannot start {threads} render threads")]
     ThreadPool {
         /// Requested thread count.
         threads: usize,

@@ -2,6 +2,7 @@
 //! time it was taken (from a calendar of its own, so that no date library is needed), never over
 //! a file already there.
 
+use crate::error_chain::chain;
 use crate::image::Image;
 use crate::output;
 use std::path::{Path, PathBuf};
@@ -20,7 +21,7 @@ pub fn save(image: Image, what: String) -> JoinHandle<()> {
         let path = snapshot_path(&dir, SystemTime::now());
         match output::write_png(&path, &image) {
             Ok(()) => println!("saved {} ({what})", path.display()),
-            Err(e) => eprintln!("whitted: cannot save the image: {e}"),
+            Err(e) => eprintln!("whitted: cannot save the image: {}", chain(&e)),
         }
     })
 }
