@@ -3,14 +3,14 @@
 
 use crate::fps_test::fps_test;
 use crate::math::Real;
-use crate::output::{self, OutputError};
+use crate::output::{self, ImageFormat, OutputError, IMAGE_EXTENSIONS};
 use crate::progress::Progress;
 use crate::render::{RenderError, RenderSettings, RenderStats, Renderer};
-use crate::scene::{default_scene, load_file, SceneError, DEFAULT_SCENE_RON};
+use crate::scene::{default_scene, load_file, parse, Scene, SceneError, DEFAULT_SCENE_RON};
 use crate::stats::RayCounts;
 use crate::window::{self, WindowError};
 use clap::Parser;
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 use std::sync::Arc;
 
 /// N used when none, or an unusable one, is given (the report's default).
@@ -32,34 +32,38 @@ pub struct Args {
     #[arg(value_name = "N", allow_negative_numbers = true)]
     pub samples: Option<String>,
 
-    /// Render headless into this PNG file and exit (without it, a window shows the render)
+    /// Render headless into this image file and exit, PNG or PPM as its extension (.png, .ppm)
+    /// says (without it, a window shows the render)
     #[arg(long, short, value_name = "FILE.png")]
     pub output: Option<PathBuf>,
 
-    /// Image size in pixels
-    #[arg(long, value_name = "WxH", default_value = "1000x1000", value_parser = parse_size)]
-    pub size: (u32, u32),
+    /// Image size in pixels, each side 1 to 16384 [default: 1000x1000]
+    #[arg(long, value_name = "WxH", allow_hyphen_values = true, value_parser = parse_size)]
+    pub size: Option<(u32, u32)>,
 
     /// Sample adaptively: TAU is the colour contrast (0 to 1) above which a pixel is refined up
     /// to the N×N grid; edges between objects and shadow boundaries are refined too
     #[arg(long, value_name = "TAU", num_args = 0..=1, require_equals = false,
+          allow_negative_numbers = true,
           default_missing_value = DEFAULT_ADAPTIVE_THRESHOLD, value_parser = parse_threshold)]
     pub adaptive: Option<Real>,
 
-    /// With --output: also write a grey map of the primary samples each pixel took to this PNG
-    /// (white = the most any pixel took), to see where adaptive sampling spent them
-    #[arg(long, value_name = "FILE.png", requires = "output")]
+    /// With --output: also write a grey map of the primary samples each pixel took to this image
+    /// file (white = the most any pixel took), to see where adaptive sampling spent them
+    #[arg(long, value_name = "FILE.png")]
     pub sample_map: Option<PathBuf>,
 
-    /// Worker threads [default: one per core]
-    #[arg(long, value_name = "K", value_parser = clap::value_parser!(u16).range(1..=1024))]
+    /// Worker threads, 1 to 1024 [default: one per core]
+    #[arg(long, value_name = "K", allow_negative_numbers = true,
+          value_parser = clap::value_parser!(u16).range(1..=1024))]
     pub threads: Option<u16>,
 
     /// Write render statistics (time, ray counts) as JSON to this file
     #[arg(long, value_name = "FILE")]
     pub stats_json: Option<PathBuf>,
 
-    /// Render this scene file instead of the built-in default (format: docs/scene-format.md)
+    /// Render this scene file instead of the built-in default, or read it from standard input
+    /// if FILE is - (format: docs/scene-format.md)
     #[arg(long, value_name = "FILE.ron")]
     pub scene: Option<PathBuf>,
 
@@ -69,9 +73,36 @@ pub struct Args {
 
     /// Benchmark interactivity: render FRAMES preview frames of a scripted orbit headless and
     /// print their median and 95th-percentile times
-    #[arg(long, value_name = "FRAMES", value_parser = clap::value_parser!(u32).range(1..=100_000))]
+    #[arg(long, value_name = "FRAMES", allow_negative_numbers = true,
+          value_parser = clap::value_parser!(u32).range(1..=100_000))]
     pub fps_test: Option<u32>,
 }
+
+impl Args {
+    /// The image size: `--size`, or the report's 1000×1000.
+    pub fn size(&self) -> (u32, u32) {
+        self.size.unwrap_or(DEFAULT_SIZE)
+    }
+
+    /// The flags given that a run of `--fps-test` or `--print-default-scene` has no use for,
+    /// as the user would write them.
+    fn given(&self) -> Vec<(&'static str, bool)> {
+        vec![
+            ("N", self.samples.is_some()),
+            ("--output", self.output.is_some()),
+            ("--size", self.size.is_some()),
+            ("--adaptive", self.adaptive.is_some()),
+            ("--sample-map", self.sample_map.is_some()),
+            ("--threads", self.threads.is_some()),
+            ("--stats-json", self.stats_json.is_some()),
+            ("--scene", self.scene.is_some()),
+            ("--fps-test", self.fps_test.is_some()),
+        ]
+    }
+}
+
+/// The image size without `--size`: the report's.
+pub const DEFAULT_SIZE: (u32, u32) = (1000, 1000);
 
 /// Largest side accepted by `--size`.
 const MAX_SIDE: u32 = 16384;
@@ -98,8 +129,9 @@ fn parse_size(s: &str) -> Result<(u32, u32), String> {
     Ok((side(w)?, side(h)?))
 }
 
-/// The supersampling N for the positional argument, and a warning when it had to fall back to
-/// the default (report 3.6: no argument or an invalid one gives 2×2).
+/// The supersampling N for the positional argument, and a warning when an invalid one had to
+/// fall back to the default (report 3.6: no argument or an invalid one gives 2×2; only the
+/// invalid one is worth a word).
 pub fn samples_from_arg(arg: Option<&str>) -> (u32, Option<String>) {
     let fallback = |why: String| {
         let warning =
@@ -107,7 +139,7 @@ pub fn samples_from_arg(arg: Option<&str>) -> (u32, Option<String>) {
         (DEFAULT_SAMPLES, Some(warning))
     };
     match arg {
-        None => fallback("no supersampling N given".into()),
+        None => (DEFAULT_SAMPLES, None),
         Some(s) => match s.trim().parse::<i64>() {
             Ok(n) if (1..=MAX_SAMPLES as i64).contains(&n) => (n as u32, None),
             Ok(n) => fallback(format!(
@@ -133,6 +165,10 @@ pub enum CliError {
     /// The scene file was refused.
     #[error(transparent)]
     Scene(#[from] SceneError),
+    /// Flags that cannot go together, or an output the program cannot write: said before
+    /// anything is read or rendered.
+    #[error("{0}")]
+    Usage(String),
 }
 
 impl CliError {
@@ -140,7 +176,7 @@ impl CliError {
     /// display to open a window on), 1 for failures of the run itself.
     pub fn exit_code(&self) -> u8 {
         match self {
-            Self::Window(WindowError::NoDisplay(_)) | Self::Scene(_) => 2,
+            Self::Window(WindowError::NoDisplay(_)) | Self::Scene(_) | Self::Usage(_) => 2,
             _ => 1,
         }
     }
@@ -207,24 +243,166 @@ fn stats_json(settings: &RenderSettings, stats: &RenderStats) -> String {
     format!("{value:#}\n")
 }
 
+/// Refuses, in one sentence, what clap cannot see: flags the chosen mode would ignore, two
+/// files that are one, and an image extension that is not written (the file would not be what
+/// its name says).
+pub fn validate(args: &Args) -> Result<(), CliError> {
+    let usage = |message: String| Err(CliError::Usage(message));
+    let given = args.given();
+    let named = |ignored: &[&str]| -> Vec<&str> {
+        given
+            .iter()
+            .filter(|(flag, on)| *on && ignored.contains(flag))
+            .map(|(flag, _)| *flag)
+            .collect()
+    };
+    if args.print_default_scene {
+        let others = named(&[
+            "N",
+            "--output",
+            "--size",
+            "--adaptive",
+            "--sample-map",
+            "--threads",
+            "--stats-json",
+            "--scene",
+            "--fps-test",
+        ]);
+        if !others.is_empty() {
+            return usage(format!(
+                "--print-default-scene cannot be used with {} (it prints the scene and renders nothing)",
+                others.join(", ")
+            ));
+        }
+    }
+    if args.fps_test.is_some() {
+        let others = named(&[
+            "N",
+            "--output",
+            "--adaptive",
+            "--sample-map",
+            "--stats-json",
+        ]);
+        if !others.is_empty() {
+            return usage(format!(
+                "--fps-test cannot be used with {} (the benchmark renders previews at 1 sample per pixel and writes no file)",
+                others.join(", ")
+            ));
+        }
+    }
+    if args.sample_map.is_some() && args.output.is_none() {
+        return usage("--sample-map needs --output (the window shows no sample map)".into());
+    }
+    let files: Vec<(&str, &Path)> = [
+        (
+            "--scene",
+            args.scene.as_deref().filter(|p| *p != Path::new("-")),
+        ),
+        ("--output", args.output.as_deref()),
+        ("--sample-map", args.sample_map.as_deref()),
+        ("--stats-json", args.stats_json.as_deref()),
+    ]
+    .into_iter()
+    .filter_map(|(flag, path)| Some((flag, path?)))
+    .collect();
+    for (i, (flag_a, a)) in files.iter().enumerate() {
+        for (flag_b, b) in &files[i + 1..] {
+            if same_file(a, b) {
+                return usage(format!(
+                    "{flag_a} and {flag_b} both name '{}'; give each its own file",
+                    a.display()
+                ));
+            }
+        }
+    }
+    for (flag, path) in [
+        ("--output", &args.output),
+        ("--sample-map", &args.sample_map),
+    ] {
+        let Some(path) = path else { continue };
+        if ImageFormat::for_path(path).is_none() {
+            let why = match path.extension() {
+                Some(ext) => format!(
+                    "'.{}' is not an image format whitted writes",
+                    ext.to_string_lossy()
+                ),
+                None => "no image extension".to_string(),
+            };
+            return usage(format!(
+                "{flag} '{}': {why}; use {IMAGE_EXTENSIONS}",
+                path.display()
+            ));
+        }
+    }
+    Ok(())
+}
+
+/// Whether `a` and `b` name one file, whether it exists yet or not: the same absolute path once
+/// the directories that exist are resolved (symbolic links, `..`), or the same file on disk.
+fn same_file(a: &Path, b: &Path) -> bool {
+    fn resolved(p: &Path) -> Option<PathBuf> {
+        if let Ok(p) = p.canonicalize() {
+            return Some(p);
+        }
+        let abs = std::path::absolute(p).ok()?;
+        let name = abs.file_name()?;
+        let dir = abs.parent()?;
+        Some(
+            dir.canonicalize()
+                .unwrap_or_else(|_| dir.to_owned())
+                .join(name),
+        )
+    }
+    match (resolved(a), resolved(b)) {
+        (Some(a), Some(b)) => a == b,
+        _ => a == b,
+    }
+}
+
+/// What a scene read from standard input is called in messages.
+const STDIN_NAME: &str = "<stdin>";
+
+/// Reads the scene `--scene` names (standard input for `-`), or the built-in one.
+fn scene_of(args: &Args) -> Result<Scene, SceneError> {
+    match args.scene.as_deref() {
+        Some(path) if path == Path::new("-") => {
+            let file = STDIN_NAME.to_string();
+            let mut text = String::new();
+            std::io::Read::read_to_string(&mut std::io::stdin().lock(), &mut text).map_err(
+                |source| SceneError::Read {
+                    file: file.clone(),
+                    source,
+                },
+            )?;
+            parse(&text, &file)
+        }
+        Some(path) => load_file(path),
+        None => Ok(default_scene()),
+    }
+}
+
+/// The format of an image path [`validate`] has accepted.
+fn image_format(path: &Path) -> ImageFormat {
+    ImageFormat::for_path(path).unwrap_or(ImageFormat::Png)
+}
+
 /// Runs the program for parsed `args`.
 pub fn run(args: &Args) -> Result<(), CliError> {
+    validate(args)?;
     if args.print_default_scene {
         print!("{DEFAULT_SCENE_RON}");
         return Ok(());
     }
     // The scene first: a bad file is reported before anything else happens.
-    let scene = match &args.scene {
-        Some(path) => load_file(path)?,
-        None => default_scene(),
-    };
+    let scene = scene_of(args)?;
+    let (width, height) = args.size();
     if let Some(frames) = args.fps_test {
         let threads = args.threads.map_or(0, usize::from);
-        let report = fps_test(&scene, args.size.0, args.size.1, frames, threads)?;
+        let report = fps_test(&scene, width, height, frames, threads)?;
         let (pw, ph) = report.preview;
         eprintln!(
-            "fps-test: {}x{} previews at 1/{} scale ({pw}x{ph}), 1 sample/px, {} threads; frames digest {:016x}",
-            args.size.0, args.size.1, report.scale, report.threads, report.digest
+            "fps-test: {width}x{height} previews at 1/{} scale ({pw}x{ph}), 1 sample/px, {} threads; frames digest {:016x}",
+            report.scale, report.threads, report.digest
         );
         println!("{}", report.line());
         return Ok(());
@@ -234,8 +412,8 @@ pub fn run(args: &Args) -> Result<(), CliError> {
         eprintln!("{warning}");
     }
     let settings = RenderSettings {
-        width: args.size.0,
-        height: args.size.1,
+        width,
+        height,
         samples,
         threads: args.threads.map_or(0, usize::from),
     };
@@ -266,9 +444,9 @@ pub fn run(args: &Args) -> Result<(), CliError> {
                 }
             };
             progress.finish();
-            output::write_png(path, &image)?;
+            output::write_image(path, &image, image_format(path))?;
             if let (Some(map_path), Some(map)) = (&args.sample_map, map) {
-                output::write_png(map_path, &map.to_image())?;
+                output::write_image(map_path, &map.to_image(), image_format(map_path))?;
                 eprintln!(
                     "sample map: {} (black = 0, white = {} samples per pixel)",
                     map_path.display(),
@@ -302,20 +480,13 @@ mod tests {
     fn samples_accepts_1_to_16_and_warns_otherwise() {
         assert_eq!(samples_from_arg(Some("4")), (4, None));
         assert_eq!(samples_from_arg(Some("16")), (16, None));
-        for bad in [
-            None,
-            Some("0"),
-            Some("17"),
-            Some("-3"),
-            Some("four"),
-            Some(""),
-        ] {
+        assert_eq!(samples_from_arg(None), (2, None), "no N is no mistake");
+        for bad in [Some("0"), Some("17"), Some("-3"), Some("four"), Some("")] {
             let (n, warning) = samples_from_arg(bad);
             assert_eq!(n, 2);
-            let warning = warning.unwrap();
-            if let Some(given) = bad.filter(|s| !s.is_empty()) {
-                assert!(warning.contains(given), "{warning} should name {given}");
-            }
+            let warning = warning.expect("an invalid N warns");
+            let given = bad.unwrap();
+            assert!(warning.contains(given), "{warning} should name {given}");
         }
     }
 

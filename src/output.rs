@@ -1,9 +1,14 @@
-//! Writing results to disk: PNG images and the stats JSON, always atomically (a temporary file
-//! beside the target, then a rename), so that a failed or interrupted run leaves no half-written
-//! file behind.
+//! Writing results to disk: images (PNG, or binary PPM, as the file name's extension says) and
+//! the stats JSON, always atomically (a temporary file beside the target, then a rename), so that
+//! a failed or interrupted run leaves no half-written file behind.
+//!
+//! Errors keep their cause as their source and out of their own text: printed as a chain, each
+//! link appears once.
 
 use crate::image::Image;
-use image::{codecs::png::PngEncoder, ExtendedColorType, ImageEncoder};
+use image::codecs::png::PngEncoder;
+use image::codecs::pnm::{PnmEncoder, PnmSubtype, SampleEncoding};
+use image::{ExtendedColorType, ImageEncoder};
 use std::ffi::OsString;
 use std::fs::File;
 use std::io::{BufWriter, Write};
@@ -14,38 +19,80 @@ use tempfile::NamedTempFile;
 #[derive(Debug, thiserror::Error)]
 pub enum OutputError {
     /// The file system refused.
-    #[error("cannot write '{}': {source}", path.display())]
+    #[error("cannot write '{}'", path.display())]
     Io {
         /// The file we meant to write.
         path: PathBuf,
         /// Why.
         source: std::io::Error,
     },
-    /// The PNG encoder failed.
-    #[error("cannot encode '{}' as PNG: {source}", path.display())]
+    /// The image encoder failed.
+    #[error("cannot encode '{}' as {format}", path.display())]
     Encode {
         /// The file we meant to write.
         path: PathBuf,
+        /// The format it was being encoded in.
+        format: ImageFormat,
         /// Why.
         source: image::ImageError,
     },
 }
 
+/// The image formats written, chosen by the file name's extension.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum ImageFormat {
+    /// `.png`: 8-bit RGB PNG.
+    Png,
+    /// `.ppm`: binary (P6) 8-bit portable pixmap.
+    Ppm,
+}
+
+/// The extensions [`ImageFormat::for_path`] knows, for messages.
+pub const IMAGE_EXTENSIONS: &str = ".png, .ppm";
+
+impl ImageFormat {
+    /// The format `path`'s extension names (in any case), if it is one that is written.
+    pub fn for_path(path: &Path) -> Option<Self> {
+        let ext = path.extension()?.to_str()?.to_ascii_lowercase();
+        match ext.as_str() {
+            "png" => Some(Self::Png),
+            "ppm" => Some(Self::Ppm),
+            _ => None,
+        }
+    }
+}
+
+impl std::fmt::Display for ImageFormat {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(match self {
+            Self::Png => "PNG",
+            Self::Ppm => "PPM",
+        })
+    }
+}
+
+/// Writes `image` to `path` in `format`, 8-bit RGB, atomically.
+pub fn write_image(path: &Path, image: &Image, format: ImageFormat) -> Result<(), OutputError> {
+    write_atomic(path, |w| {
+        let (pixels, width, height) = (&image.pixels, image.width, image.height);
+        let rgb = ExtendedColorType::Rgb8;
+        match format {
+            ImageFormat::Png => PngEncoder::new(w).write_image(pixels, width, height, rgb),
+            ImageFormat::Ppm => PnmEncoder::new(w)
+                .with_subtype(PnmSubtype::Pixmap(SampleEncoding::Binary))
+                .write_image(pixels, width, height, rgb),
+        }
+        .map_err(|source| OutputError::Encode {
+            path: path.to_owned(),
+            format,
+            source,
+        })
+    })
+}
+
 /// Writes `image` to `path` as an 8-bit RGB PNG, atomically.
 pub fn write_png(path: &Path, image: &Image) -> Result<(), OutputError> {
-    write_atomic(path, |w| {
-        PngEncoder::new(w)
-            .write_image(
-                &image.pixels,
-                image.width,
-                image.height,
-                ExtendedColorType::Rgb8,
-            )
-            .map_err(|source| OutputError::Encode {
-                path: path.to_owned(),
-                source,
-            })
-    })
+    write_image(path, image, ImageFormat::Png)
 }
 
 /// Writes `bytes` to `path`, atomically.
@@ -159,7 +206,10 @@ mod tests {
             })
         })
         .unwrap_err();
-        assert!(err.to_string().contains("stopped half-way"), "{err}");
+        assert_eq!(
+            crate::error_chain::chain(&err),
+            format!("cannot write '{}': stopped half-way", path.display())
+        );
         assert_eq!(std::fs::read_dir(&dir).unwrap().count(), 0);
         std::fs::remove_dir_all(&dir).unwrap();
     }

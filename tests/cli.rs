@@ -62,12 +62,30 @@ fn invalid_n_warns_naming_it_and_renders_with_2() {
 }
 
 #[test]
-fn missing_n_warns_and_valid_n_does_not() {
+fn missing_n_is_2x2_without_a_word_and_valid_n_does_not_warn() {
     let dir = scratch("missing-n");
-    let out = dir.join("a.png");
-    let o = whitted(&["--size", "20x20", "--output", out.to_str().unwrap()]);
+    let (out, json) = (dir.join("a.png"), dir.join("a.json"));
+    let o = whitted(&[
+        "--size",
+        "20x20",
+        "--output",
+        out.to_str().unwrap(),
+        "--stats-json",
+        json.to_str().unwrap(),
+    ]);
     assert!(o.status.success());
-    assert!(text(&o.stderr).contains("using 2x2"), "{}", text(&o.stderr));
+    let stderr = text(&o.stderr);
+    assert!(!stderr.contains("warning"), "{stderr}");
+    assert!(
+        stderr.lines().all(|l| l.starts_with("rendering: ")),
+        "{stderr}"
+    );
+    assert_eq!(stats(&json)["supersampling"], 2);
+    assert!(
+        text(&o.stdout).starts_with("rendered 20x20 at 2x2 = 4 samples/px"),
+        "{}",
+        text(&o.stdout)
+    );
     let o = whitted(&["3", "--size", "20x20", "--output", out.to_str().unwrap()]);
     assert!(o.status.success());
     assert!(!text(&o.stderr).contains("warning"), "{}", text(&o.stderr));
@@ -83,7 +101,8 @@ fn missing_n_warns_and_valid_n_does_not() {
 fn unwritable_output_fails_cleanly_and_writes_nothing() {
     let dir = scratch("unwritable");
     let missing_dir = dir.join("no-such-dir").join("out.png");
-    for target in [missing_dir.as_path(), dir.as_path()] {
+    // A directory given as the file: `an_os_error_is_said_once`.
+    for target in [missing_dir.as_path()] {
         let o = whitted(&["1", "--size", "16x16", "--output", target.to_str().unwrap()]);
         let stderr = text(&o.stderr);
         assert_eq!(o.status.code(), Some(1), "{stderr}");
@@ -243,7 +262,322 @@ fn sample_map_is_written_beside_the_image_and_needs_output() {
         "white where the most samples went"
     );
     // A window shows no map: the flag needs --output.
-    let o = whitted(&["--sample-map", map.to_str().unwrap()]);
+    refused(
+        &["--sample-map", map.to_str().unwrap()],
+        2,
+        "--sample-map needs --output (the window shows no sample map)",
+    );
+}
+
+/// Runs `whitted ARGS` and checks that it fails with status `code`, prints nothing on stdout
+/// and exactly `whitted: error: LINE` on stderr.
+fn refused(args: &[&str], code: i32, line: &str) {
+    refused_in(None, args, code, line);
+}
+
+/// [`refused`], run in `dir` if given.
+fn refused_in(dir: Option<&Path>, args: &[&str], code: i32, line: &str) {
+    let mut command = Command::new(env!("CARGO_BIN_EXE_whitted"));
+    command.args(args);
+    if let Some(dir) = dir {
+        command.current_dir(dir);
+    }
+    let o = command.output().expect("run whitted");
+    assert_eq!(
+        text(&o.stderr),
+        format!("whitted: error: {line}\n"),
+        "{args:?}"
+    );
+    assert_eq!(o.status.code(), Some(code), "{args:?}");
+    assert_eq!(text(&o.stdout), "", "{args:?}");
+}
+
+/// The names in `dir`, sorted.
+fn names(dir: &Path) -> Vec<String> {
+    let mut names: Vec<_> = std::fs::read_dir(dir)
+        .unwrap()
+        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+        .collect();
+    names.sort();
+    names
+}
+
+#[test]
+fn two_outputs_naming_one_file_are_refused_before_anything_is_written() {
+    let dir = scratch("same-file");
+    let cwd = Some(dir.as_path());
+    refused_in(
+        cwd,
+        &["-o", "same.png", "--sample-map", "same.png"],
+        2,
+        "--output and --sample-map both name 'same.png'; give each its own file",
+    );
+    refused_in(
+        cwd,
+        &["-o", "x.png", "--stats-json", "x.png"],
+        2,
+        "--output and --stats-json both name 'x.png'; give each its own file",
+    );
+    // Spelt differently, still one file.
+    std::fs::create_dir(dir.join("sub")).unwrap();
+    refused_in(
+        cwd,
+        &["-o", "sub/../x.png", "--stats-json", "./x.png"],
+        2,
+        "--output and --stats-json both name 'sub/../x.png'; give each its own file",
+    );
+    let absolute = dir.join("m.png");
+    refused_in(
+        cwd,
+        &[
+            "-o",
+            "a.png",
+            "--sample-map",
+            absolute.to_str().unwrap(),
+            "--stats-json",
+            "m.png",
+        ],
+        2,
+        &format!(
+            "--sample-map and --stats-json both name '{}'; give each its own file",
+            absolute.display()
+        ),
+    );
+    // The statistics must not overwrite the scene they describe.
+    std::fs::write(dir.join("s.ron"), "(objects: [])").unwrap();
+    refused_in(
+        cwd,
+        &["--scene", "s.ron", "--stats-json", "s.ron", "-o", "a.png"],
+        2,
+        "--scene and --stats-json both name 's.ron'; give each its own file",
+    );
+    assert_eq!(names(&dir), ["s.ron", "sub"]);
+}
+
+#[test]
+fn options_the_mode_ignores_are_refused() {
+    let dir = scratch("ignored");
+    let cwd = Some(dir.as_path());
+    refused_in(
+        cwd,
+        &["--fps-test", "3", "-o", "x.png"],
+        2,
+        "--fps-test cannot be used with --output (the benchmark renders previews at 1 sample per pixel and writes no file)",
+    );
+    refused_in(
+        cwd,
+        &["4", "--fps-test", "3", "--adaptive", "--stats-json", "s.json"],
+        2,
+        "--fps-test cannot be used with N, --adaptive, --stats-json (the benchmark renders previews at 1 sample per pixel and writes no file)",
+    );
+    refused_in(
+        cwd,
+        &["--print-default-scene", "-o", "foo.png"],
+        2,
+        "--print-default-scene cannot be used with --output (it prints the scene and renders nothing)",
+    );
+    refused_in(
+        cwd,
+        &["--print-default-scene", "--size", "10x10", "--threads", "2"],
+        2,
+        "--print-default-scene cannot be used with --size, --threads (it prints the scene and renders nothing)",
+    );
+    assert!(names(&dir).is_empty(), "{:?}", names(&dir));
+    // What the modes do use still goes with them.
+    let o = whitted(&["--print-default-scene"]);
+    assert!(o.status.success());
+    assert!(text(&o.stdout).contains("objects"));
+}
+
+#[test]
+fn the_image_format_follows_the_extension_or_the_run_is_refused() {
+    let dir = scratch("formats");
+    let cwd = Some(dir.as_path());
+    refused_in(
+        cwd,
+        &["-o", "x.jpg"],
+        2,
+        "--output 'x.jpg': '.jpg' is not an image format whitted writes; use .png, .ppm",
+    );
+    refused_in(
+        cwd,
+        &["-o", "x"],
+        2,
+        "--output 'x': no image extension; use .png, .ppm",
+    );
+    refused_in(
+        cwd,
+        &["-o", "x.png", "--sample-map", "map.gif"],
+        2,
+        "--sample-map 'map.gif': '.gif' is not an image format whitted writes; use .png, .ppm",
+    );
+    assert!(names(&dir).is_empty(), "{:?}", names(&dir));
+    let (png, ppm, map) = (dir.join("x.png"), dir.join("x.PPM"), dir.join("map.ppm"));
+    for (out, extra) in [(&png, None), (&ppm, Some(&map))] {
+        let mut args = vec![
+            "2",
+            "--size",
+            "24x16",
+            "--adaptive",
+            "-o",
+            out.to_str().unwrap(),
+        ];
+        if let Some(map) = extra {
+            args.extend(["--sample-map", map.to_str().unwrap()]);
+        }
+        let o = whitted(&args);
+        assert!(o.status.success(), "{}", text(&o.stderr));
+    }
+    let bytes = std::fs::read(&ppm).unwrap();
+    assert!(bytes.starts_with(b"P6\n24 16 255\n"), "a binary PPM");
+    assert_eq!(bytes.len(), 13 + 24 * 16 * 3);
+    assert_eq!(
+        common::read_png(&png).pixels,
+        bytes[13..],
+        "PPM and PNG hold the same pixels"
+    );
+    assert!(std::fs::read(&map).unwrap().starts_with(b"P6\n24 16 255\n"));
+}
+
+#[test]
+fn an_os_error_is_said_once() {
+    let dir = scratch("os-errors");
+    refused(
+        &["1", "--size", "8x8", "-o", "/nonexistent/dir/x.png"],
+        1,
+        "cannot write '/nonexistent/dir/x.png': No such file or directory (os error 2)",
+    );
+    refused(
+        &[
+            "1",
+            "--size",
+            "8x8",
+            "-o",
+            "x.png",
+            "--stats-json",
+            "/nonexistent/dir/s.json",
+        ],
+        1,
+        "cannot write '/nonexistent/dir/s.json': No such file or directory (os error 2)",
+    );
+    let as_file = dir.join("a-dir.png");
+    std::fs::create_dir(&as_file).unwrap();
+    refused(
+        &["1", "--size", "8x8", "-o", as_file.to_str().unwrap()],
+        1,
+        &format!("cannot write '{}': is a directory", as_file.display()),
+    );
+    refused(
+        &["--scene", "/nonexistent/scene.ron", "-o", "x.png"],
+        2,
+        "cannot read scene '/nonexistent/scene.ron': No such file or directory (os error 2)",
+    );
+    let binary = dir.join("binary.ron");
+    std::fs::write(&binary, [0x89, b'P', b'N', b'G', 0xff, 0xfe, 0, 1]).unwrap();
+    refused(
+        &["--scene", binary.to_str().unwrap(), "-o", "x.png"],
+        2,
+        &format!(
+            "cannot read scene '{}': stream did not contain valid UTF-8",
+            binary.display()
+        ),
+    );
+    refused(
+        &["--scene", dir.to_str().unwrap(), "-o", "x.png"],
+        2,
+        &format!(
+            "cannot read scene '{}': Is a directory (os error 21)",
+            dir.display()
+        ),
+    );
+}
+
+/// clap's own message for a bad value: the line naming it, then the pointer to --help.
+fn clap_refuses(args: &[&str], first_line: &str) {
+    let o = whitted(args);
+    assert_eq!(o.status.code(), Some(2), "{args:?}");
+    assert_eq!(
+        text(&o.stderr),
+        format!("error: {first_line}\n\nFor more information, try '--help'.\n"),
+        "{args:?}"
+    );
+}
+
+#[test]
+fn negative_values_get_the_range_check_not_a_tip() {
+    clap_refuses(
+        &["--size", "-5x5"],
+        "invalid value '-5x5' for '--size <WxH>': '-5x5': each side must be a whole number from 1 to 16384",
+    );
+    clap_refuses(
+        &["--size", "5x-5"],
+        "invalid value '5x-5' for '--size <WxH>': '5x-5': each side must be a whole number from 1 to 16384",
+    );
+    clap_refuses(
+        &["--adaptive", "-1", "-o", "x.png"],
+        "invalid value '-1' for '--adaptive [<TAU>]': '-1' is not a contrast threshold between 0 (exclusive) and 1",
+    );
+    clap_refuses(
+        &["--threads", "-1"],
+        "invalid value '-1' for '--threads <K>': -1 is not in 1..=1024",
+    );
+    clap_refuses(
+        &["--fps-test", "-3"],
+        "invalid value '-3' for '--fps-test <FRAMES>': -3 is not in 1..=100000",
+    );
+}
+
+#[test]
+fn a_scene_on_standard_input_renders_like_the_file() {
+    use std::io::Write;
+    use std::process::Stdio;
+    let dir = scratch("stdin");
+    let minimal = Path::new(env!("CARGO_MANIFEST_DIR")).join("assets/scenes/minimal.ron");
+    let from_file = dir.join("file.png");
+    let o = whitted(&[
+        "1",
+        "--size",
+        "32x24",
+        "--scene",
+        minimal.to_str().unwrap(),
+        "-o",
+        from_file.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", text(&o.stderr));
+    let run_stdin = |scene: &[u8], out: &Path| {
+        let mut child = Command::new(env!("CARGO_BIN_EXE_whitted"))
+            .args([
+                "1",
+                "--size",
+                "32x24",
+                "--scene",
+                "-",
+                "-o",
+                out.to_str().unwrap(),
+            ])
+            .stdin(Stdio::piped())
+            .stdout(Stdio::piped())
+            .stderr(Stdio::piped())
+            .spawn()
+            .unwrap();
+        child.stdin.take().unwrap().write_all(scene).unwrap();
+        child.wait_with_output().unwrap()
+    };
+    let from_stdin = dir.join("stdin.png");
+    let o = run_stdin(&std::fs::read(&minimal).unwrap(), &from_stdin);
+    assert!(o.status.success(), "{}", text(&o.stderr));
+    assert_eq!(
+        std::fs::read(&from_file).unwrap(),
+        std::fs::read(&from_stdin).unwrap()
+    );
+    let o = run_stdin(
+        b"(objects: [(shape: Sphere(center: (0, 0, -9), radius: 1))])",
+        &dir.join("bad.png"),
+    );
     assert_eq!(o.status.code(), Some(2));
-    assert!(text(&o.stderr).contains("--output"), "{}", text(&o.stderr));
+    assert_eq!(
+        text(&o.stderr),
+        "whitted: error: <stdin>:1:57: objects[0]: Unexpected missing field named `material`\n"
+    );
+    assert!(!dir.join("bad.png").exists());
 }
