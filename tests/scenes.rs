@@ -5,6 +5,7 @@ mod common;
 
 use std::path::{Path, PathBuf};
 use std::process::Command;
+use whitted::material::Material;
 use whitted::render::{render_image, RenderSettings};
 use whitted::scene::{default_scene, load_file, parse, SceneError, DEFAULT_SCENE_RON};
 
@@ -21,12 +22,13 @@ fn small(samples: u32) -> RenderSettings {
     }
 }
 
-const EXAMPLES: [&str; 6] = [
+const EXAMPLES: [&str; 7] = [
     "default",
     "minimal",
     "spotlight",
     "glass",
     "julia",
+    "thin",
     "many-spheres",
 ];
 
@@ -382,4 +384,81 @@ fn the_complete_example_in_the_format_document_loads() {
     let scene = parse(example, "docs/scene-format.md example").unwrap_or_else(|e| panic!("{e}"));
     assert_eq!(scene.objects.len(), 5);
     assert_eq!(scene.lights.len(), 2);
+}
+
+#[test]
+fn a_missing_material_is_named_in_the_files_words() {
+    let m = refuse(",\n            material: (color: (0.9, 0.3, 0.2)),", "");
+    // At the object's closing parenthesis, line 11 once the material's line is gone.
+    assert_eq!(
+        m,
+        "bad.ron:11:9: objects[0]: Unexpected missing field named `material`"
+    );
+    // Nor does any other message name a type of the loader.
+    let m = refuse("radius: 8", "radius: 8, colour: 1");
+    assert!(!m.contains("ShapeDef") && !m.contains(" in `"), "{m}");
+    let m = refuse("Sphere(", "Sphre(");
+    assert!(!m.contains("ShapeDef"), "{m}");
+}
+
+#[test]
+fn an_empty_material_is_the_default_one_in_place_as_by_name() {
+    let in_place = parse(
+        &MINIMAL.replacen("material: (color: (0.9, 0.3, 0.2))", "material: ()", 1),
+        "unit.ron",
+    )
+    .unwrap_or_else(|e| panic!("{e}"));
+    let named = parse(
+        &MINIMAL
+            .replacen(
+                "material: (color: (0.9, 0.3, 0.2))",
+                "material: \"plain\"",
+                1,
+            )
+            .replacen("objects:", "materials: {\"plain\": ()},\n    objects:", 1),
+        "named.ron",
+    )
+    .unwrap_or_else(|e| panic!("{e}"));
+    assert_eq!(in_place.objects[0].material, Material::default());
+    assert_eq!(named.objects[0].material, Material::default());
+}
+
+#[test]
+fn parse_errors_never_show_an_unknown_field_path() {
+    assert_eq!(refuse_scene("(("), "bad.ron:1:2: Expected identifier");
+    assert_eq!(
+        refuse_scene("(objects: [(shape: Sphere("),
+        "bad.ron:1:26: objects[0].shape.Sphere: Unexpected end of RON"
+    );
+}
+
+#[test]
+fn colour_spelt_the_british_way_gets_a_hint() {
+    let m = refuse("material: (color", "material: (colour");
+    assert!(m.ends_with("instead (the field is spelled `color`)"), "{m}");
+    assert!(
+        m.contains(
+            "objects[0].material.colour: Unexpected field named `colour`, expected one of `color`"
+        ),
+        "{m}"
+    );
+}
+
+#[test]
+#[cfg(not(feature = "f32"))]
+fn sizes_whose_squares_overflow_are_refused() {
+    assert_eq!(
+        refuse("radius: 8", "radius: 1e160"),
+        "bad.ron: objects[0].shape.Sphere.radius: must be at most 1e150 in size (its square must not overflow), got 1e160"
+    );
+    assert_eq!(
+        refuse("center: (0, 0, -60)", "center: (0, -2e150, -60)"),
+        "bad.ron: objects[0].shape.Sphere.center: must be at most 1e150 in size (its square must not overflow), got -2e150"
+    );
+    // The limit itself is fine.
+    let scene = parse(
+        &MINIMAL.replacen("radius: 8", "radius: 1e150", 1),
+        "big.ron",
+    );
+    assert!(scene.is_ok(), "{:?}", scene.err());
 }

@@ -21,11 +21,21 @@ pub const MAX_DEPTH_LIMIT: u32 = 64;
 /// Most Julia iterations a scene may ask for, so that one pixel stays cheap.
 pub const MAX_JULIA_ITERATIONS: u32 = 100_000;
 
+/// Largest magnitude of any number in a scene file: intersection tests square coordinates and
+/// lengths and add a few such squares, which must stay finite (a sphere of radius 1e160 would
+/// otherwise load and render black). 1e150 squared, times the dozen a quadratic sums, is far
+/// below f64's 1.8e308.
+#[cfg(not(feature = "f32"))]
+pub const MAX_MAGNITUDE: Real = 1e150;
+/// Largest magnitude of any number in a scene file, for f32's 3.4e38 (see the f64 value).
+#[cfg(feature = "f32")]
+pub const MAX_MAGNITUDE: Real = 1e18;
+
 /// Why a scene file was refused.
 #[derive(Debug, thiserror::Error)]
 pub enum SceneError {
     /// The file could not be read.
-    #[error("cannot read scene '{file}': {source}")]
+    #[error("cannot read scene '{file}'")]
     Read {
         /// The scene file.
         file: String,
@@ -190,7 +200,8 @@ fn julia_iterations() -> u32 {
     report_julia().max_iterations
 }
 
-/// A material by name (`"glass"`) or written in place (`(color: (1, 0, 0))`).
+/// A material by name (`"glass"`) or written in place (`(color: (1, 0, 0))`, or `()` for the
+/// default material, as in `materials`).
 #[derive(Debug)]
 enum MaterialRef {
     Named(String),
@@ -207,6 +218,9 @@ impl<'de> Deserialize<'de> for MaterialRef {
             }
             fn visit_str<E: de::Error>(self, name: &str) -> Result<MaterialRef, E> {
                 Ok(MaterialRef::Named(name.to_owned()))
+            }
+            fn visit_unit<E: de::Error>(self) -> Result<MaterialRef, E> {
+                Ok(MaterialRef::Inline(Box::default()))
             }
             fn visit_map<A: MapAccess<'de>>(self, map: A) -> Result<MaterialRef, A::Error> {
                 Material::deserialize(de::value::MapAccessDeserializer::new(map))
@@ -271,8 +285,8 @@ pub fn parse_placed(text: &str, file: &str, placement: Placement) -> Result<Scen
         file: file.to_owned(),
         line: e.span.start.line,
         column: e.span.start.col,
-        path: one_line(&path),
-        message: one_line(&e.code.to_string()),
+        path: one_line(&known_path(&path)),
+        message: one_line(&with_hint(without_outer(e.code).to_string())),
     };
     let options = ron_options();
     let mut de = ron::Deserializer::from_str_with_options(text, &options)
@@ -289,6 +303,50 @@ pub fn parse_placed(text: &str, file: &str, placement: Placement) -> Result<Scen
         path: one_line(&path),
         message: one_line(&message),
     })
+}
+
+/// `path` without the segments the path tracker could not name (`?`: where the parser stopped
+/// before it knew the next field), which would tell the reader nothing.
+fn known_path(path: &str) -> String {
+    path.split('.')
+        .filter(|segment| *segment != "?")
+        .collect::<Vec<_>>()
+        .join(".")
+}
+
+/// The parser's error without the name of the Rust type it was filling ("... in `ObjectDef`"):
+/// that name is this module's, not the file's, and the field path already says where.
+fn without_outer(code: ron::Error) -> ron::Error {
+    use ron::Error as E;
+    match code {
+        E::NoSuchEnumVariant {
+            expected, found, ..
+        } => E::NoSuchEnumVariant {
+            expected,
+            found,
+            outer: None,
+        },
+        E::NoSuchStructField {
+            expected, found, ..
+        } => E::NoSuchStructField {
+            expected,
+            found,
+            outer: None,
+        },
+        E::MissingStructField { field, .. } => E::MissingStructField { field, outer: None },
+        E::DuplicateStructField { field, .. } => E::DuplicateStructField { field, outer: None },
+        other => other,
+    }
+}
+
+/// The parser's `message`, with a word on the one misspelling a reader of the README, written in
+/// British English, is likely to make.
+fn with_hint(message: String) -> String {
+    if message.contains("field named `colour`") {
+        format!("{message} (the field is spelled `color`)")
+    } else {
+        message
+    }
 }
 
 /// Escapes control characters, so that names from the file (a material called "a\nb") cannot
@@ -320,9 +378,16 @@ fn invalid(path: impl Into<String>, message: impl Into<String>) -> Invalid {
 
 type Checked<T> = Result<T, Invalid>;
 
+/// Every value finite and at most [`MAX_MAGNITUDE`] in size.
 fn finite(path: &str, values: &[Real]) -> Checked<()> {
-    match values.iter().find(|v| !v.is_finite()) {
-        Some(v) => Err(invalid(path, format!("must be a finite number, got {v}"))),
+    if let Some(v) = values.iter().find(|v| !v.is_finite()) {
+        return Err(invalid(path, format!("must be a finite number, got {v}")));
+    }
+    match values.iter().find(|v| v.abs() > MAX_MAGNITUDE) {
+        Some(v) => Err(invalid(
+            path,
+            format!("must be at most {MAX_MAGNITUDE:e} in size (its square must not overflow), got {v:e}"),
+        )),
         None => Ok(()),
     }
 }
