@@ -5,7 +5,7 @@ use crate::fps_test::fps_test;
 use crate::math::Real;
 use crate::output::{self, ImageFormat, OutputError, IMAGE_EXTENSIONS};
 use crate::progress::Progress;
-use crate::render::{RenderError, RenderSettings, RenderStats, Renderer};
+use crate::render::{Order, RenderError, RenderSettings, RenderStats, Renderer};
 use crate::scene::{default_scene, load_file, parse, Scene, SceneError, DEFAULT_SCENE_RON};
 use crate::stats::RayCounts;
 use crate::window::{self, WindowError};
@@ -67,6 +67,12 @@ pub struct Args {
     #[arg(long, value_name = "FILE.ron")]
     pub scene: Option<PathBuf>,
 
+    /// The order the image is rendered and shown in: row by row (top to bottom), or column by
+    /// column (left to right), as the report's program showed it; the pixels are the same
+    /// [default: rows]
+    #[arg(long, value_enum, value_name = "ORDER")]
+    pub order: Option<OrderArg>,
+
     /// Print the default scene's RON on stdout (a starting point for your own) and exit
     #[arg(long)]
     pub print_default_scene: bool,
@@ -97,7 +103,26 @@ impl Args {
             ("--stats-json", self.stats_json.is_some()),
             ("--scene", self.scene.is_some()),
             ("--fps-test", self.fps_test.is_some()),
+            ("--order", self.order.is_some()),
         ]
+    }
+}
+
+/// The values of `--order`.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
+pub enum OrderArg {
+    /// Row by row, top to bottom.
+    Rows,
+    /// Column by column, left to right.
+    Columns,
+}
+
+impl From<OrderArg> for Order {
+    fn from(order: OrderArg) -> Self {
+        match order {
+            OrderArg::Rows => Order::Rows,
+            OrderArg::Columns => Order::Columns,
+        }
     }
 }
 
@@ -267,6 +292,7 @@ pub fn validate(args: &Args) -> Result<(), CliError> {
             "--stats-json",
             "--scene",
             "--fps-test",
+            "--order",
         ]);
         if !others.is_empty() {
             return usage(format!(
@@ -282,6 +308,7 @@ pub fn validate(args: &Args) -> Result<(), CliError> {
             "--adaptive",
             "--sample-map",
             "--stats-json",
+            "--order",
         ]);
         if !others.is_empty() {
             return usage(format!(
@@ -431,15 +458,17 @@ pub fn run(args: &Args) -> Result<(), CliError> {
             if let Some(threshold) = args.adaptive {
                 renderer = renderer.adaptive(threshold);
             }
-            let progress = Progress::new(settings.height);
+            let order = args.order.map_or(Order::Rows, Order::from);
+            renderer = renderer.order(order);
+            let progress = Progress::new(renderer.lines(), order.unit());
             let (image, map, stats) = match &args.sample_map {
                 Some(_) => {
                     let (image, map, stats) =
-                        renderer.render_with_sample_map(|_| progress.row_done())?;
+                        renderer.render_with_sample_map(|_| progress.line_done())?;
                     (image, Some(map), stats)
                 }
                 None => {
-                    let (image, stats) = renderer.render(|_| progress.row_done())?;
+                    let (image, stats) = renderer.render(|_| progress.line_done())?;
                     (image, None, stats)
                 }
             };
@@ -457,7 +486,8 @@ pub fn run(args: &Args) -> Result<(), CliError> {
             stats
         }
         None => {
-            let shown = window::show(Arc::new(scene), settings, args.adaptive, |stats| {
+            let order = args.order.map_or(Order::Rows, Order::from);
+            let shown = window::show(Arc::new(scene), settings, args.adaptive, order, |stats| {
                 println!("{}", summary_line(&settings, stats));
             })?;
             match shown {

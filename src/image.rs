@@ -1,5 +1,6 @@
-//! Finished pixels: the 8-bit image a render hands back, the map of where its samples went,
-//! and the one place a pixel's mean colour becomes bytes.
+//! Finished pixels: the 8-bit image a render hands back, the lines (rows or columns) it is
+//! handed on in, the map of where its samples went, and the one place a pixel's mean colour
+//! becomes bytes.
 
 use crate::math::Color;
 
@@ -12,6 +13,91 @@ pub struct Image {
     pub height: u32,
     /// `width * height * 3` bytes, R, G, B per pixel.
     pub pixels: Vec<u8>,
+}
+
+/// The order a render finishes an image in, a line at a time.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum Order {
+    /// Row by row, top to bottom.
+    #[default]
+    Rows,
+    /// Column by column, left to right: the report's program (section 4), which flushed the
+    /// screen for each vertical line.
+    Columns,
+}
+
+impl Order {
+    /// The number of lines of a `width`×`height` image, and the pixels in each.
+    pub fn lines(self, (width, height): (u32, u32)) -> (u32, u32) {
+        match self {
+            Self::Rows => (height, width),
+            Self::Columns => (width, height),
+        }
+    }
+
+    /// Line `index` in this order.
+    pub fn line(self, index: u32) -> Line {
+        match self {
+            Self::Rows => Line::Row(index),
+            Self::Columns => Line::Column(index),
+        }
+    }
+
+    /// What a line is called, plural, for progress messages.
+    pub fn unit(self) -> &'static str {
+        match self {
+            Self::Rows => "rows",
+            Self::Columns => "columns",
+        }
+    }
+}
+
+/// One finished line of an image: its pixels come left to right for a row, top to bottom for a
+/// column.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Line {
+    /// Row y.
+    Row(u32),
+    /// Column x.
+    Column(u32),
+}
+
+impl Line {
+    /// The row's y or the column's x.
+    #[inline]
+    pub fn index(self) -> u32 {
+        match self {
+            Self::Row(i) | Self::Column(i) => i,
+        }
+    }
+
+    /// The image position of pixel `i` of the line.
+    #[inline]
+    pub fn pixel(self, i: u32) -> (u32, u32) {
+        match self {
+            Self::Row(y) => (i, y),
+            Self::Column(x) => (x, i),
+        }
+    }
+
+    /// The index in a `width`-wide image, rows top to bottom, of each of the line's `len`
+    /// pixels in order.
+    pub fn indices(self, width: u32, len: u32) -> impl Iterator<Item = usize> {
+        (0..len).map(move |i| {
+            let (x, y) = self.pixel(i);
+            y as usize * width as usize + x as usize
+        })
+    }
+}
+
+impl Image {
+    /// Stores `line`'s RGB bytes in the image.
+    pub fn store_line(&mut self, line: Line, rgb: &[u8]) {
+        let len = (rgb.len() / 3) as u32;
+        for (k, px) in line.indices(self.width, len).zip(rgb.chunks_exact(3)) {
+            self.pixels[3 * k..3 * k + 3].copy_from_slice(px);
+        }
+    }
 }
 
 /// How many primary samples each pixel of a render took, rows top to bottom: N² everywhere for

@@ -4,45 +4,50 @@ use indicatif::{ProgressBar, ProgressStyle};
 use std::io::IsTerminal;
 use std::sync::atomic::{AtomicU32, Ordering};
 
-/// Counts finished rows and reports them. Shared by the render workers.
+/// Counts finished lines (rows or columns) and reports them. Shared by the render workers.
 pub struct Progress {
     bar: Option<ProgressBar>,
     total: u32,
+    /// What a line is called: "rows" or "columns".
+    unit: &'static str,
     done: AtomicU32,
 }
 
 impl Progress {
-    /// Progress over `total_rows` rows; a bar if stderr is a terminal.
-    pub fn new(total_rows: u32) -> Self {
+    /// Progress over `total` lines called `unit` ("rows", "columns"); a bar if stderr is a
+    /// terminal.
+    pub fn new(total: u32, unit: &'static str) -> Self {
         let bar = std::io::stderr().is_terminal().then(|| {
-            let bar = ProgressBar::new(total_rows as u64);
-            if let Ok(style) = ProgressStyle::with_template(
-                "{spinner} rendering [{bar:40}] {pos}/{len} rows, {elapsed} elapsed, ~{eta} left",
-            ) {
+            let bar = ProgressBar::new(total as u64);
+            if let Ok(style) = ProgressStyle::with_template(&format!(
+                "{{spinner}} rendering [{{bar:40}}] {{pos}}/{{len}} {unit}, {{elapsed}} elapsed, ~{{eta}} left"
+            )) {
                 bar.set_style(style.progress_chars("=> "));
             }
             bar
         });
         Self {
             bar,
-            total: total_rows,
+            total,
+            unit,
             done: AtomicU32::new(0),
         }
     }
 
-    /// One more row is finished.
-    pub fn row_done(&self) {
+    /// One more line is finished.
+    pub fn line_done(&self) {
         let done = self.done.fetch_add(1, Ordering::Relaxed) + 1;
         match &self.bar {
             Some(bar) => bar.inc(1),
             None => {
                 // Plain lines at each quarter: enough to see it move, few enough for a log.
-                let quarter = |rows: u32| rows as u64 * 4 / self.total.max(1) as u64;
+                let quarter = |lines: u32| lines as u64 * 4 / self.total.max(1) as u64;
                 if quarter(done) > quarter(done - 1) {
                     eprintln!(
-                        "rendering: {}% ({done}/{} rows)",
+                        "rendering: {}% ({done}/{} {})",
                         done as u64 * 100 / self.total.max(1) as u64,
-                        self.total
+                        self.total,
+                        self.unit
                     );
                 }
             }

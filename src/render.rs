@@ -1,13 +1,13 @@
-//! Rendering: the rows of an image traced in parallel, each sampled uniformly (report 3.6) or
-//! adaptively ([`crate::sample`]), and handed to a consumer as they finish (the window, the PNG
-//! writer, the tests).
+//! Rendering: the lines of an image (rows, or columns as the report's program went) traced in
+//! parallel, each sampled uniformly (report 3.6) or adaptively ([`crate::sample`]), and handed
+//! to a consumer as they finish (the window, the image writer, the tests).
 //!
 //! The output is deterministic: every pixel is computed from its own fixed samples by a pure
 //! function of the scene, so any thread count and any run give the same bytes.
 
 use crate::accel::Plan;
 use crate::camera::Camera;
-pub use crate::image::{Image, SampleMap};
+pub use crate::image::{Image, Line, Order, SampleMap};
 use crate::math::Real;
 use crate::sample::adaptive::{self, Refinement};
 use crate::sample::{Adaptive, Eye, Primaries, Uniform};
@@ -89,6 +89,8 @@ pub struct Renderer<'a> {
     settings: RenderSettings,
     /// Adaptive sampling with `settings.samples` as the finest grid, instead of uniform N×N.
     adaptive: Option<Adaptive>,
+    /// Rows or columns.
+    order: Order,
 }
 
 impl<'a> Renderer<'a> {
@@ -116,6 +118,7 @@ impl<'a> Renderer<'a> {
             eye: Eye::new(scene, camera, (settings.width, settings.height)),
             settings,
             adaptive: None,
+            order: Order::Rows,
         })
     }
 
@@ -125,6 +128,19 @@ impl<'a> Renderer<'a> {
     pub fn adaptive(mut self, threshold: Real) -> Self {
         self.adaptive = Some(Adaptive { threshold });
         self
+    }
+
+    /// Renders in `order`: rows (the default) or columns. The pixels are the same either way.
+    pub fn order(mut self, order: Order) -> Self {
+        self.order = order;
+        self
+    }
+
+    /// The number of lines the image is rendered in: rows or columns.
+    pub fn lines(&self) -> u32 {
+        self.order
+            .lines((self.settings.width, self.settings.height))
+            .0
     }
 
     /// The adaptive settings, if sampling adaptively.
@@ -137,25 +153,26 @@ impl<'a> Renderer<'a> {
         self.settings
     }
 
-    /// Renders every row on the worker threads and calls `on_row(y, bytes)` as each finishes.
+    /// Renders every line (row or column, [`Self::order`]) on the worker threads and calls
+    /// `on_line(line, bytes)` as each finishes.
     ///
-    /// Workers take the next unclaimed row from a shared counter, so rows complete roughly top to
-    /// bottom, as a person reads, whatever the thread count. Raising `cancel` stops the workers
-    /// within a pixel; rows they had not finished are not reported.
+    /// Workers take the next unclaimed line from a shared counter, so lines complete roughly in
+    /// order (top to bottom, or left to right), whatever the thread count. Raising `cancel`
+    /// stops the workers within a pixel; lines they had not finished are not reported.
     pub fn render_streaming(
         &self,
         cancel: &AtomicBool,
-        on_row: impl Fn(u32, &[u8]) + Sync,
+        on_line: impl Fn(Line, &[u8]) + Sync,
     ) -> Result<RenderStats, RenderError> {
-        self.render_streaming_counted(cancel, |y, row, _| on_row(y, row))
+        self.render_streaming_counted(cancel, |line, bytes, _| on_line(line, bytes))
     }
 
-    /// [`Self::render_streaming`], also handing on each row's primary samples per pixel (as in
-    /// [`SampleMap`]): `on_row(y, bytes, samples)`.
+    /// [`Self::render_streaming`], also handing on each line's primary samples per pixel (as
+    /// in [`SampleMap`]): `on_line(line, bytes, samples)`.
     pub fn render_streaming_counted(
         &self,
         cancel: &AtomicBool,
-        on_row: impl Fn(u32, &[u8], &[u32]) + Sync,
+        on_line: impl Fn(Line, &[u8], &[u32]) + Sync,
     ) -> Result<RenderStats, RenderError> {
         let threads = self.settings.threads;
         let pool = rayon::ThreadPoolBuilder::new()
@@ -164,9 +181,11 @@ impl<'a> Renderer<'a> {
             .build()
             .map_err(|source| RenderError::ThreadPool { threads, source })?;
         let start = Instant::now();
-        let next_row = AtomicU32::new(0);
+        let next_line = AtomicU32::new(0);
         let totals = Mutex::new(RayCounts::default());
         let (width, height) = (self.settings.width, self.settings.height);
+        let order = self.order;
+        let (lines, along) = order.lines((width, height));
         let plan = Plan::new(self.scene);
         let shadows_only_others = plan.shadows_only_others(self.scene, self.eye.projection().eye());
         let n = self.settings.samples;
@@ -181,17 +200,17 @@ impl<'a> Renderer<'a> {
         pool.broadcast(|_| {
             let mut primaries = Primaries::new(self.scene, &plan);
             if let Some(refinement) = &refinement {
-                // Bands of rows, claimed in order, so that corner rows are shared.
-                let mut buffers = adaptive::Buffers::new(width, n);
+                // Bands of lines, claimed in order, so that corner lines are shared.
+                let mut buffers = adaptive::Buffers::new(along, n);
                 loop {
-                    let y0 = next_row.fetch_add(adaptive::BAND, Ordering::Relaxed);
-                    if y0 >= height
+                    let first = next_line.fetch_add(adaptive::BAND, Ordering::Relaxed);
+                    if first >= lines
                         || !refinement.render_band(
                             &mut primaries,
-                            y0,
+                            (order, first),
                             &mut buffers,
                             cancel,
-                            &on_row,
+                            &on_line,
                         )
                     {
                         break;
@@ -199,16 +218,18 @@ impl<'a> Renderer<'a> {
                 }
             } else {
                 let uniform = Uniform { n };
-                let mut row = vec![0u8; width as usize * 3];
-                let spent = vec![n * n; width as usize];
+                let mut bytes = vec![0u8; along as usize * 3];
+                let spent = vec![n * n; along as usize];
                 loop {
-                    let y = next_row.fetch_add(1, Ordering::Relaxed);
-                    if y >= height
-                        || !uniform.render_row(&self.eye, y, &mut row, &mut primaries, cancel)
-                    {
+                    let index = next_line.fetch_add(1, Ordering::Relaxed);
+                    if index >= lines {
                         break;
                     }
-                    on_row(y, &row, &spent);
+                    let line = order.line(index);
+                    if !uniform.render_line(&self.eye, line, &mut bytes, &mut primaries, cancel) {
+                        break;
+                    }
+                    on_line(line, &bytes, &spent);
                 }
             }
             *totals.lock().unwrap_or_else(|e| e.into_inner()) += *primaries.counts();
@@ -238,18 +259,22 @@ impl<'a> Renderer<'a> {
         )
     }
 
-    /// Renders the whole image, calling `on_row(y)` after each row (for progress).
-    pub fn render(&self, on_row: impl Fn(u32) + Sync) -> Result<(Image, RenderStats), RenderError> {
-        let (image, _, stats) = self.render_collected(on_row, false)?;
+    /// Renders the whole image, calling `on_line(line)` after each row or column (for
+    /// progress).
+    pub fn render(
+        &self,
+        on_line: impl Fn(Line) + Sync,
+    ) -> Result<(Image, RenderStats), RenderError> {
+        let (image, _, stats) = self.render_collected(on_line, false)?;
         Ok((image, stats))
     }
 
     /// [`Self::render`], and the primary samples each pixel took.
     pub fn render_with_sample_map(
         &self,
-        on_row: impl Fn(u32) + Sync,
+        on_line: impl Fn(Line) + Sync,
     ) -> Result<(Image, SampleMap, RenderStats), RenderError> {
-        let (image, samples, stats) = self.render_collected(on_row, true)?;
+        let (image, samples, stats) = self.render_collected(on_line, true)?;
         let map = SampleMap {
             width: image.width,
             height: image.height,
@@ -261,40 +286,37 @@ impl<'a> Renderer<'a> {
     /// The whole image, and the samples per pixel if `count` (empty otherwise).
     fn render_collected(
         &self,
-        on_row: impl Fn(u32) + Sync,
+        on_line: impl Fn(Line) + Sync,
         count: bool,
     ) -> Result<(Image, Vec<u32>, RenderStats), RenderError> {
         let (width, height) = (self.settings.width, self.settings.height);
-        let stride = width as usize * 3;
-        let pixels = Mutex::new(vec![0u8; stride * height as usize]);
+        let image = Mutex::new(Image {
+            width,
+            height,
+            pixels: vec![0u8; width as usize * height as usize * 3],
+        });
         let counts = Mutex::new(if count {
             vec![0u32; width as usize * height as usize]
         } else {
             Vec::new()
         });
         let never = AtomicBool::new(false);
-        let stats = self.render_streaming_counted(&never, |y, row, spent| {
-            let start = y as usize * stride;
-            pixels.lock().unwrap_or_else(|e| e.into_inner())[start..start + stride]
-                .copy_from_slice(row);
+        let stats = self.render_streaming_counted(&never, |line, bytes, spent| {
+            image
+                .lock()
+                .unwrap_or_else(|e| e.into_inner())
+                .store_line(line, bytes);
             if count {
-                let start = y as usize * width as usize;
-                counts.lock().unwrap_or_else(|e| e.into_inner())[start..start + spent.len()]
-                    .copy_from_slice(spent);
+                let mut counts = counts.lock().unwrap_or_else(|e| e.into_inner());
+                for (k, &n) in line.indices(width, spent.len() as u32).zip(spent) {
+                    counts[k] = n;
+                }
             }
-            on_row(y);
+            on_line(line);
         })?;
-        let pixels = pixels.into_inner().unwrap_or_else(|e| e.into_inner());
+        let image = image.into_inner().unwrap_or_else(|e| e.into_inner());
         let counts = counts.into_inner().unwrap_or_else(|e| e.into_inner());
-        Ok((
-            Image {
-                width,
-                height,
-                pixels,
-            },
-            counts,
-            stats,
-        ))
+        Ok((image, counts, stats))
     }
 }
 

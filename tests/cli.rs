@@ -581,3 +581,56 @@ fn a_scene_on_standard_input_renders_like_the_file() {
     );
     assert!(!dir.join("bad.png").exists());
 }
+
+#[test]
+fn order_columns_writes_the_same_file_as_rows() {
+    let dir = scratch("order");
+    let mut files = Vec::new();
+    for (order, adaptive) in [
+        ("rows", false),
+        ("columns", false),
+        ("rows", true),
+        ("columns", true),
+    ] {
+        let out = dir.join(format!("{order}-{adaptive}.png"));
+        let mut args = vec![
+            "4",
+            "--size",
+            "50x30",
+            "--order",
+            order,
+            "-o",
+            out.to_str().unwrap(),
+        ];
+        if adaptive {
+            args.push("--adaptive");
+        }
+        let o = whitted(&args);
+        assert!(o.status.success(), "{}", text(&o.stderr));
+        let total = if order == "rows" {
+            "30/30 rows"
+        } else {
+            "50/50 columns"
+        };
+        assert!(
+            text(&o.stderr).ends_with(&format!("rendering: 100% ({total})\n")),
+            "{}",
+            text(&o.stderr)
+        );
+        files.push(std::fs::read(&out).unwrap());
+    }
+    assert!(files[0] == files[1], "uniform: columns differ from rows");
+    assert!(files[2] == files[3], "adaptive: columns differ from rows");
+    let o = whitted(&["--order", "diagonal"]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(
+        text(&o.stderr).starts_with("error: invalid value 'diagonal' for '--order <ORDER>'"),
+        "{}",
+        text(&o.stderr)
+    );
+    refused(
+        &["--fps-test", "2", "--order", "columns"],
+        2,
+        "--fps-test cannot be used with --order (the benchmark renders previews at 1 sample per pixel and writes no file)",
+    );
+}

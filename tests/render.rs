@@ -378,3 +378,58 @@ fn sample_map_counts_every_primary_sample_where_it_was_spent() {
     let (_, map, _) = uniform.render_with_sample_map(|_| {}).unwrap();
     assert!(map.samples.iter().all(|&n| n == 9));
 }
+
+/// `--order columns`: the same pixels as rows, uniform and adaptive, on a non-square image (so a
+/// transposition would show), and the lines come as columns, each once.
+#[test]
+fn columns_give_the_same_pixels_as_rows() {
+    use std::sync::atomic::AtomicBool;
+    use std::sync::Mutex;
+    use whitted::render::{Line, Order, Renderer};
+    let scenes = [("default", default_scene()), ("thin bar", thin_bar_scene())];
+    for (name, scene) in &scenes {
+        for (samples, adaptive) in [
+            (1, None),
+            (2, None),
+            (3, None),
+            (4, Some(0.02)),
+            (3, Some(0.05)),
+        ] {
+            let render = |order: Order| {
+                let mut r = Renderer::new(scene, settings(61, 43, samples, 2))
+                    .unwrap()
+                    .order(order);
+                if let Some(t) = adaptive {
+                    r = r.adaptive(t);
+                }
+                let (image, map, _) = r.render_with_sample_map(|_| {}).unwrap();
+                (image, map)
+            };
+            let rows = render(Order::Rows);
+            let columns = render(Order::Columns);
+            assert!(
+                rows.0 == columns.0,
+                "{name}, {samples}x{samples} {adaptive:?}: pixels differ"
+            );
+            assert_eq!(
+                rows.1, columns.1,
+                "{name}, {samples}x{samples} {adaptive:?}: sample maps differ"
+            );
+        }
+    }
+    let scene = default_scene();
+    let renderer = Renderer::new(&scene, settings(30, 20, 2, 2))
+        .unwrap()
+        .order(Order::Columns);
+    assert_eq!(renderer.lines(), 30);
+    let lines = Mutex::new(Vec::new());
+    renderer
+        .render_streaming(&AtomicBool::new(false), |line, bytes| {
+            assert_eq!(bytes.len(), 20 * 3, "a column is the image's height");
+            lines.lock().unwrap().push(line);
+        })
+        .unwrap();
+    let mut lines = lines.into_inner().unwrap();
+    lines.sort_by_key(|l| l.index());
+    assert_eq!(lines, (0..30).map(Line::Column).collect::<Vec<_>>());
+}

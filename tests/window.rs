@@ -165,3 +165,65 @@ fn resizing_during_a_render_neither_crashes_nor_rerenders() {
     // One render: the progress reached 100% exactly once.
     assert_eq!(exit.stderr.matches("100%").count(), 1, "{}", exit.stderr);
 }
+
+/// `--order rows` and `--order columns`: mid-render, the window shows the first line done and
+/// the last still grey, rows top to bottom or columns left to right; finished, both show the
+/// headless image.
+fn streams_in_order(order: &str) {
+    let x = start_xvfb();
+    let conn = x.connect();
+    let (w, h) = (1000usize, 1000usize);
+    {
+        let mut run = Running::start(&x, &["16", "--size", "1000x1000", "--order", order], None);
+        let window = run.window(&x);
+        let px = |s: &whitted::render::Image, x: usize, y: usize| {
+            let i = (y * s.width as usize + x) * 3;
+            [s.pixels[i], s.pixels[i + 1], s.pixels[i + 2]]
+        };
+        let row_done = |s: &whitted::render::Image, y: usize| (0..w).all(|x| px(s, x, y) != GREY);
+        let row_grey = |s: &whitted::render::Image, y: usize| (0..w).all(|x| px(s, x, y) == GREY);
+        let column_done =
+            |s: &whitted::render::Image, x: usize| (0..h).all(|y| px(s, x, y) != GREY);
+        let column_grey =
+            |s: &whitted::render::Image, x: usize| (0..h).all(|y| px(s, x, y) == GREY);
+        let shot = wait_screenshot(&conn, window, "the first line, not the last", |s| {
+            (s.width, s.height) == (1000, 1000)
+                && match order {
+                    "rows" => row_done(s, 0) && row_grey(s, h - 1),
+                    _ => column_done(s, 0) && column_grey(s, w - 1),
+                }
+        });
+        // The other way round does not hold: a row order fills the last column's top first,
+        // a column order the last row's left end.
+        match order {
+            "rows" => assert!(!column_grey(&shot, w - 1) && !column_done(&shot, w - 1)),
+            _ => assert!(!row_grey(&shot, h - 1) && !row_done(&shot, h - 1)),
+        }
+        x.key(window, "Escape");
+        let exit = run.wait_exit();
+        assert_eq!(exit.code, Some(0), "{}", exit.stderr);
+    }
+
+    let headless = common::artifact_dir().join(format!("window-order-{order}.png"));
+    let expected = headless_png(&["2", "--size", "300x200"], &headless);
+    let mut run = Running::start(&x, &["2", "--size", "300x200", "--order", order], None);
+    let summary = run.wait_for_line("rendered");
+    assert!(summary.starts_with("rendered 300x200 at 2x2"), "{summary}");
+    let window = run.window(&x);
+    wait_screenshot(&conn, window, "the headless image", |s| *s == expected);
+    x.key(window, "Escape");
+    let exit = run.wait_exit();
+    assert_eq!(exit.code, Some(0), "{}", exit.stderr);
+}
+
+#[test]
+#[cfg_attr(no_xvfb, ignore = "needs Xvfb and xdotool (see build.rs)")]
+fn order_rows_streams_top_to_bottom() {
+    streams_in_order("rows");
+}
+
+#[test]
+#[cfg_attr(no_xvfb, ignore = "needs Xvfb and xdotool (see build.rs)")]
+fn order_columns_streams_left_to_right_with_the_same_pixels() {
+    streams_in_order("columns");
+}

@@ -27,16 +27,16 @@
 //! shadow rays whose answer is known.
 //!
 //! Every sample is a pure function of its position, so the image is the same for any thread
-//! count; rows are rendered in bands of [`BAND`] so that the corner rows are shared, and handed
-//! on row by row, top to bottom.
+//! count; lines (rows, or columns for [`Order::Columns`]) are rendered in bands of [`BAND`] so
+//! that the corner lines are shared, and handed on line by line.
 
 use super::{Eye, FirstHit, Primaries, PrimarySample, ShadowBits, ShadowHint};
 use crate::accel::Plan;
-use crate::image::to_bytes;
+use crate::image::{to_bytes, Line, Order};
 use crate::math::{Color, Ray, Real, Vec3};
 use std::sync::atomic::{AtomicBool, Ordering};
 
-/// Rows rendered together, sharing their corner rows.
+/// Lines rendered together, sharing their corner lines.
 pub const BAND: u32 = 4;
 
 /// Settings of the adaptive mode; the finest grid a pixel may reach is the render's N×N.
@@ -110,19 +110,21 @@ pub(crate) struct Buffers {
     corners: Vec<Sample>,
     /// The (N+1)² lattice of the pixel being refined; `None` where not sampled yet.
     lattice: Vec<Option<Sample>>,
+    /// The line being rendered, RGB.
     row: Vec<u8>,
-    /// Primary samples per pixel of the row (see [`render_band`]).
+    /// Primary samples per pixel of the line (see [`Refinement::render_band`]).
     spent: Vec<u32>,
 }
 
 impl Buffers {
-    pub(crate) fn new(width: u32, finest: u32) -> Self {
+    /// Buffers for lines of `along` pixels refined down to `finest`.
+    pub(crate) fn new(along: u32, finest: u32) -> Self {
         let side = finest as usize + 1;
         Self {
-            corners: vec![Sample::default(); (BAND as usize + 1) * (width as usize + 1)],
+            corners: vec![Sample::default(); (BAND as usize + 1) * (along as usize + 1)],
             lattice: vec![None; side * side],
-            row: vec![0; width as usize * 3],
-            spent: vec![0; width as usize],
+            row: vec![0; along as usize * 3],
+            spent: vec![0; along as usize],
         }
     }
 }
@@ -146,30 +148,36 @@ pub(crate) struct Refinement<'a> {
 }
 
 impl Refinement<'_> {
-    /// Renders the band of rows from `y0` (at most [`BAND`], fewer at the bottom), calling
-    /// `on_row(y, bytes, samples)` for each in order, where `samples[x]` counts the primary
-    /// samples pixel x took: one for its share of the corners that neighbours share, plus every
-    /// sample its refinement traced. Returns `false` if `cancel` was raised.
+    /// Renders the band of lines (rows or columns, as `order` says) from `line0` (at most
+    /// [`BAND`], fewer at the bottom or right edge), calling `on_line(line, bytes, samples)` for
+    /// each in order, where `samples[i]` counts the primary samples pixel i of the line took:
+    /// one for its share of the corners that neighbours share, plus every sample its refinement
+    /// traced. Returns `false` if `cancel` was raised. A pixel's value depends on its own
+    /// corners and refinement only, so it is the same in either order.
     pub(crate) fn render_band(
         &self,
         primaries: &mut Primaries<'_, Plan>,
-        y0: u32,
+        (order, line0): (Order, u32),
         buffers: &mut Buffers,
         cancel: &AtomicBool,
-        on_row: &(impl Fn(u32, &[u8], &[u32]) + Sync),
+        on_line: &(impl Fn(Line, &[u8], &[u32]) + Sync),
     ) -> bool {
-        let (width, height) = self.size;
-        let rows = BAND.min(height - y0);
-        let stride = width as usize + 1;
-        // The corner lattice of the band: rows y0..=y0+rows, columns 0..=width.
-        for r in 0..=rows {
+        let (count, along) = order.lines(self.size);
+        let lines = BAND.min(count - line0);
+        let stride = along as usize + 1;
+        // Lattice point p of lattice line l: (x, y) = (p, l) for rows, (l, p) for columns.
+        let point = |l: u32, p: u32| match order {
+            Order::Rows => (p as Real, l as Real),
+            Order::Columns => (l as Real, p as Real),
+        };
+        // The corner lattice of the band: lines line0..=line0+lines, points 0..=along.
+        for r in 0..=lines {
             if cancel.load(Ordering::Relaxed) {
                 return false;
             }
-            let y = (y0 + r) as Real;
-            let row = &mut buffers.corners[r as usize * stride..(r as usize + 1) * stride];
-            let mut out = row.iter_mut();
-            let corners = (0..=width).map(|x| (x as Real, y));
+            let lattice_line = &mut buffers.corners[r as usize * stride..(r as usize + 1) * stride];
+            let mut out = lattice_line.iter_mut();
+            let corners = (0..=along).map(|p| point(line0 + r, p));
             for_each_tile_run(self.eye, corners, |rays, candidates| {
                 primaries.judged(rays, candidates, None, |sample| {
                     if let Some(s) = out.next() {
@@ -180,16 +188,21 @@ impl Refinement<'_> {
         }
         let n = self.finest.max(1);
         let side = n as usize + 1;
-        for r in 0..rows {
-            let y = y0 + r;
-            for x in 0..width {
+        for r in 0..lines {
+            let line = order.line(line0 + r);
+            for p in 0..along {
                 if cancel.load(Ordering::Relaxed) {
                     return false;
                 }
-                let at = |dr: u32, dx: u32| {
-                    buffers.corners[(r + dr) as usize * stride + (x + dx) as usize]
+                let at = |dr: u32, dp: u32| {
+                    buffers.corners[(r + dr) as usize * stride + (p + dp) as usize]
                 };
-                let corners = [at(0, 0), at(0, 1), at(1, 0), at(1, 1)];
+                // Top-left, top-right, bottom-left, bottom-right, in either order.
+                let corners = match order {
+                    Order::Rows => [at(0, 0), at(0, 1), at(1, 0), at(1, 1)],
+                    Order::Columns => [at(0, 0), at(1, 0), at(0, 1), at(1, 1)],
+                };
+                let (x, y) = line.pixel(p);
                 let pixel = Square {
                     x: x as Real,
                     y: y as Real,
@@ -228,11 +241,11 @@ impl Refinement<'_> {
                         }
                     })
                 };
-                buffers.spent[x as usize] = 1 + (primaries.counts().primary - before) as u32;
-                let px = &mut buffers.row[x as usize * 3..x as usize * 3 + 3];
+                buffers.spent[p as usize] = 1 + (primaries.counts().primary - before) as u32;
+                let px = &mut buffers.row[p as usize * 3..p as usize * 3 + 3];
                 px.copy_from_slice(&to_bytes(value));
             }
-            on_row(y, &buffers.row, &buffers.spent);
+            on_line(line, &buffers.row, &buffers.spent);
         }
         true
     }

@@ -3,7 +3,7 @@
 //! highlight cannot bleed into its neighbours.
 
 use super::{Eye, Primaries, PIXEL_BATCH};
-use crate::image::to_bytes;
+use crate::image::{to_bytes, Line};
 use crate::math::{Color, Real};
 use crate::visibility::Visibility;
 use std::sync::atomic::{AtomicBool, Ordering};
@@ -16,52 +16,55 @@ pub struct Uniform {
 }
 
 impl Uniform {
-    /// Renders row `y` of the image `eye` sees into `row` (`width * 3` bytes). Returns
-    /// `false`, leaving the row partly written, if `cancel` was raised: it is checked per run of
-    /// pixels batched together (at most [`PIXEL_BATCH`] samples), so that even a 16×16 row of a
-    /// large image stops within a few milliseconds.
-    pub fn render_row<V: Visibility + ?Sized>(
+    /// Renders `line` of the image `eye` sees into `out` (3 bytes a pixel: the width for a row,
+    /// the height for a column). Returns `false`, leaving the line partly written, if `cancel`
+    /// was raised: it is checked per run of pixels batched together (at most [`PIXEL_BATCH`]
+    /// samples), so that even a 16×16 line of a large image stops within a few milliseconds.
+    /// Each pixel is the same whichever line it is rendered in.
+    pub fn render_line<V: Visibility + ?Sized>(
         &self,
         eye: &Eye,
-        y: u32,
-        row: &mut [u8],
+        line: Line,
+        out: &mut [u8],
         primaries: &mut Primaries<'_, V>,
         cancel: &AtomicBool,
     ) -> bool {
         let n = self.n as usize;
         let per_batch = (PIXEL_BATCH / (n * n)).max(1);
-        let width = (row.len() / 3) as u32;
+        let len = (out.len() / 3) as u32;
         let tiles = eye.tiles();
-        let mut x = 0;
-        while x < width {
+        let candidates_at = |i: u32| {
+            let (x, y) = line.pixel(i);
+            tiles.pixel_candidates(x, y)
+        };
+        let mut i = 0;
+        while i < len {
             if cancel.load(Ordering::Relaxed) {
                 return false;
             }
-            // The run of pixels from x on whose tiles list the same objects.
-            let candidates = tiles.pixel_candidates(x, y);
-            let mut end = x + 1;
-            while end < width
-                && ((end - x) as usize) < per_batch
-                && tiles.pixel_candidates(end, y) == candidates
+            // The run of pixels from i on whose tiles list the same objects.
+            let candidates = candidates_at(i);
+            let mut end = i + 1;
+            while end < len && ((end - i) as usize) < per_batch && candidates_at(end) == candidates
             {
                 end += 1;
             }
-            let out = &mut row[3 * x as usize..3 * end as usize];
-            self.pixels(eye, x, y, candidates, primaries, out);
-            x = end;
+            let run = &mut out[3 * i as usize..3 * end as usize];
+            self.pixels(eye, line, i, candidates, primaries, run);
+            i = end;
         }
         true
     }
 
-    /// The pixels from (`x`, `y`) on that `out` (3 bytes a pixel) has room for, all of which
-    /// lie in tiles with the same `candidates`. Their samples go to the tracer as one batch, so
-    /// that the hit search and the Julia orbits of several pixels run side by side; each
-    /// pixel's samples are still summed in row order, the order of the sum.
+    /// The pixels of `line` from its pixel `first` on that `out` (3 bytes a pixel) has room
+    /// for, all of which lie in tiles with the same `candidates`. Their samples go to the tracer
+    /// as one batch, so that the hit search and the Julia orbits of several pixels run side by
+    /// side; each pixel's samples are still summed in row order, the order of the sum.
     fn pixels<V: Visibility + ?Sized>(
         &self,
         eye: &Eye,
-        x: u32,
-        y: u32,
+        line: Line,
+        first: u32,
         candidates: &[u32],
         primaries: &mut Primaries<'_, V>,
         out: &mut [u8],
@@ -72,9 +75,10 @@ impl Uniform {
         let count = out.len() / 3;
         // One flat range rather than nested iterators, which do not inline as well.
         let rays = (0..count as u32 * n * n).map(|k| {
-            let (dx, k) = (k / (n * n), k % (n * n));
+            let (dp, k) = (k / (n * n), k % (n * n));
             let (i, j) = (k % n, k / n);
-            let sx = (x + dx) as Real + (i as Real + 0.5) * step;
+            let (x, y) = line.pixel(first + dp);
+            let sx = x as Real + (i as Real + 0.5) * step;
             let sy = y as Real + (j as Real + 0.5) * step;
             eye.ray(sx, sy)
         });

@@ -14,6 +14,7 @@ use super::preview::Preview;
 use super::schedule::{Schedule, Task, TaskKind};
 use super::snapshot;
 use super::title;
+use crate::image::Order;
 use crate::math::Real;
 use crate::render::{RenderError, RenderSettings, RenderStats};
 use crate::scene::Scene;
@@ -77,6 +78,7 @@ impl<F: FnMut(&RenderStats)> App<F> {
         scene: Arc<Scene>,
         settings: RenderSettings,
         adaptive: Option<Real>,
+        order: Order,
         proxy: EventLoopProxy<Event>,
         on_finished: F,
     ) -> Self {
@@ -90,7 +92,7 @@ impl<F: FnMut(&RenderStats)> App<F> {
             schedule: Schedule::new(settings),
             adaptive,
             cancel: None,
-            screen: Screen::new(settings.width, settings.height),
+            screen: Screen::new(settings.width, settings.height, order),
             partial_redraw: false,
             last_present: Instant::now(),
             title: String::new(),
@@ -474,7 +476,7 @@ impl<F: FnMut(&RenderStats)> ApplicationHandler<Event> for App<F> {
         if self.screen.is_streaming() {
             let next = self.last_present + FRAME_INTERVAL;
             if now >= next {
-                if self.screen.rows_waiting() {
+                if self.screen.lines_waiting() {
                     self.request_redraw();
                 }
                 wake = Some(wake.map_or(now + FRAME_INTERVAL, |w| w.min(now + FRAME_INTERVAL)));

@@ -92,17 +92,22 @@ fn direct(scene: &Scene, jobs: mpsc::Receiver<Job>, proxy: EventLoopProxy<Event>
                 progress,
                 adaptive,
             } => {
-                let progress = progress.then(|| Progress::new(settings.height));
-                let renderer = Renderer::with_camera(scene, &job.camera, settings);
+                let order = frame.order();
+                let progress = progress.then(|| {
+                    let (lines, _) = order.lines((settings.width, settings.height));
+                    Progress::new(lines, order.unit())
+                });
+                let renderer =
+                    Renderer::with_camera(scene, &job.camera, settings).map(|r| r.order(order));
                 let renderer = match adaptive {
                     Some(threshold) => renderer.map(|r| r.adaptive(threshold)),
                     None => renderer,
                 };
                 let result = renderer.and_then(|r| {
-                    r.render_streaming(&job.cancel, |y, row| {
-                        frame.store_row(y, row);
+                    r.render_streaming(&job.cancel, |line, bytes| {
+                        frame.store_line(line, bytes);
                         if let Some(progress) = &progress {
-                            progress.row_done();
+                            progress.line_done();
                         }
                     })
                 });

@@ -1,4 +1,5 @@
-//! The interactive window: watch the image appear row by row (report section 4), then move the
+//! The interactive window: watch the image appear row by row, or column by column as the
+//! report's program showed it (section 4, [`Order`]), then move the
 //! camera with the mouse and keys ([`KEY_HELP`]) and watch it refine. The only module that
 //! imports winit and softbuffer; a consumer of finished rows, like the PNG writer.
 //!
@@ -42,6 +43,7 @@ pub use controls::KEY_HELP;
 pub use error::WindowError;
 pub use present::FRAME_INTERVAL;
 
+use crate::image::Order;
 use crate::math::Real;
 use crate::render::{RenderSettings, RenderStats};
 use crate::scene::Scene;
@@ -73,13 +75,15 @@ fn display_name() -> Result<String, WindowError> {
 /// Renders `scene` into a new window, presenting rows as they finish, then lets the user move
 /// the camera, and returns when the window is closed (Esc, Q or the close button). With
 /// `adaptive`, the full-quality frames sample adaptively with that threshold
-/// ([`crate::render::Renderer::adaptive`]), N×N the finest grid.
+/// ([`crate::render::Renderer::adaptive`]), N×N the finest grid. Refinements stream in
+/// `order`: rows, or columns.
 /// `on_finished` runs on the event-loop thread right after the first complete image (the
 /// scene's camera at `settings`) has been presented, if no input interrupted it.
 pub fn show(
     scene: Arc<Scene>,
     settings: RenderSettings,
     adaptive: Option<Real>,
+    order: Order,
     on_finished: impl FnMut(&RenderStats),
 ) -> Result<Outcome, WindowError> {
     let display = display_name()?;
@@ -91,6 +95,7 @@ pub fn show(
         scene,
         settings,
         adaptive,
+        order,
         event_loop.create_proxy(),
         on_finished,
     );

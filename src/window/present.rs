@@ -1,12 +1,12 @@
-//! Rows on their way to the screen: pixels packed as softbuffer wants them, the frame the render
-//! workers store a refinement's rows in, and the image the window shows, sent to the window
-//! whole or only the rows that changed.
+//! Lines on their way to the screen: pixels packed as softbuffer wants them, the frame the render
+//! workers store a refinement's lines (rows, or columns with `--order columns`) in, and the image
+//! the window shows, sent to the window whole or only the rows that changed.
 //!
-//! Workers store refinement rows into a shared frame of atomics, so they never wait for a lock
-//! while the event loop copies rows to the screen; the event loop presents what is finished at
-//! most every [`FRAME_INTERVAL`], and once more when the last row is in.
+//! Workers store refinement lines into a shared frame of atomics, so they never wait for a lock
+//! while the event loop copies lines to the screen; the event loop presents what is finished at
+//! most every [`FRAME_INTERVAL`], and once more when the last line is in.
 
-use crate::image::Image;
+use crate::image::{Image, Line, Order};
 use softbuffer::{Rect, SoftBufferError, Surface};
 use std::num::NonZeroU32;
 use std::rc::Rc;
@@ -18,7 +18,7 @@ use winit::window::Window;
 /// How often the window shows progress while rendering (about 60 frames a second).
 pub const FRAME_INTERVAL: Duration = Duration::from_millis(16);
 
-/// Shown where no row has been rendered yet: a neutral mid grey (softbuffer's 0x00RRGGBB).
+/// Shown where no line has been rendered yet: a neutral mid grey (softbuffer's 0x00RRGGBB).
 const UNFINISHED: u32 = 0x0060_6060;
 /// Fills the window beyond the image when it is resized larger.
 const BEYOND_IMAGE: u32 = 0x0020_2020;
@@ -45,44 +45,58 @@ pub fn unpack(pixels: &[u32], width: u32, height: u32) -> Image {
 pub(super) struct Frame {
     width: u32,
     height: u32,
+    /// The lines the workers render it in.
+    order: Order,
     /// 0x00RRGGBB per pixel, rows top to bottom.
     pixels: Vec<AtomicU32>,
-    /// Whether each row is stored; Release/Acquire orders its pixel stores before the flag.
-    row_done: Vec<AtomicBool>,
-    /// Rows stored so far.
-    rows_done: AtomicU32,
+    /// Whether each line is stored; Release/Acquire orders its pixel stores before the flag.
+    line_done: Vec<AtomicBool>,
+    /// Lines stored so far.
+    lines_done: AtomicU32,
 }
 
 impl Frame {
-    fn new(width: u32, height: u32) -> Self {
+    fn new(width: u32, height: u32, order: Order) -> Self {
+        let (lines, _) = order.lines((width, height));
         Self {
             width,
             height,
+            order,
             pixels: (0..width as usize * height as usize)
                 .map(|_| AtomicU32::new(UNFINISHED))
                 .collect(),
-            row_done: (0..height).map(|_| AtomicBool::new(false)).collect(),
-            rows_done: AtomicU32::new(0),
+            line_done: (0..lines).map(|_| AtomicBool::new(false)).collect(),
+            lines_done: AtomicU32::new(0),
         }
     }
 
-    /// Stores row `y` of RGB pixels; called by the render workers.
-    pub fn store_row(&self, y: u32, rgb: &[u8]) {
-        let start = y as usize * self.width as usize;
-        for (slot, px) in self.pixels[start..].iter().zip(rgb.chunks_exact(3)) {
-            slot.store(pack(px), Ordering::Relaxed);
+    /// The order its lines are rendered in.
+    pub fn order(&self) -> Order {
+        self.order
+    }
+
+    /// The number of lines.
+    fn lines(&self) -> u32 {
+        self.line_done.len() as u32
+    }
+
+    /// Stores `line` of RGB pixels; called by the render workers.
+    pub fn store_line(&self, line: Line, rgb: &[u8]) {
+        let len = (rgb.len() / 3) as u32;
+        for (k, px) in line.indices(self.width, len).zip(rgb.chunks_exact(3)) {
+            self.pixels[k].store(pack(px), Ordering::Relaxed);
         }
-        self.row_done[y as usize].store(true, Ordering::Release);
-        self.rows_done.fetch_add(1, Ordering::Release);
+        self.line_done[line.index() as usize].store(true, Ordering::Release);
+        self.lines_done.fetch_add(1, Ordering::Release);
     }
 }
 
-/// The refinement whose rows are being copied to the screen.
+/// The refinement whose lines are being copied to the screen.
 struct Stream {
     /// The task rendering it.
     id: u64,
     frame: Arc<Frame>,
-    /// Rows already copied into the screen.
+    /// Lines already copied into the screen.
     copied: Vec<bool>,
     copied_count: u32,
 }
@@ -92,6 +106,8 @@ struct Stream {
 pub(super) struct Screen {
     width: u32,
     height: u32,
+    /// The order refinements stream in.
+    order: Order,
     /// 0x00RRGGBB, image size.
     pixels: Vec<u32>,
     /// Rows of `pixels` changed since the last present.
@@ -100,11 +116,12 @@ pub(super) struct Screen {
 }
 
 impl Screen {
-    /// A `width`×`height` image with nothing rendered yet.
-    pub fn new(width: u32, height: u32) -> Self {
+    /// A `width`×`height` image with nothing rendered yet, whose refinements stream in `order`.
+    pub fn new(width: u32, height: u32, order: Order) -> Self {
         Self {
             width,
             height,
+            order,
             pixels: vec![UNFINISHED; width as usize * height as usize],
             dirty: vec![true; height as usize],
             stream: None,
@@ -118,19 +135,19 @@ impl Screen {
         self.stream = None;
     }
 
-    /// Streams the rows of refinement `id` from now on; returns the frame its workers fill.
+    /// Streams the lines of refinement `id` from now on; returns the frame its workers fill.
     pub fn stream(&mut self, id: u64) -> Arc<Frame> {
-        let frame = Arc::new(Frame::new(self.width, self.height));
+        let frame = Arc::new(Frame::new(self.width, self.height, self.order));
         self.stream = Some(Stream {
             id,
             frame: frame.clone(),
-            copied: vec![false; self.height as usize],
+            copied: vec![false; frame.lines() as usize],
             copied_count: 0,
         });
         frame
     }
 
-    /// Copies no more rows of task `id`, if its rows are streaming.
+    /// Copies no more lines of task `id`, if its lines are streaming.
     pub fn end_stream(&mut self, id: u64) {
         if self.stream.as_ref().is_some_and(|s| s.id == id) {
             self.stream = None;
@@ -142,42 +159,49 @@ impl Screen {
         self.stream.is_some()
     }
 
-    /// Whether the streaming refinement has rows done that are not copied yet.
-    pub fn rows_waiting(&self) -> bool {
+    /// Whether the streaming refinement has lines done that are not copied yet.
+    pub fn lines_waiting(&self) -> bool {
         self.stream
             .as_ref()
-            .is_some_and(|s| s.frame.rows_done.load(Ordering::Acquire) != s.copied_count)
+            .is_some_and(|s| s.frame.lines_done.load(Ordering::Acquire) != s.copied_count)
     }
 
-    /// The share of the streaming refinement's rows copied, in percent (0 without one).
+    /// The share of the streaming refinement's lines copied, in percent (0 without one).
     pub fn percent(&self) -> u64 {
         match &self.stream {
-            Some(s) => s.copied_count as u64 * 100 / s.frame.height.max(1) as u64,
+            Some(s) => s.copied_count as u64 * 100 / s.frame.lines().max(1) as u64,
             None => 0,
         }
     }
 
-    /// Copies the stream's newly finished rows into the image, if `shows_rows_of` its task.
-    pub fn absorb(&mut self, shows_rows_of: impl FnOnce(u64) -> bool) {
+    /// Copies the stream's newly finished lines into the image, if `shows_lines_of` its task.
+    pub fn absorb(&mut self, shows_lines_of: impl FnOnce(u64) -> bool) {
         let Some(stream) = &mut self.stream else {
             return;
         };
-        if !shows_rows_of(stream.id) {
+        if !shows_lines_of(stream.id) {
             return;
         }
         let frame = &*stream.frame;
-        let w = frame.width as usize;
-        for y in 0..frame.height as usize {
-            // Flag before pixels: a row that is marked done has all its pixels stored.
-            if stream.copied[y] || !frame.row_done[y].load(Ordering::Acquire) {
+        let (w, along) = (
+            frame.width,
+            frame.order.lines((frame.width, frame.height)).1,
+        );
+        for i in 0..frame.lines() {
+            // Flag before pixels: a line that is marked done has all its pixels stored.
+            if stream.copied[i as usize] || !frame.line_done[i as usize].load(Ordering::Acquire) {
                 continue;
             }
-            stream.copied[y] = true;
+            stream.copied[i as usize] = true;
             stream.copied_count += 1;
-            self.dirty[y] = true;
-            let row = &frame.pixels[y * w..(y + 1) * w];
-            for (out, px) in self.pixels[y * w..(y + 1) * w].iter_mut().zip(row) {
-                *out = px.load(Ordering::Relaxed);
+            let line = frame.order.line(i);
+            match line {
+                Line::Row(y) => self.dirty[y as usize] = true,
+                // A column touches every row.
+                Line::Column(_) => self.dirty.fill(true),
+            }
+            for k in line.indices(w, along) {
+                self.pixels[k] = frame.pixels[k].load(Ordering::Relaxed);
             }
         }
     }

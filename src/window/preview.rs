@@ -103,7 +103,9 @@ pub fn render_preview(
         .map(|_| AtomicU32::new(0))
         .collect();
     let (w, s) = (width as usize, scale as usize);
-    let mut stats = renderer.render_streaming(cancel, |j, rgb| {
+    // Rows: the renderer's default order, whatever the window's.
+    let mut stats = renderer.render_streaming(cancel, |line, rgb| {
+        let j = line.index();
         // One expanded row, then copied to every image row this preview row covers.
         let row: Vec<u32> = rgb
             .chunks_exact(3)
