@@ -433,3 +433,56 @@ fn columns_give_the_same_pixels_as_rows() {
     lines.sort_by_key(|l| l.index());
     assert_eq!(lines, (0..30).map(Line::Column).collect::<Vec<_>>());
 }
+
+/// The report's figures in `assets/report/` (`cargo run --release --example report-figures`)
+/// are what the built-in scene renders now, within the golden image's tolerance: Figure 1 at
+/// 1000×1000, 2×2; Figure 2 its band of rows; Figure 3 the 200×200 panels at 1×1, 2×2, 8×8.
+#[test]
+fn the_report_figures_are_the_built_in_scene_as_rendered_now() {
+    let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("assets/report");
+    let close = |name: &str, actual: &whitted::image::Image, expected: &whitted::image::Image| {
+        let e =
+            whitted::metrics::compare(actual, expected).unwrap_or_else(|e| panic!("{name}: {e}"));
+        assert!(
+            e.psnr_db >= 50.0 && (e.max_err * 255.0).round() <= 8.0,
+            "{name} differs from a fresh render: {e:?}; rerun the report-figures example"
+        );
+    };
+    let scene = default_scene();
+    let figure_1 = common::read_png(&dir.join("figure1.png"));
+    close(
+        "figure1.png",
+        &render_image(&scene, settings(1000, 1000, 2, 0)).unwrap(),
+        &figure_1,
+    );
+    let figure_2 = common::read_png(&dir.join("figure2.png"));
+    assert_eq!((figure_2.width, figure_2.height), (1000, 300));
+    let stride = 1000 * 3;
+    assert!(
+        figure_2.pixels == figure_1.pixels[580 * stride..880 * stride],
+        "figure2.png is rows 580 to 880 of figure1.png"
+    );
+    let closeup = common::read_png(&dir.join("figure2-closeup.png"));
+    assert_eq!((closeup.width, closeup.height), (1000, 500));
+
+    let figure_3 = common::read_png(&dir.join("figure3.png"));
+    assert_eq!((figure_3.width, figure_3.height), (3 * 200 + 2 * 4, 200));
+    for (i, n) in [1, 2, 8].into_iter().enumerate() {
+        let x0 = i * (200 + 4);
+        let panel = whitted::image::Image {
+            width: 200,
+            height: 200,
+            pixels: (0..200)
+                .flat_map(|y| {
+                    let start = (y * figure_3.width as usize + x0) * 3;
+                    figure_3.pixels[start..start + 600].to_vec()
+                })
+                .collect(),
+        };
+        close(
+            &format!("figure3.png panel {n}x{n}"),
+            &render_image(&scene, settings(200, 200, n, 0)).unwrap(),
+            &panel,
+        );
+    }
+}
