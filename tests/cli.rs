@@ -101,8 +101,9 @@ fn missing_n_is_2x2_without_a_word_and_valid_n_does_not_warn() {
 fn unwritable_output_fails_cleanly_and_writes_nothing() {
     let dir = scratch("unwritable");
     let missing_dir = dir.join("no-such-dir").join("out.png");
-    // A directory given as the file: `an_os_error_is_said_once`.
-    for target in [missing_dir.as_path()] {
+    let a_directory = dir.join("taken.png");
+    std::fs::create_dir(&a_directory).unwrap();
+    for target in [missing_dir.as_path(), a_directory.as_path()] {
         let o = whitted(&["1", "--size", "16x16", "--output", target.to_str().unwrap()]);
         let stderr = text(&o.stderr);
         assert_eq!(o.status.code(), Some(1), "{stderr}");
@@ -112,8 +113,9 @@ fn unwritable_output_fails_cleanly_and_writes_nothing() {
         assert!(error_lines[0].contains("cannot write"), "{stderr}");
         assert!(text(&o.stdout).is_empty(), "no summary for a failed run");
     }
-    // Nothing half-written: the scratch directory is still empty.
-    assert_eq!(std::fs::read_dir(&dir).unwrap().count(), 0);
+    // Nothing half-written: the scratch directory holds only the directory, still empty.
+    assert_eq!(names(&dir), ["taken.png"]);
+    assert_eq!(std::fs::read_dir(&a_directory).unwrap().count(), 0);
 }
 
 #[test]
