@@ -3,9 +3,7 @@
 
 mod file;
 
-pub use file::{
-    load_file, parse, parse_placed, Placement, SceneError, MAX_DEPTH_LIMIT, MAX_JULIA_ITERATIONS,
-};
+pub use file::{load_file, parse, SceneError, MAX_DEPTH_LIMIT, MAX_JULIA_ITERATIONS};
 
 /// The default scene's file, built into the binary.
 pub const DEFAULT_SCENE_RON: &str = include_str!("../assets/scenes/default.ron");

@@ -10,9 +10,9 @@ use std::cell::Cell;
 use whitted::accel::Plan;
 use whitted::light::Light;
 use whitted::material::Material;
-use whitted::math::{spawn_ray, Color, Ray, Real, Vec3};
+use whitted::math::{spawn_ray, Color, Ray, Real, Similarity, Vec3};
 use whitted::render::{render_image, RenderSettings};
-use whitted::scene::{default_scene, parse_placed, Object, Placement, Scene, DEFAULT_SCENE_RON};
+use whitted::scene::{default_scene, Object, Scene};
 use whitted::shape::{Cone, Cuboid, JuliaPlane, Plane, Shape, Sphere};
 use whitted::trace::Tracer;
 
@@ -640,31 +640,14 @@ fn total_internal_reflection_never_adds_energy() {
 #[test]
 fn default_scene_is_invariant_under_translation_and_scale() {
     let reference = render_image(&off_the_knife_edge(default_scene(), 1.0), settings(200)).unwrap();
-    for (label, placement) in [
-        (
-            "translated by (1e5, 0, 1e5)",
-            Placement {
-                scale: 1.0,
-                offset: Vec3::new(1e5, 0.0, 1e5),
-            },
-        ),
-        (
-            "scaled by 1e-3",
-            Placement {
-                scale: 1e-3,
-                offset: Vec3::ZERO,
-            },
-        ),
-        (
-            "scaled by 1e3",
-            Placement {
-                scale: 1e3,
-                offset: Vec3::ZERO,
-            },
-        ),
+    for (label, scale, offset) in [
+        ("translated by (1e5, 0, 1e5)", 1.0, Vec3::new(1e5, 0.0, 1e5)),
+        ("scaled by 1e-3", 1e-3, Vec3::ZERO),
+        ("scaled by 1e3", 1e3, Vec3::ZERO),
     ] {
-        let scene = parse_placed(DEFAULT_SCENE_RON, "default.ron", placement).unwrap();
-        let scene = off_the_knife_edge(scene, placement.scale);
+        let by = Similarity::translation(offset).after(&Similarity::scaling(scale));
+        let scene = default_scene().transformed(&by);
+        let scene = off_the_knife_edge(scene, scale);
         let image = render_image(&scene, settings(200)).unwrap();
         let e = whitted::metrics::compare(&image, &reference).unwrap();
         // Shadow acne shows as isolated dark speckles on lit surfaces: pixels far darker than

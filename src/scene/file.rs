@@ -247,40 +247,9 @@ pub fn load_file(path: &Path) -> Result<Scene, SceneError> {
     parse(&text, &file)
 }
 
-/// A change of place and size applied to a whole scene as it loads: every point p becomes
-/// `scale · p + offset`, every length is multiplied by `scale`; directions and angles stay.
-/// The accuracy suite renders the same scene far from the origin and at other scales with it.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct Placement {
-    /// Uniform scale factor, positive.
-    pub scale: Real,
-    /// Translation applied after scaling.
-    pub offset: Vec3,
-}
-
-impl Placement {
-    /// Leaves the scene as written.
-    pub const IDENTITY: Self = Self {
-        scale: 1.0,
-        offset: Vec3::ZERO,
-    };
-
-    fn point(&self, p: Vec3) -> Vec3 {
-        self.scale * p + self.offset
-    }
-
-    fn length(&self, l: Real) -> Real {
-        self.scale * l
-    }
-}
-
-/// Parses and validates scene text; `file` names it in errors.
+/// Parses and validates scene text; `file` names it in errors. (A scene moved or scaled as a
+/// whole is [`Scene::transformed`].)
 pub fn parse(text: &str, file: &str) -> Result<Scene, SceneError> {
-    parse_placed(text, file, Placement::IDENTITY)
-}
-
-/// [`parse`], with the whole scene moved and scaled by `placement`.
-pub fn parse_placed(text: &str, file: &str, placement: Placement) -> Result<Scene, SceneError> {
     let parse_error = |e: ron::error::SpannedError, path: String| SceneError::Parse {
         file: file.to_owned(),
         line: e.span.start.line,
@@ -298,7 +267,7 @@ pub fn parse_placed(text: &str, file: &str, placement: Placement) -> Result<Scen
     })?;
     de.end()
         .map_err(|e| parse_error(de.span_error(e), String::new()))?;
-    build(scene_file, &placement).map_err(|Invalid { path, message }| SceneError::Invalid {
+    build(scene_file).map_err(|Invalid { path, message }| SceneError::Invalid {
         file: file.to_owned(),
         path: one_line(&path),
         message: one_line(&message),
@@ -432,8 +401,8 @@ fn color(path: &str, c: Color) -> Checked<Color> {
     Ok(c)
 }
 
-fn build(f: SceneFile, place: &Placement) -> Checked<Scene> {
-    let camera = check_camera(f.camera, place)?;
+fn build(f: SceneFile) -> Checked<Scene> {
+    let camera = check_camera(f.camera)?;
     let background = color("background", f.background)?;
     let ambient = color("ambient", f.ambient)?;
     if f.max_depth > MAX_DEPTH_LIMIT {
@@ -442,12 +411,12 @@ fn build(f: SceneFile, place: &Placement) -> Checked<Scene> {
             format!("must be at most {MAX_DEPTH_LIMIT}, got {}", f.max_depth),
         ));
     }
-    let fog = f.fog.map(|fog| check_fog(fog, place)).transpose()?;
+    let fog = f.fog.map(check_fog).transpose()?;
     let lights = f
         .lights
         .into_iter()
         .enumerate()
-        .map(|(i, l)| check_light(&format!("lights[{i}]"), l, place))
+        .map(|(i, l)| check_light(&format!("lights[{i}]"), l))
         .collect::<Checked<Vec<_>>>()?;
     let materials = f
         .materials
@@ -476,7 +445,7 @@ fn build(f: SceneFile, place: &Placement) -> Checked<Scene> {
                 MaterialRef::Inline(m) => check_material(&format!("{path}.material"), *m)?,
             };
             Ok(Object::boxed(
-                check_shape(&format!("{path}.shape"), o.shape, place)?,
+                check_shape(&format!("{path}.shape"), o.shape)?,
                 material,
             ))
         })
@@ -500,7 +469,7 @@ fn list(names: &[&str]) -> String {
     }
 }
 
-fn check_camera(c: Camera, place: &Placement) -> Checked<Camera> {
+fn check_camera(c: Camera) -> Checked<Camera> {
     finite_vec("camera.eye", c.eye)?;
     finite_vec("camera.look_at", c.look_at)?;
     let view = direction("camera.look_at", c.look_at - c.eye)
@@ -519,26 +488,21 @@ fn check_camera(c: Camera, place: &Placement) -> Checked<Camera> {
             format!("must be between 0 and 180 degrees, got {}", c.fov_y_deg),
         ));
     }
-    Ok(Camera {
-        eye: place.point(c.eye),
-        look_at: place.point(c.look_at),
-        up,
-        ..c
-    })
+    Ok(Camera { up, ..c })
 }
 
-fn check_fog(fog: Fog, place: &Placement) -> Checked<Fog> {
+fn check_fog(fog: Fog) -> Checked<Fog> {
     Ok(Fog {
         color: color("fog.color", fog.color)?,
-        end: place.length(positive("fog.end", fog.end)?),
+        end: positive("fog.end", fog.end)?,
         vignette: non_negative("fog.vignette", fog.vignette)?,
     })
 }
 
-fn check_light(path: &str, light: LightDef, place: &Placement) -> Checked<Light> {
+fn check_light(path: &str, light: LightDef) -> Checked<Light> {
     Ok(match light {
         LightDef::Point { position, color: c } => Light::point(
-            place.point(finite_vec(&format!("{path}.Point.position"), position)?),
+            finite_vec(&format!("{path}.Point.position"), position)?,
             color(&format!("{path}.Point.color"), c)?,
         ),
         LightDef::Spot {
@@ -557,7 +521,7 @@ fn check_light(path: &str, light: LightDef, place: &Placement) -> Checked<Light>
                 ));
             }
             Light::spot(
-                place.point(finite_vec(&format!("{path}.position"), position)?),
+                finite_vec(&format!("{path}.position"), position)?,
                 direction(&format!("{path}.direction"), d)?,
                 cutoff_deg,
                 color(&format!("{path}.color"), c)?,
@@ -581,7 +545,7 @@ fn check_material(path: &str, m: Material) -> Checked<Material> {
     })
 }
 
-fn check_shape(path: &str, shape: ShapeDef, place: &Placement) -> Checked<Box<dyn Shape>> {
+fn check_shape(path: &str, shape: ShapeDef) -> Checked<Box<dyn Shape>> {
     // Paths name the variant, as the parser's do: objects[2].shape.Sphere.radius.
     let kind = match &shape {
         ShapeDef::Sphere { .. } => "Sphere",
@@ -593,14 +557,14 @@ fn check_shape(path: &str, shape: ShapeDef, place: &Placement) -> Checked<Box<dy
     let field = |name: &str| format!("{path}.{kind}.{name}");
     Ok(match shape {
         ShapeDef::Sphere { center, radius } => Box::new(Sphere::new(
-            place.point(finite_vec(&field("center"), center)?),
-            place.length(positive(&field("radius"), radius)?),
+            finite_vec(&field("center"), center)?,
+            positive(&field("radius"), radius)?,
         )),
         ShapeDef::Plane { corners, checker } => {
-            let mut plane = check_quad(&field("corners"), corners, place)?;
+            let mut plane = check_quad(&field("corners"), corners)?;
             if let Some(checker) = checker {
                 plane = plane.with_checker(Checker {
-                    size: place.length(positive(&field("checker.size"), checker.size)?),
+                    size: positive(&field("checker.size"), checker.size)?,
                     colors: [
                         color(&field("checker.colors[0]"), checker.colors[0])?,
                         color(&field("checker.colors[1]"), checker.colors[1])?,
@@ -614,9 +578,9 @@ fn check_shape(path: &str, shape: ShapeDef, place: &Placement) -> Checked<Box<dy
             radius,
             height,
         } => Box::new(Cone::new(
-            place.point(finite_vec(&field("base"), base)?),
-            place.length(positive(&field("radius"), radius)?),
-            place.length(positive(&field("height"), height)?),
+            finite_vec(&field("base"), base)?,
+            positive(&field("radius"), radius)?,
+            positive(&field("height"), height)?,
         )),
         ShapeDef::Box {
             min,
@@ -635,8 +599,8 @@ fn check_shape(path: &str, shape: ShapeDef, place: &Placement) -> Checked<Box<dy
                 ));
             }
             Box::new(Cuboid::new(
-                place.point(0.5 * (min + max)),
-                place.scale * 0.5 * (max - min),
+                0.5 * (min + max),
+                0.5 * (max - min),
                 rotation_y_deg.to_radians(),
             ))
         }
@@ -654,7 +618,7 @@ fn check_shape(path: &str, shape: ShapeDef, place: &Placement) -> Checked<Box<dy
                 ));
             }
             Box::new(JuliaPlane::with_parameters(
-                check_quad(&field("corners"), corners, place)?,
+                check_quad(&field("corners"), corners)?,
                 c,
                 positive(&field("r"), r)?,
                 max_iterations,
@@ -665,7 +629,7 @@ fn check_shape(path: &str, shape: ShapeDef, place: &Placement) -> Checked<Box<dy
 
 /// Corners must be finite, coplanar (within 1e-6 of the quad's size), span a non-zero area and
 /// run around a convex outline, which is what the quad's inside test assumes.
-fn check_quad(path: &str, corners: [Vec3; 4], place: &Placement) -> Checked<Plane> {
+fn check_quad(path: &str, corners: [Vec3; 4]) -> Checked<Plane> {
     for (i, c) in corners.iter().enumerate() {
         finite_vec(&format!("{path}[{i}]"), *c)?;
     }
@@ -702,6 +666,5 @@ fn check_quad(path: &str, corners: [Vec3; 4], place: &Placement) -> Checked<Plan
             "the corners must outline a convex quad, in order",
         ));
     }
-    let [a, b, c, d] = corners.map(|p| place.point(p));
     Ok(Plane::new(a, b, c, d))
 }
