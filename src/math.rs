@@ -72,52 +72,56 @@ impl Ray {
     }
 }
 
-/// Relative size of the offset that lifts a spawned ray off its surface: about 4.5·10⁶ ulps of
-/// an `f64` coordinate, far above the rounding error of any hit point the shapes compute, and
-/// far below any feature of a scene (10⁻⁹ of the surface's size).
+/// Relative size of the offset that lifts a spawned ray off its surface: about 4,500 ulps of
+/// the largest number a hit point comes from, above the rounding error of any hit point the
+/// shapes compute (at most 171 ulps of that scale for the cone, 2.3 for the sphere:
+/// tests/stress.rs), and far below any feature of a scene.
 #[cfg(not(feature = "f32"))]
-const SPAWN_OFFSET: Real = 1e-9;
+const SPAWN_OFFSET: Real = 1e-12;
 /// In `f32` the same role needs about 800 ulps.
 #[cfg(feature = "f32")]
 const SPAWN_OFFSET: Real = 1e-4;
 
-/// The offset for a ray leaving `p` on a surface whose bounds are `size` across (0 for a point
-/// on no surface, such as a light).
+/// The offset for a ray leaving `p`, a point computed from numbers up to `reach` in size
+/// beyond its own coordinates (for a hit: the size of its object and the length of the ray
+/// that found it, [`crate::scene::Hit::reach`]; 0 for a point computed from nothing, such as a
+/// light's position).
 ///
-/// The rounding error of a hit point grows with its coordinates (pbrt-v4, §6.8.6, "Robust
-/// Spawned Ray Origins", bounds it per coordinate; we take one conservative bound) and with the
-/// numbers its shape computes with, which are as large as the shape: hence the larger of the
-/// two. Both scale with the scene, so the offset does too, with no absolute floor: a floor
+/// The rounding error of a hit point grows with the numbers it is computed from: its own
+/// coordinates, those of its shape and of the ray's origin (pbrt-v4, §6.8.6, "Robust Spawned Ray
+/// Origins", bounds it per coordinate; we take one conservative bound). The origin is within
+/// `t` of the point and the shape within its size, so the larger of |p| and `reach` bounds them
+/// all. Each scales with the scene, so the offset does too, with no absolute floor: a floor
 /// (once 10⁻⁹ units) is the whole offset of a scene smaller than a unit, and stops it being
-/// scale-invariant. The shape's size keeps the offset up where `p` nears the origin while the
-/// numbers that produced it did not (a floor through the origin seen from afar).
+/// scale-invariant; and with a small multiple of the rounding error rather than a large one, a
+/// small scene far from the origin keeps its contacts and edges.
 #[inline]
-pub fn spawn_offset(p: Vec3, size: Real) -> Real {
+pub fn spawn_offset(p: Vec3, reach: Real) -> Real {
     // A plain comparison rather than `max_element`, whose NaN-ignoring max costs a compare and
     // a blend per pair on the shadow path's chain; for a point with a NaN coordinate the
     // origin is NaN either way.
     let max = |u: Real, v: Real| if u > v { u } else { v };
     let a = p.abs();
-    SPAWN_OFFSET * max(max(max(a.x, a.y), a.z), size)
+    SPAWN_OFFSET * max(max(max(a.x, a.y), a.z), reach)
 }
 
-/// The origin of a ray leaving the point `p` of a surface `size` across on the side the unit
-/// normal `n` faces: `p` moved off the surface by [`spawn_offset`], so that the ray cannot hit
-/// the same surface at t ≈ 0.
+/// The origin of a ray leaving the surface point `p` (of [`spawn_offset`]'s `reach`) on the
+/// side the unit normal `n` faces: `p` moved off the surface by [`spawn_offset`], so that the
+/// ray cannot hit the same surface at t ≈ 0.
 #[inline]
-pub fn spawn_origin(p: Vec3, size: Real, n: Vec3) -> Vec3 {
-    p + spawn_offset(p, size) * n
+pub fn spawn_origin(p: Vec3, reach: Real, n: Vec3) -> Vec3 {
+    p + spawn_offset(p, reach) * n
 }
 
-/// A ray leaving the point `p` of a surface `size` across (unit normal `n`, either
+/// A ray leaving the surface point `p` (of [`spawn_offset`]'s `reach`; unit normal `n`, either
 /// orientation) along unit `dir`, from [`spawn_origin`] on the side `dir` goes. Every secondary
 /// ray is created here or, for shadow rays that all leave on one side, from one
 /// [`spawn_origin`].
 #[inline]
-pub fn spawn_ray(p: Vec3, size: Real, n: Vec3, dir: Vec3) -> Ray {
+pub fn spawn_ray(p: Vec3, reach: Real, n: Vec3, dir: Vec3) -> Ray {
     let side = if dir.dot(n) >= 0.0 { n } else { -n };
     Ray {
-        origin: spawn_origin(p, size, side),
+        origin: spawn_origin(p, reach, side),
         dir,
     }
 }

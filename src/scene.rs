@@ -203,16 +203,28 @@ pub struct Hit<'a> {
 }
 
 impl Hit<'_> {
+    /// The size of the numbers the hit point was computed from beyond its own coordinates:
+    /// its object's size and the length of the ray that found it, which its rounding error
+    /// grows with ([`crate::math::spawn_offset`]).
+    #[inline]
+    pub fn reach(&self) -> Real {
+        if self.t > self.object.size {
+            self.t
+        } else {
+            self.object.size
+        }
+    }
+
     /// A ray leaving the hit point along unit `dir`, lifted off the surface to the side it goes.
     #[inline]
     pub fn spawn_ray(&self, dir: Vec3) -> Ray {
-        spawn_ray(self.point, self.object.size, self.normal, dir)
+        spawn_ray(self.point, self.reach(), self.normal, dir)
     }
 
     /// The hit point lifted off the surface to the side the unit normal `n` faces.
     #[inline]
     pub fn spawn_origin(&self, n: Vec3) -> Vec3 {
-        spawn_origin(self.point, self.object.size, n)
+        spawn_origin(self.point, self.reach(), n)
     }
 
     /// The unit normal on the side a ray along `dir` sees: the side that is lit (the inside of

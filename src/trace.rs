@@ -372,7 +372,7 @@ impl<'a, V: Visibility + ?Sized> Tracer<'a, V> {
     /// is `ior`: the refracted ray out, or, while Snell's law allows no exit, the ray reflected
     /// back inside (total internal reflection, at most [`MAX_INTERNAL_BOUNCES`] times).
     fn leave(&mut self, ray: &Ray, hit: &Hit<'a>, ior: Real, path: Path) -> Color {
-        let (p, n, size) = (hit.point, hit.normal, hit.object.size());
+        let (p, n, size) = (hit.point, hit.normal, hit.reach());
         // The outward normal faces away from the inner ray; Snell wants the facing one.
         match refract(ray.dir, -n, ior) {
             Some(dir) => {

@@ -85,7 +85,7 @@ pub fn own_face_first<'s>(
         return nearest;
     }
     let object = &scene.objects[solid];
-    let window = nearest.t + spawn_offset(nearest.point, object.size());
+    let window = nearest.t + spawn_offset(nearest.point, nearest.reach().max(object.size()));
     counts.intersection_tests += 1;
     match object.shape.intersect(ray, 0.0..window) {
         Some(t) => scene.hit(ray, t, solid),

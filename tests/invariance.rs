@@ -59,13 +59,13 @@ fn moves() -> Vec<(String, Similarity, f64)> {
         Similarity::rotation(Vec3::new(0.3, 1.0, -0.2), (37.0 as Real).to_radians()),
         45.0,
     ));
-    // Small and far from the origin: coordinates 10⁸ times the scene's lengths. The spawn
-    // offset, 10⁻⁹ of the coordinates, is then 10⁻¹ of a unit of the original scene; this bound
-    // is what that costs today (docs/accuracy.md), not a target.
+    // Small and far from the origin: coordinates 10⁸ times the scene's lengths, where the spawn
+    // offset, relative to the coordinates, is largest against the scene (docs/accuracy.md).
+    // The bound of the farthest translation.
     moves.push((
         "scaled 1e-3, translated 1e5".to_owned(),
         Similarity::translation(1e5 * slant()).after(&Similarity::scaling(1e-3)),
-        25.0,
+        40.0,
     ));
     moves
 }

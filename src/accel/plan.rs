@@ -101,13 +101,16 @@ impl Plan {
             .map(|o| o.shape.bounds().padded())
             .collect();
         // The farthest any shadow ray's origin is lifted off its surface: the spawn offset at the
-        // scene's largest coordinate on its largest object.
+        // scene's largest coordinate, on its largest object or at the end of its longest ray
+        // (from the eye, or across the scene: within 2√3 times the larger coordinate).
         let extent = boxes.iter().fold(0.0 as Real, |m, b| {
             m.max(b.min.abs().max_element())
                 .max(b.max.abs().max_element())
         });
         let size = scene.objects.iter().fold(0.0, |m, o| o.size().max(m));
-        let spawn_slack = spawn_offset(Vec3::splat(extent), size);
+        let ray_length =
+            2.0 * (3.0 as Real).sqrt() * extent.max(scene.camera.eye.abs().max_element());
+        let spawn_slack = spawn_offset(Vec3::splat(extent), size.max(ray_length));
         Self {
             reentry: scene.objects.iter().map(|o| o.shape.reentry()).collect(),
             light_buffers: scene
@@ -342,7 +345,7 @@ impl Visibility for Plan {
         if candidates.len() > LINEAR_SEARCH_MAX && self.bvh.is_some() {
             return self.transmittance_along(scene, ray, distance, counts);
         }
-        let size = receiver.object.size();
+        let size = receiver.reach();
         let receiver = Receiver {
             index: receiver.index,
             test: self.may_reenter(receiver.index, receiver.normal.dot(sample.to_light)),
