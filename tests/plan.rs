@@ -298,3 +298,61 @@ fn an_eye_inside_a_solid_or_an_open_cone_keeps_their_own_outlines() {
         vec![true, false, false, true]
     );
 }
+
+/// Rays through solids with things inside them, cutting into them or touching them: the plan,
+/// which tests a solid alone where nothing reaches into it, traces the same colours as the
+/// reference, which always searches every object.
+#[test]
+fn rays_inside_solids_see_what_the_reference_sees() {
+    use whitted::material::Material;
+    use whitted::math::Color;
+    use whitted::scene::Object;
+    use whitted::shape::Sphere;
+    use whitted::trace::Tracer;
+    let glass = Material {
+        color: Color::ONE,
+        ambient: 0.0,
+        diffuse: 0.0,
+        specular: 0.5,
+        reflectivity: 0.1,
+        refractivity: 0.9,
+        refractive_index: 1.5,
+        ..Material::default()
+    };
+    let mut around_the_ball = default_scene();
+    around_the_ball.objects.push(Object::new(
+        Sphere::new(Vec3::new(-17.0, -11.0, -95.0), 6.0),
+        glass.clone(),
+    ));
+    let mut into_the_glass = default_scene();
+    into_the_glass.objects.push(Object::new(
+        Sphere::new(Vec3::new(10.5, -8.0, -84.0), 2.5),
+        Material {
+            refractive_index: 1.0,
+            ..glass
+        },
+    ));
+    let glass_ron =
+        load_file(&Path::new(env!("CARGO_MANIFEST_DIR")).join("assets/scenes/glass.ron")).unwrap();
+    for (name, scene) in [
+        ("default", default_scene()),
+        ("glass around the ball", around_the_ball),
+        ("index 1 into the glass", into_the_glass),
+        ("glass.ron", glass_ron),
+    ] {
+        let plan = Plan::new(&scene);
+        let mut fast = Tracer::new(&scene, &plan);
+        let mut reference = Tracer::new(&scene, &Linear);
+        for ray in rays(&scene, 5_000) {
+            let (a, b) = (reference.trace(&ray), fast.trace(&ray));
+            assert!(
+                (a - b).abs().max_element() <= 1e-9,
+                "{name}: {ray:?} gives {b} against the reference's {a}"
+            );
+        }
+        assert!(
+            fast.counts.refracted > 0,
+            "{name}: no ray went through a solid"
+        );
+    }
+}
