@@ -74,7 +74,7 @@ pub trait Visibility: Sync {
 /// on the floor has its bottom face in the floor's plane, and which of the two a ray inside
 /// meets first would be decided by the last bit of a coordinate, differently wherever the scene
 /// is moved or turned; the face is the answer that does not depend on it.
-pub fn own_face_first<'s>(
+fn own_face_first<'s>(
     scene: &'s Scene,
     ray: &Ray,
     solid: usize,

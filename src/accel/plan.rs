@@ -20,7 +20,7 @@ use crate::math::{spawn_offset, Color, Ray, Real, Vec3};
 use crate::scene::{Hit, Scene};
 use crate::shape::Reentry;
 use crate::stats::RayCounts;
-use crate::visibility::{own_face_first, Visibility};
+use crate::visibility::Visibility;
 
 /// Scenes with at most this many objects are searched object by object: when a few large boxes
 /// (a floor, a wall) span most rays, walking the hierarchy costs more than the few shape tests it
@@ -39,37 +39,49 @@ pub struct Plan {
     /// Per object, when a ray leaving it can meet it again ([`crate::shape::Shape::reentry`]),
     /// asked once per render instead of once per shadow ray.
     reentry: Vec<Reentry>,
-    /// Per object, whether it is a solid that no other object reaches into: a ray inside it
-    /// can only meet its far side ([`Visibility::nearest_hit_inside`]).
-    alone: Vec<bool>,
+    /// Per solid, the other objects that reach into it: all a ray inside it can meet before
+    /// its far side ([`Visibility::nearest_hit_inside`]), usually none.
+    inside: Vec<Vec<u32>>,
 }
 
-/// Per object, whether it encloses a volume whose bounds no other object's bounds reach into.
-/// Boxes that only touch count as apart (a ball or a glass block resting on the floor), also
+/// Per object that encloses a volume, the other objects that reach into it, judged by their
+/// bounds and, for spheres, by the spheres themselves ([`crate::shape::Hints::ball`]); none for
+/// a surface that encloses nothing.
+/// Objects that only touch count as apart (a ball or a glass block resting on the floor), also
 /// where rounding makes them overlap by a hair, as it does once the scene is moved or turned:
 /// there the surfaces meet at most in a point or along a face, where which of the two a ray
 /// inside meets first is a matter of rounding, and the solid's own face is the stable answer.
-fn alone(scene: &Scene) -> Vec<bool> {
+fn reaching_into(scene: &Scene) -> Vec<Vec<u32>> {
     let bounds: Vec<Aabb> = scene.objects.iter().map(|o| o.shape.bounds()).collect();
-    let overlap = |a: &Aabb, b: &Aabb| {
+    let balls: Vec<_> = scene.objects.iter().map(|o| o.shape.ball()).collect();
+    let reach_into = |i: usize, j: usize| {
+        let (a, b) = (&bounds[i], &bounds[j]);
         let scale = [a.min, a.max, b.min, b.max]
             .iter()
             .fold(0.0 as Real, |m, v| m.max(v.abs().max_element()));
         // Far above the rounding of the bounds (an ulp is 1.1e-16 of the scale), far below
         // any overlap that is meant.
-        let margin = Vec3::splat(1e-9 * scale);
-        (a.min + margin).cmplt(b.max).all() && (b.min + margin).cmplt(a.max).all()
+        let margin = 1e-9 * scale;
+        let boxes = (a.min + margin).cmplt(b.max).all() && (b.min + margin).cmplt(a.max).all();
+        // How far a ball's centre is from the other's box, or from the other ball's centre.
+        let gap = |c: Vec3, other: &Aabb| (c.clamp(other.min, other.max) - c).length();
+        boxes
+            && match (balls[i], balls[j]) {
+                (Some((c, r)), Some((d, s))) => (c - d).length() + margin < r + s,
+                (Some((c, r)), None) => gap(c, b) + margin < r,
+                (None, Some((d, s))) => gap(d, a) + margin < s,
+                (None, None) => true,
+            }
     };
-    scene
-        .objects
-        .iter()
-        .enumerate()
-        .map(|(i, o)| {
-            o.shape.encloses_volume()
-                && bounds
-                    .iter()
-                    .enumerate()
-                    .all(|(j, b)| j == i || !overlap(&bounds[i], b))
+    (0..scene.objects.len())
+        .map(|i| {
+            if !scene.objects[i].shape.encloses_volume() {
+                return Vec::new();
+            }
+            (0..scene.objects.len())
+                .filter(|&j| j != i && reach_into(i, j))
+                .map(|j| j as u32)
+                .collect()
         })
         .collect()
 }
@@ -120,7 +132,7 @@ impl Plan {
                 .collect(),
             bvh: (scene.objects.len() > LINEAR_SEARCH_MAX).then(|| Bvh::new(&boxes)),
             any_transmissive: scene.objects.iter().any(|o| o.material.transmits()),
-            alone: alone(scene),
+            inside: reaching_into(scene),
         }
     }
 
@@ -274,15 +286,28 @@ impl Visibility for Plan {
         solid: usize,
         counts: &mut RayCounts,
     ) -> Option<Hit<'s>> {
-        if !self.alone[solid] {
-            let nearest = self.nearest_hit(scene, ray, counts)?;
-            return Some(own_face_first(scene, ray, solid, nearest, counts));
-        }
+        // Before the ray leaves the solid it is inside the solid's volume, where only the objects
+        // that reach into it can be: the solid and those are all it needs to be tested against.
+        // No exit means the ray slipped out through rounding, and the caller traces it on.
+        let object = &scene.objects[solid];
         counts.intersection_tests += 1;
-        let t = scene.objects[solid]
-            .shape
-            .intersect(ray, 0.0..Real::INFINITY)?;
-        Some(scene.hit(ray, t, solid))
+        let exit = object.shape.intersect(ray, 0.0..Real::INFINITY)?;
+        let mut nearest = (exit, solid);
+        for &j in &self.inside[solid] {
+            let j = j as usize;
+            counts.intersection_tests += 1;
+            if let Some(t) = scene.objects[j].shape.intersect(ray, 0.0..nearest.0) {
+                nearest = (t, j);
+            }
+        }
+        let hit = scene.hit(ray, nearest.0, nearest.1);
+        // As in `own_face_first`: the solid's face wins within the spawn offset of another.
+        if hit.index != solid
+            && exit <= hit.t + spawn_offset(hit.point, hit.reach().max(object.size()))
+        {
+            return Some(scene.hit(ray, exit, solid));
+        }
+        Some(hit)
     }
 
     /// Where the candidates are few enough to search linearly, the batch is tested candidate

@@ -25,6 +25,12 @@ pub trait Hints {
         None
     }
 
+    /// The centre and radius of a ball the surface is (a sphere); `None` for any other shape
+    /// (the default). The plan tells solids that only look close by their boxes apart with it.
+    fn ball(&self) -> Option<(Vec3, Real)> {
+        None
+    }
+
     /// The plane of a flat sheet; `None` for a surface that is not flat (the default).
     fn flat(&self) -> Option<Flat> {
         None

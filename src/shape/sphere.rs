@@ -87,6 +87,10 @@ impl Hints for Sphere {
     fn reentry(&self) -> Reentry {
         Reentry::Inwards
     }
+
+    fn ball(&self) -> Option<(Vec3, Real)> {
+        Some((self.center, self.radius))
+    }
 }
 
 #[cfg(test)]
