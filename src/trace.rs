@@ -361,11 +361,50 @@ impl<'a, V: Visibility + ?Sized> Tracer<'a, V> {
         match refract(ray.dir, hit.normal, 1.0 / ior) {
             Some(dir) => {
                 let inside = hit.spawn_ray(dir.normalize());
+                if self.visibility.is_empty_inside(hit.index) {
+                    return self.cross_empty(hit, inside, ior, path);
+                }
                 let media = self.media.entered(Medium::new(hit.index, ior));
                 self.within(media, |t| t.trace_path(&inside, path))
             }
             None => Color::ZERO, // ior < 1 beyond the critical angle
         }
+    }
+
+    /// What [`Self::transmit`] gives for a solid that nothing reaches into, from `inside`, the
+    /// ray just refracted into it: the same as the general recursion (which would meet only the
+    /// solid's far side), in a loop that skips its bookkeeping.
+    fn cross_empty(&mut self, solid: &Hit<'a>, inside: Ray, ior: Real, path: Path) -> Color {
+        let (mut inside, mut path) = (inside, path);
+        for _ in 0..MAX_INTERNAL_BOUNCES {
+            let visibility = self.visibility;
+            let Some(far) =
+                visibility.nearest_hit_inside(self.scene, &inside, solid.index, &mut self.counts)
+            else {
+                // Rounding let the ray slip out through the entry point: it carries on.
+                return self.trace_path(&inside, path);
+            };
+            if far.index != solid.index {
+                // Not empty after all: the general way.
+                let media = self.media.entered(Medium::new(solid.index, ior));
+                return self.within(media, |t| {
+                    t.follow(&inside, Some(&far), path, None, &mut Unrecorded)
+                });
+            }
+            if let Some(fog) = &self.fog {
+                // As `follow` measures it, so that both ways give the same bits.
+                path = path.along(fog.weighted_length(far.point - inside.origin));
+            }
+            let (p, n, size) = (far.point, far.normal, far.reach());
+            match refract(inside.dir, -n, ior) {
+                Some(dir) => return self.trace_path(&spawn_ray(p, size, n, dir.normalize()), path),
+                None => {
+                    self.counts.refracted += 1;
+                    inside = spawn_ray(p, size, n, reflect(inside.dir, n));
+                }
+            }
+        }
+        Color::ZERO
     }
 
     /// The colour of `ray` meeting `hit` from inside its solid, whose index against the outside

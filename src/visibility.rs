@@ -38,6 +38,13 @@ pub trait Visibility: Sync {
         hits.extend(rays.iter().map(|ray| self.nearest_hit(scene, ray, counts)));
     }
 
+    /// Whether no object but the solid object `solid` itself can be met inside it, so that a ray
+    /// inside it meets only its far side. The default claims nothing.
+    fn is_empty_inside(&self, solid: usize) -> bool {
+        let _ = solid;
+        false
+    }
+
     /// [`Self::nearest_hit`] of a ray that starts inside the solid object `solid` (a ray
     /// refracted into glass): the solid's own far side, or anything inside the solid or cutting
     /// into it, which is met first. The default asks [`Self::nearest_hit`]; an implementation

@@ -279,6 +279,10 @@ impl Visibility for Plan {
         nearest.map(|(t, i)| scene.hit(ray, t, i))
     }
 
+    fn is_empty_inside(&self, solid: usize) -> bool {
+        self.inside[solid].is_empty()
+    }
+
     fn nearest_hit_inside<'s>(
         &self,
         scene: &'s Scene,
