@@ -47,9 +47,10 @@ pub trait Visibility: Sync {
 
     /// [`Self::nearest_hit`] of a ray that starts inside the solid object `solid` (a ray
     /// refracted into glass): the solid's own far side, or anything inside the solid or cutting
-    /// into it, which is met first. The default asks [`Self::nearest_hit`]; an implementation
-    /// that knows nothing else reaches inside the solid may test the solid alone. `None` means
-    /// the ray met nothing it was asked about, and the caller traces it as an ordinary ray.
+    /// into it, which is met first; where another surface lies within rounding of the solid's
+    /// face, the face. The default asks [`Self::nearest_hit`]; an implementation that knows what
+    /// reaches into the solid may test only the solid and those. `None` means the ray met
+    /// nothing it was asked about, and the caller traces it as an ordinary ray.
     fn nearest_hit_inside<'s>(
         &self,
         scene: &'s Scene,

@@ -11,6 +11,8 @@
 //!   scenes are searched object by object.
 //! - With no transparent or refractive object, a shadow ray stops at its first hit (any-hit);
 //!   otherwise it collects the tint of every transmitting object on the way (report 3.3).
+//! - A ray inside a solid is tested against the solid and the objects that reach into it,
+//!   usually none.
 
 use crate::accel::light_buffer::LightBuffer;
 use crate::accel::Bvh;
