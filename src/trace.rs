@@ -395,12 +395,11 @@ impl<'a, V: Visibility + ?Sized> Tracer<'a, V> {
                 // As `follow` measures it, so that both ways give the same bits.
                 path = path.along(fog.weighted_length(far.point - inside.origin));
             }
-            let (p, n, size) = (far.point, far.normal, far.reach());
-            match refract(inside.dir, -n, ior) {
-                Some(dir) => return self.trace_path(&spawn_ray(p, size, n, dir.normalize()), path),
-                None => {
+            match out_of(&inside, &far, ior) {
+                Ok(out) => return self.trace_path(&out, path),
+                Err(back) => {
                     self.counts.refracted += 1;
-                    inside = spawn_ray(p, size, n, reflect(inside.dir, n));
+                    inside = back;
                 }
             }
         }
@@ -411,21 +410,15 @@ impl<'a, V: Visibility + ?Sized> Tracer<'a, V> {
     /// is `ior`: the refracted ray out, or, while Snell's law allows no exit, the ray reflected
     /// back inside (total internal reflection, at most [`MAX_INTERNAL_BOUNCES`] times).
     fn leave(&mut self, ray: &Ray, hit: &Hit<'a>, ior: Real, path: Path) -> Color {
-        let (p, n, size) = (hit.point, hit.normal, hit.reach());
-        // The outward normal faces away from the inner ray; Snell wants the facing one.
-        match refract(ray.dir, -n, ior) {
-            Some(dir) => {
-                let out = spawn_ray(p, size, n, dir.normalize());
-                self.within(self.media.left(hit.index as u32), |t| {
-                    t.trace_path(&out, path)
-                })
-            }
-            None => {
+        match out_of(ray, hit, ior) {
+            Ok(out) => self.within(self.media.left(hit.index as u32), |t| {
+                t.trace_path(&out, path)
+            }),
+            Err(back) => {
                 if self.media.bounces + 1 >= MAX_INTERNAL_BOUNCES {
                     return Color::ZERO;
                 }
                 self.counts.refracted += 1;
-                let back = spawn_ray(p, size, n, reflect(ray.dir, n));
                 let media = self.media.reflected(Medium::new(hit.index, ior));
                 self.within(media, |t| t.trace_path(&back, path))
             }
@@ -439,6 +432,19 @@ impl<'a, V: Visibility + ?Sized> Tracer<'a, V> {
         let color = f(self);
         self.media = saved;
         color
+    }
+}
+
+/// Where `ray` goes on at `hit`, the surface of a solid of index `ior` (against the outside) met
+/// from inside: `Ok` the refracted ray out, `Err` the ray reflected back inside where Snell's
+/// law allows no exit (total internal reflection).
+#[inline]
+fn out_of(ray: &Ray, hit: &Hit<'_>, ior: Real) -> Result<Ray, Ray> {
+    let (p, n, reach) = (hit.point, hit.normal, hit.reach());
+    // The outward normal faces away from the inner ray; Snell wants the facing one.
+    match refract(ray.dir, -n, ior) {
+        Some(dir) => Ok(spawn_ray(p, reach, n, dir.normalize())),
+        None => Err(spawn_ray(p, reach, n, reflect(ray.dir, n))),
     }
 }
 

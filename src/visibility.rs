@@ -78,10 +78,7 @@ pub trait Visibility: Sync {
 }
 
 /// `nearest`, the nearest hit of `ray` from inside the solid `solid`, unless the solid's own face
-/// lies within rounding of it (the spawn offset there): then that face. A glass block standing
-/// on the floor has its bottom face in the floor's plane, and which of the two a ray inside
-/// meets first would be decided by the last bit of a coordinate, differently wherever the scene
-/// is moved or turned; the face is the answer that does not depend on it.
+/// lies within rounding of it ([`face_wins_before`]): then that face.
 fn own_face_first<'s>(
     scene: &'s Scene,
     ray: &Ray,
@@ -92,13 +89,22 @@ fn own_face_first<'s>(
     if nearest.index == solid {
         return nearest;
     }
-    let object = &scene.objects[solid];
-    let window = nearest.t + spawn_offset(nearest.point, nearest.reach().max(object.size()));
     counts.intersection_tests += 1;
-    match object.shape.intersect(ray, 0.0..window) {
+    let window = face_wins_before(scene, solid, &nearest);
+    match scene.objects[solid].shape.intersect(ray, 0.0..window) {
         Some(t) => scene.hit(ray, t, solid),
         None => nearest,
     }
+}
+
+/// Up to where along a ray inside the solid `solid` its own face is taken before `nearest`, a
+/// hit on another surface: to the spawn offset past it. A glass block standing on the floor has
+/// its bottom face in the floor's plane, and which of the two a ray inside meets first would be
+/// decided by the last bit of a coordinate, differently wherever the scene is moved or turned;
+/// the face is the answer that does not depend on it.
+pub(crate) fn face_wins_before(scene: &Scene, solid: usize, nearest: &Hit<'_>) -> Real {
+    let size = scene.objects[solid].size();
+    nearest.t + spawn_offset(nearest.point, nearest.reach().max(size))
 }
 
 /// The reference: every query tests every object.

@@ -22,7 +22,7 @@ use crate::math::{spawn_offset, Color, Ray, Real, Vec3};
 use crate::scene::{Hit, Scene};
 use crate::shape::Reentry;
 use crate::stats::RayCounts;
-use crate::visibility::Visibility;
+use crate::visibility::{face_wins_before, Visibility};
 
 /// Scenes with at most this many objects are searched object by object: when a few large boxes
 /// (a floor, a wall) span most rays, walking the hierarchy costs more than the few shape tests it
@@ -307,10 +307,7 @@ impl Visibility for Plan {
             }
         }
         let hit = scene.hit(ray, nearest.0, nearest.1);
-        // As in `own_face_first`: the solid's face wins within the spawn offset of another.
-        if hit.index != solid
-            && exit <= hit.t + spawn_offset(hit.point, hit.reach().max(object.size()))
-        {
+        if hit.index != solid && exit < face_wins_before(scene, solid, &hit) {
             return Some(scene.hit(ray, exit, solid));
         }
         Some(hit)
