@@ -5,7 +5,7 @@ use crate::fps_test::fps_test;
 use crate::math::Real;
 use crate::output::{self, ImageFormat, OutputError, IMAGE_EXTENSIONS};
 use crate::progress::Progress;
-use crate::render::{Order, RenderError, RenderSettings, RenderStats, Renderer};
+use crate::render::{Order, RenderError, RenderSettings, RenderStats, Renderer, Stage};
 use crate::scene::{default_scene, load_file, parse, Scene, SceneError, DEFAULT_SCENE_RON};
 use crate::stats::RayCounts;
 use crate::window::{self, WindowError};
@@ -82,6 +82,16 @@ pub struct Args {
     #[arg(long, value_name = "FRAMES", allow_negative_numbers = true,
           value_parser = clap::value_parser!(u32).range(1..=100_000))]
     pub fps_test: Option<u32>,
+
+    /// With --fps-test: render its previews at 1/S resolution, 1 to 8; 1 is full resolution
+    /// [default: the window's first preview scale, 1/4 at 1000x1000]
+    #[arg(long, value_name = "S", allow_negative_numbers = true,
+          value_parser = clap::value_parser!(u32).range(1..=8))]
+    pub preview_scale: Option<u32>,
+
+    /// In the window, do not re-render when the --scene file is saved
+    #[arg(long)]
+    pub no_watch: bool,
 }
 
 impl Args {
@@ -104,6 +114,8 @@ impl Args {
             ("--scene", self.scene.is_some()),
             ("--fps-test", self.fps_test.is_some()),
             ("--order", self.order.is_some()),
+            ("--preview-scale", self.preview_scale.is_some()),
+            ("--no-watch", self.no_watch),
         ]
     }
 }
@@ -293,6 +305,8 @@ pub fn validate(args: &Args) -> Result<(), CliError> {
             "--scene",
             "--fps-test",
             "--order",
+            "--preview-scale",
+            "--no-watch",
         ]);
         if !others.is_empty() {
             return usage(format!(
@@ -309,6 +323,7 @@ pub fn validate(args: &Args) -> Result<(), CliError> {
             "--sample-map",
             "--stats-json",
             "--order",
+            "--no-watch",
         ]);
         if !others.is_empty() {
             return usage(format!(
@@ -316,6 +331,18 @@ pub fn validate(args: &Args) -> Result<(), CliError> {
                 others.join(", ")
             ));
         }
+    }
+    if args.preview_scale.is_some() && args.fps_test.is_none() {
+        return usage(
+            "--preview-scale needs --fps-test (the window picks its preview scale by itself)"
+                .into(),
+        );
+    }
+    if args.no_watch && args.output.is_some() {
+        return usage(
+            "--no-watch cannot be used with --output (only the window watches the scene file)"
+                .into(),
+        );
     }
     if args.sample_map.is_some() && args.output.is_none() {
         return usage("--sample-map needs --output (the window shows no sample map)".into());
@@ -425,11 +452,16 @@ pub fn run(args: &Args) -> Result<(), CliError> {
     let (width, height) = args.size();
     if let Some(frames) = args.fps_test {
         let threads = args.threads.map_or(0, usize::from);
-        let report = fps_test(&scene, width, height, frames, threads)?;
+        let mut stage = Stage::new(Arc::new(scene), threads)?;
+        let report = fps_test(&mut stage, width, height, frames, args.preview_scale)?;
         let (pw, ph) = report.preview;
         eprintln!(
-            "fps-test: {width}x{height} previews at 1/{} scale ({pw}x{ph}), 1 sample/px, {} threads; frames digest {:016x}",
-            report.scale, report.threads, report.digest
+            "fps-test: {width}x{height} previews at 1/{} scale ({pw}x{ph}), 1 sample/px, {} threads, {:.0} rays/frame, {:.2} M rays/s; frames digest {:016x}",
+            report.scale,
+            report.threads,
+            report.rays_per_frame(),
+            report.mrays_per_second(),
+            report.digest
         );
         println!("{}", report.line());
         return Ok(());

@@ -14,7 +14,7 @@ use crate::sample::{Adaptive, Eye, Primaries, Uniform};
 use crate::scene::Scene;
 use crate::stats::RayCounts;
 use std::sync::atomic::{AtomicBool, AtomicU32, Ordering};
-use std::sync::Mutex;
+use std::sync::{Arc, Mutex};
 use std::time::Instant;
 
 /// What to render and how.
@@ -81,9 +81,100 @@ pub enum RenderError {
     Cancelled,
 }
 
+/// The worker threads renders run on. A window keeps one for its whole life, so that a frame
+/// does not pay for starting threads; a headless render makes its own.
+pub struct Workers {
+    pool: rayon::ThreadPool,
+}
+
+impl Workers {
+    /// Starts `threads` workers; 0 means one per core.
+    pub fn new(threads: usize) -> Result<Self, RenderError> {
+        let pool = rayon::ThreadPoolBuilder::new()
+            .num_threads(threads)
+            .thread_name(|i| format!("whitted-render-{i}"))
+            .build()
+            .map_err(|source| RenderError::ThreadPool { threads, source })?;
+        Ok(Self { pool })
+    }
+
+    /// How many workers there are.
+    pub fn threads(&self) -> usize {
+        self.pool.current_num_threads()
+    }
+}
+
+/// What every frame of one scene shares, built once: the scene, its plan (light buffers,
+/// hierarchy, the objects' reach into solids) and the workers. The window keeps one for its
+/// life and swaps the scene in it when the scene file is saved; `--fps-test` renders from one.
+pub struct Stage {
+    scene: Arc<Scene>,
+    plan: Plan,
+    workers: Workers,
+}
+
+impl Stage {
+    /// Plans `scene` and starts `threads` workers (0: one per core).
+    pub fn new(scene: Arc<Scene>, threads: usize) -> Result<Self, RenderError> {
+        Ok(Self {
+            plan: Plan::new(&scene),
+            scene,
+            workers: Workers::new(threads)?,
+        })
+    }
+
+    /// The scene.
+    pub fn scene(&self) -> &Arc<Scene> {
+        &self.scene
+    }
+
+    /// The worker threads.
+    pub fn threads(&self) -> usize {
+        self.workers.threads()
+    }
+
+    /// Replaces the scene (a reloaded file) and plans it, keeping the workers.
+    pub fn set_scene(&mut self, scene: Arc<Scene>) {
+        self.plan = Plan::new(&scene);
+        self.scene = scene;
+    }
+
+    /// A frame seen through `camera` with `settings` (whose `threads` are the stage's). A camera
+    /// farther out than the plan serves gets a new plan first, with room to move farther.
+    pub fn renderer(
+        &mut self,
+        camera: &Camera,
+        settings: RenderSettings,
+    ) -> Result<Renderer<'_>, RenderError> {
+        if !self.plan.serves(camera.eye) {
+            self.plan = Plan::seen_from(&self.scene, 2.0 * camera.eye);
+        }
+        Renderer::shared(&self.scene, &self.plan, &self.workers, camera, settings)
+    }
+}
+
+/// A value a renderer either owns (built for one render) or borrows (shared by many frames).
+enum Held<'a, T> {
+    Own(T),
+    Lent(&'a T),
+}
+
+impl<T> std::ops::Deref for Held<'_, T> {
+    type Target = T;
+    fn deref(&self) -> &T {
+        match self {
+            Held::Own(value) => value,
+            Held::Lent(value) => value,
+        }
+    }
+}
+
 /// A scene prepared for rendering at one size and sampling rate.
 pub struct Renderer<'a> {
     scene: &'a Scene,
+    /// The scene-time plan: per scene, not per frame.
+    plan: Held<'a, Plan>,
+    workers: Held<'a, Workers>,
     /// The camera prepared for this image size.
     eye: Eye,
     settings: RenderSettings,
@@ -100,26 +191,70 @@ impl<'a> Renderer<'a> {
     }
 
     /// Prepares `scene` for rendering with `settings`, seen through `camera` instead of the
-    /// scene's own (the interactive window moves the camera; the scene is shared and not cloned).
+    /// scene's own, with its own plan and workers.
     pub fn with_camera(
         scene: &'a Scene,
         camera: &Camera,
         settings: RenderSettings,
     ) -> Result<Self, RenderError> {
-        if settings.width == 0 || settings.height == 0 || settings.samples == 0 {
-            return Err(RenderError::Empty {
-                width: settings.width,
-                height: settings.height,
-                samples: settings.samples,
-            });
-        }
-        Ok(Self {
+        check(settings)?;
+        let plan = Plan::seen_from(scene, camera.eye);
+        let workers = Workers::new(settings.threads)?;
+        Ok(Self::build(
             scene,
+            Held::Own(plan),
+            Held::Own(workers),
+            camera,
+            settings,
+        ))
+    }
+
+    /// Prepares a frame of `scene` seen through `camera`, sharing a `plan` of the scene and the
+    /// `workers` with other frames (the window's), so that it costs only its rays and the
+    /// camera's screen tiles. `settings.threads` is the workers'. A camera the plan does not
+    /// serve ([`Plan::serves`]) gets a plan of its own.
+    pub fn shared(
+        scene: &'a Scene,
+        plan: &'a Plan,
+        workers: &'a Workers,
+        camera: &Camera,
+        settings: RenderSettings,
+    ) -> Result<Self, RenderError> {
+        check(settings)?;
+        let plan = if plan.serves(camera.eye) {
+            Held::Lent(plan)
+        } else {
+            Held::Own(Plan::seen_from(scene, camera.eye))
+        };
+        Ok(Self::build(
+            scene,
+            plan,
+            Held::Lent(workers),
+            camera,
+            settings,
+        ))
+    }
+
+    fn build(
+        scene: &'a Scene,
+        plan: Held<'a, Plan>,
+        workers: Held<'a, Workers>,
+        camera: &Camera,
+        settings: RenderSettings,
+    ) -> Self {
+        let settings = RenderSettings {
+            threads: workers.threads(),
+            ..settings
+        };
+        Self {
+            scene,
+            plan,
+            workers,
             eye: Eye::new(scene, camera, (settings.width, settings.height)),
             settings,
             adaptive: None,
             order: Order::Rows,
-        })
+        }
     }
 
     /// Samples adaptively (see [`crate::adaptive`]): `threshold` is the largest channel
@@ -174,31 +309,25 @@ impl<'a> Renderer<'a> {
         cancel: &AtomicBool,
         on_line: impl Fn(Line, &[u8], &[u32]) + Sync,
     ) -> Result<RenderStats, RenderError> {
-        let threads = self.settings.threads;
-        let pool = rayon::ThreadPoolBuilder::new()
-            .num_threads(threads)
-            .thread_name(|i| format!("whitted-render-{i}"))
-            .build()
-            .map_err(|source| RenderError::ThreadPool { threads, source })?;
         let start = Instant::now();
         let next_line = AtomicU32::new(0);
         let totals = Mutex::new(RayCounts::default());
         let (width, height) = (self.settings.width, self.settings.height);
         let order = self.order;
         let (lines, along) = order.lines((width, height));
-        let plan = Plan::new(self.scene);
+        let plan = &*self.plan;
         let shadows_only_others = plan.shadows_only_others(self.scene, self.eye.projection().eye());
         let n = self.settings.samples;
         let refinement = self.adaptive.map(|adaptive| Refinement {
             adaptive,
             finest: n,
             eye: &self.eye,
-            plan: &plan,
+            plan,
             shadows_only_others: &shadows_only_others,
             size: (width, height),
         });
-        pool.broadcast(|_| {
-            let mut primaries = Primaries::new(self.scene, &plan);
+        self.workers.pool.broadcast(|_| {
+            let mut primaries = Primaries::new(self.scene, plan);
             if let Some(refinement) = &refinement {
                 // Bands of lines, claimed in order, so that corner lines are shared.
                 let mut buffers = adaptive::Buffers::new(along, n);
@@ -239,7 +368,7 @@ impl<'a> Renderer<'a> {
         }
         Ok(RenderStats {
             seconds: start.elapsed().as_secs_f64(),
-            threads: pool.current_num_threads(),
+            threads: self.settings.threads,
             rays: totals.into_inner().unwrap_or_else(|e| e.into_inner()),
             adaptive: self.adaptive,
         })
@@ -250,8 +379,7 @@ impl<'a> Renderer<'a> {
     /// cannot stand for the pixel, so every sampler must spend samples inside. Traced on the
     /// calling thread, for measurements such as the quality benchmark's.
     pub fn pattern_limited_pixels(&self) -> Vec<bool> {
-        let plan = Plan::new(self.scene);
-        let mut primaries = Primaries::new(self.scene, &plan);
+        let mut primaries = Primaries::new(self.scene, &*self.plan);
         adaptive::pattern_limited(
             &self.eye,
             &mut primaries,
@@ -318,6 +446,18 @@ impl<'a> Renderer<'a> {
         let counts = counts.into_inner().unwrap_or_else(|e| e.into_inner());
         Ok((image, counts, stats))
     }
+}
+
+/// Why `settings` cannot be rendered, if they cannot.
+fn check(settings: RenderSettings) -> Result<(), RenderError> {
+    if settings.width == 0 || settings.height == 0 || settings.samples == 0 {
+        return Err(RenderError::Empty {
+            width: settings.width,
+            height: settings.height,
+            samples: settings.samples,
+        });
+    }
+    Ok(())
 }
 
 /// Renders `scene` with `settings` on the calling side, without progress: the library's one-call

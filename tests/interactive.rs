@@ -89,17 +89,33 @@ fn fps_test_prints_one_line_and_renders_the_same_frames_every_run() {
     let (out, err) = fps_test(&["12", "--size", "120x90", "--threads", "2"]);
     let lines: Vec<&str> = out.lines().collect();
     assert_eq!(lines.len(), 1, "{out}");
-    // fps-test: F frames, median M ms, p95 P ms, R fps
+    // fps-test: F frames, median M ms, p95 P ms, R fps, S M rays/s
     let words: Vec<&str> = lines[0].split_whitespace().collect();
     assert_eq!(
-        [words[0], words[2], words[3], words[5], words[6], words[8], words[10]],
-        ["fps-test:", "frames,", "median", "ms,", "p95", "ms,", "fps"],
+        [
+            words[0], words[2], words[3], words[5], words[6], words[8], words[10], words[12],
+            words[13]
+        ],
+        [
+            "fps-test:",
+            "frames,",
+            "median",
+            "ms,",
+            "p95",
+            "ms,",
+            "fps,",
+            "M",
+            "rays/s"
+        ],
         "{out}"
     );
     let number = |i: usize| -> f64 { words[i].parse().unwrap() };
-    let [frames, median, p95, fps] = [1, 4, 7, 9].map(number);
+    let [frames, median, p95, fps, mrays] = [1, 4, 7, 9, 11].map(number);
     assert_eq!(frames, 12.0);
-    assert!(median > 0.0 && p95 > 0.0 && fps > 0.0, "{out}");
+    assert!(
+        median > 0.0 && p95 > 0.0 && fps > 0.0 && mrays > 0.0,
+        "{out}"
+    );
     assert!(
         err.contains("120x90 previews at 1/1 scale (120x90)"),
         "{err}"
@@ -113,6 +129,50 @@ fn fps_test_prints_one_line_and_renders_the_same_frames_every_run() {
     // A size with a reduced preview says so.
     let (_, big) = fps_test(&["1", "--size", "1000x1000"]);
     assert!(big.contains("previews at 1/4 scale (250x250)"), "{big}");
+    // --preview-scale picks another; 1 is full resolution, as many rays a frame as pixels at
+    // least.
+    let (_, half) = fps_test(&["2", "--size", "120x90", "--preview-scale", "2"]);
+    assert!(half.contains("previews at 1/2 scale (60x45)"), "{half}");
+    let (_, full) = fps_test(&["2", "--size", "1000x1000", "--preview-scale", "1"]);
+    assert!(full.contains("previews at 1/1 scale (1000x1000)"), "{full}");
+    let rays: f64 = full
+        .split(" rays/frame")
+        .next()
+        .and_then(|s| s.rsplit(' ').next())
+        .and_then(|s| s.parse().ok())
+        .unwrap_or_else(|| panic!("no rays/frame in {full:?}"));
+    assert!(rays >= 1e6, "{full}");
+    assert_ne!(
+        digest(&full),
+        digest(&big),
+        "full resolution renders other frames"
+    );
+}
+
+#[test]
+fn preview_scale_needs_fps_test_and_a_scale_from_1_to_8() {
+    for args in [
+        &["--preview-scale", "2"][..],
+        &["--fps-test", "2", "--preview-scale", "0"],
+        &["--fps-test", "2", "--preview-scale", "9"],
+        &["--fps-test", "2", "--preview-scale", "x"],
+        &["--fps-test", "2", "--no-watch"],
+        &["--no-watch", "-o", "x.png"],
+    ] {
+        let o = Command::new(env!("CARGO_BIN_EXE_whitted"))
+            .args(args)
+            .output()
+            .unwrap();
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert_eq!(o.status.code(), Some(2), "{args:?}: {err}");
+        // The first line says what is wrong (clap adds a hint after its own).
+        let first = err.lines().next().unwrap_or_default();
+        assert!(
+            first.contains("--preview-scale") || first.contains("--no-watch"),
+            "{args:?}: {err}"
+        );
+        assert!(!err.contains("panicked"), "{err}");
+    }
 }
 
 #[test]

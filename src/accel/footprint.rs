@@ -225,6 +225,35 @@ impl ConvexPolygon {
         (true, inside)
     }
 
+    /// The x extent of the part of the polygon within the band `y0 ≤ y ≤ y1`, or `None` if
+    /// none of it is. The polygon is convex, so that part is too, and a rectangle spanning the
+    /// band meets the polygon exactly where its x range meets this one: one pass over the
+    /// edges lists a whole row of grid cells.
+    pub fn x_range_in_band(&self, y0: Real, y1: Real) -> Option<(Real, Real)> {
+        if self.points.is_empty() || self.hi[1] < y0 || self.lo[1] > y1 {
+            return None;
+        }
+        let (mut lo, mut hi) = (Real::INFINITY, Real::NEG_INFINITY);
+        let mut take = |x: Real| {
+            lo = lo.min(x);
+            hi = hi.max(x);
+        };
+        let n = self.points.len();
+        for (i, &[ax, ay]) in self.points.iter().enumerate() {
+            if (y0..=y1).contains(&ay) {
+                take(ax);
+            }
+            let [bx, by] = self.points[(i + 1) % n];
+            // Where the edge crosses the band's lines (horizontal edges have their ends above).
+            for y in [y0, y1] {
+                if (ay < y) != (by < y) {
+                    take(ax + (bx - ax) * ((y - ay) / (by - ay)));
+                }
+            }
+        }
+        (lo <= hi).then_some((lo, hi))
+    }
+
     /// The vertices, counter-clockwise.
     pub fn points(&self) -> &[[Real; 2]] {
         &self.points
@@ -259,6 +288,24 @@ impl ConvexPolygon {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn the_x_range_in_a_band_is_the_polygons_extent_there() {
+        // A diamond with corners (±2, 0) and (0, ±2).
+        let d = ConvexPolygon::hull(&[[2.0, 0.0], [0.0, 2.0], [-2.0, 0.0], [0.0, -2.0]]);
+        assert_eq!(d.x_range_in_band(-0.5, 0.5), Some((-2.0, 2.0)));
+        assert_eq!(d.x_range_in_band(1.0, 3.0), Some((-1.0, 1.0)));
+        assert_eq!(d.x_range_in_band(1.5, 1.5), Some((-0.5, 0.5)));
+        assert_eq!(d.x_range_in_band(2.0, 5.0), Some((0.0, 0.0)));
+        assert_eq!(d.x_range_in_band(2.5, 5.0), None);
+        // A horizontal segment, a point, nothing.
+        let s = ConvexPolygon::hull(&[[1.0, 1.0], [3.0, 1.0]]);
+        assert_eq!(s.x_range_in_band(0.0, 1.0), Some((1.0, 3.0)));
+        assert_eq!(s.x_range_in_band(1.5, 2.0), None);
+        let p = ConvexPolygon::hull(&[[1.0, 1.0]]);
+        assert_eq!(p.x_range_in_band(0.0, 2.0), Some((1.0, 1.0)));
+        assert_eq!(ConvexPolygon::default().x_range_in_band(-1.0, 1.0), None);
+    }
 
     #[test]
     fn the_view_projects_points_to_their_pixels() {

@@ -51,49 +51,67 @@ impl CandidateGrid {
         boundary: bool,
     ) -> Self {
         let cells = (cols * rows) as usize;
-        let mut lists: Vec<Vec<u32>> = vec![Vec::new(); cells];
+        // (cell, object) for every listing, in object order; sorted into cells below.
+        let mut listed: Vec<(u32, u32)> = Vec::new();
+        // The cells from `first` to `last` along an axis, clamped to the grid, if any.
+        let span = |first: Real, last: Real, axis: usize, n: u32| {
+            let first = ((first - origin[axis]) / cell[axis]).floor();
+            let last = ((last - origin[axis]) / cell[axis]).floor();
+            let clamp = |v: Real| v.clamp(0.0, n as Real - 1.0) as u32;
+            (first < n as Real && last >= 0.0).then(|| clamp(first)..=clamp(last))
+        };
         for (object, footprint, margin) in footprints {
             match footprint {
                 Footprint::Everywhere if boundary => {}
-                Footprint::Everywhere => lists.iter_mut().for_each(|l| l.push(*object)),
+                Footprint::Everywhere => listed.extend((0..cells as u32).map(|k| (k, *object))),
                 Footprint::Polygon(polygon) => {
                     let Some((lo, hi)) = polygon.bounds() else {
                         continue;
                     };
-                    // The cells the polygon's box touches, then the exact test for each.
-                    let range = |axis: usize, n: u32| {
-                        let first = ((lo[axis] - margin - origin[axis]) / cell[axis]).floor();
-                        let last = ((hi[axis] + margin - origin[axis]) / cell[axis]).floor();
-                        let clamp = |v: Real| v.clamp(0.0, n as Real - 1.0) as u32;
-                        (first < n as Real && last >= 0.0).then(|| clamp(first)..=clamp(last))
-                    };
-                    let (Some(xs), Some(ys)) = (range(0, cols), range(1, rows)) else {
+                    let Some(ys) = span(lo[1] - margin, hi[1] + margin, 1, rows) else {
                         continue;
                     };
                     for j in ys {
                         let y0 = origin[1] + j as Real * cell[1];
-                        for i in xs.clone() {
-                            let x0 = origin[0] + i as Real * cell[0];
-                            let (x, y) = ((x0, x0 + cell[0]), (y0, y0 + cell[1]));
-                            let listed = if boundary {
-                                polygon.boundary_meets(x, y, *margin)
-                            } else {
-                                polygon.overlaps(x, y, *margin)
+                        let y = (y0, y0 + cell[1]);
+                        if !boundary {
+                            // The row's cells that the polygon's part in the band reaches,
+                            // with the margin on every side (twice on x: touching counts).
+                            let Some((a, b)) = polygon.x_range_in_band(y.0 - margin, y.1 + margin)
+                            else {
+                                continue;
                             };
-                            if listed {
-                                lists[(j * cols + i) as usize].push(*object);
+                            if let Some(xs) = span(a - 2.0 * margin, b + 2.0 * margin, 0, cols) {
+                                listed.extend(xs.map(|i| (j * cols + i, *object)));
+                            }
+                            continue;
+                        }
+                        let Some(xs) = span(lo[0] - margin, hi[0] + margin, 0, cols) else {
+                            continue;
+                        };
+                        for i in xs {
+                            let x0 = origin[0] + i as Real * cell[0];
+                            if polygon.boundary_meets((x0, x0 + cell[0]), y, *margin) {
+                                listed.push((j * cols + i, *object));
                             }
                         }
                     }
                 }
             }
         }
-        let mut offsets = Vec::with_capacity(cells + 1);
-        let mut objects = Vec::new();
-        offsets.push(0);
-        for list in lists {
-            objects.extend(list);
-            offsets.push(objects.len() as u32);
+        // A counting sort by cell, stable, so that each cell keeps object order.
+        let mut offsets = vec![0u32; cells + 1];
+        for &(k, _) in &listed {
+            offsets[k as usize + 1] += 1;
+        }
+        for k in 0..cells {
+            offsets[k + 1] += offsets[k];
+        }
+        let mut next = offsets.clone();
+        let mut objects = vec![0u32; listed.len()];
+        for &(k, object) in &listed {
+            objects[next[k as usize] as usize] = object;
+            next[k as usize] += 1;
         }
         Self {
             origin,
@@ -169,5 +187,48 @@ mod tests {
         assert_eq!(grid.at(2.5, 1.5), &[0, 3]); // the cell touches x + y = 4 at a corner
         assert_eq!(grid.at(-7.0, 0.2), &[0, 3]); // clamped into the edge cell
         assert_eq!(grid.at(Real::NAN, 9.0), &[0, 3]); // NaN counts as column 0
+    }
+
+    #[test]
+    fn every_cell_a_polygon_overlaps_lists_it() {
+        // The cells are listed a row at a time from the polygon's extent in the row's band; the
+        // cell-by-cell separating-axis test is the reference they must cover.
+        let mut state = 0x9e37_79b9_7f4a_7c15_u64;
+        let mut next = || {
+            state = state
+                .wrapping_mul(6_364_136_223_846_793_005)
+                .wrapping_add(1_442_695_040_888_963_407);
+            (state >> 11) as Real / (1u64 << 53) as Real
+        };
+        let (origin, cell, dims) = ([-8.0, -6.0], [1.0, 1.5], (16, 9));
+        for _ in 0..200 {
+            let points: Vec<[Real; 2]> = (0..2 + (next() * 6.0) as usize)
+                .map(|_| [next() * 24.0 - 12.0, next() * 18.0 - 9.0])
+                .collect();
+            let polygon = ConvexPolygon::hull(&points);
+            let margin = if next() < 0.5 { 0.0 } else { 1e-3 };
+            let grid = CandidateGrid::new(
+                origin,
+                cell,
+                dims,
+                &[(7, Footprint::Polygon(polygon.clone()), margin)],
+            );
+            for j in 0..dims.1 {
+                for i in 0..dims.0 {
+                    let x0 = origin[0] + i as Real * cell[0];
+                    let y0 = origin[1] + j as Real * cell[1];
+                    let (x, y) = ((x0, x0 + cell[0]), (y0, y0 + cell[1]));
+                    let listed = grid.at(x0 + 0.5 * cell[0], y0 + 0.5 * cell[1]) == [7];
+                    if polygon.overlaps(x, y, margin) {
+                        assert!(listed, "{points:?}: cell ({i}, {j}) overlapped, not listed");
+                    }
+                    // Nothing far from the polygon is listed either.
+                    let far = (x.0 - 1.0, x.1 + 1.0);
+                    if listed {
+                        assert!(polygon.overlaps(far, (y.0 - 1.0, y.1 + 1.0), margin));
+                    }
+                }
+            }
+        }
     }
 }

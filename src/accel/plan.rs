@@ -44,6 +44,8 @@ pub struct Plan {
     /// Per solid, the other objects that reach into it: all a ray inside it can meet before
     /// its far side ([`Visibility::nearest_hit_inside`]), usually none.
     inside: Vec<Vec<u32>>,
+    /// The largest coordinate of an eye the light buffers' margins allow for ([`Self::serves`]).
+    eye_reach: Real,
 }
 
 /// Per object that encloses a volume, the other objects that reach into it, judged by their
@@ -107,8 +109,15 @@ impl Receiver {
 }
 
 impl Plan {
-    /// Plans the rendering of `scene`.
+    /// Plans the rendering of `scene` as its own camera sees it.
     pub fn new(scene: &Scene) -> Self {
+        Self::seen_from(scene, scene.camera.eye)
+    }
+
+    /// Plans the rendering of `scene` for every camera whose eye is no farther out than `eye`
+    /// in any coordinate: nothing else in the plan depends on the camera, so one plan serves
+    /// every frame of a camera moving within that reach ([`Self::serves`]).
+    pub fn seen_from(scene: &Scene, eye: Vec3) -> Self {
         let boxes: Vec<Aabb> = scene
             .objects
             .iter()
@@ -122,8 +131,8 @@ impl Plan {
                 .max(b.max.abs().max_element())
         });
         let size = scene.objects.iter().fold(0.0, |m, o| o.size().max(m));
-        let ray_length =
-            2.0 * (3.0 as Real).sqrt() * extent.max(scene.camera.eye.abs().max_element());
+        let eye_reach = eye.abs().max_element();
+        let ray_length = 2.0 * (3.0 as Real).sqrt() * extent.max(eye_reach);
         let spawn_slack = spawn_offset(Vec3::splat(extent), size.max(ray_length));
         Self {
             reentry: scene.objects.iter().map(|o| o.shape.reentry()).collect(),
@@ -135,7 +144,14 @@ impl Plan {
             bvh: (scene.objects.len() > LINEAR_SEARCH_MAX).then(|| Bvh::new(&boxes)),
             any_transmissive: scene.objects.iter().any(|o| o.material.transmits()),
             inside: reaching_into(scene),
+            eye_reach,
         }
+    }
+
+    /// Whether this plan may render views from `eye`: a farther eye casts longer primary rays,
+    /// whose hit points are lifted farther than the light buffers' margins allow.
+    pub fn serves(&self, eye: Vec3) -> bool {
+        eye.abs().max_element() <= self.eye_reach
     }
 
     /// Calls `visit(object, t_max)` for the objects `ray` may hit within `t_max`, as

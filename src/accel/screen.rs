@@ -8,6 +8,7 @@ use super::grid::CandidateGrid;
 use crate::camera::Projection;
 use crate::math::Real;
 use crate::scene::Object;
+use std::sync::OnceLock;
 
 /// Side of a tile, in pixels.
 const TILE: u32 = 8;
@@ -22,8 +23,11 @@ pub struct ScreenTiles {
     /// Half the image size: the grid is centred on the image.
     centre: (Real, Real),
     grid: CandidateGrid,
-    /// Per tile, the objects whose outline's boundary passes through it.
-    edges: CandidateGrid,
+    /// Per tile, the objects whose outline's boundary passes through it: built when adaptive
+    /// sampling first asks ([`Self::outline_crosses`]), since nothing else does.
+    edges: OnceLock<CandidateGrid>,
+    /// The tiles' dimensions, for building `edges`.
+    dims: (u32, u32),
     /// Per object, its outline in image coordinates relative to the centre (`None` if the
     /// object is seen everywhere).
     outlines: Vec<Option<ConvexPolygon>>,
@@ -51,7 +55,8 @@ impl ScreenTiles {
         Self {
             centre,
             grid: CandidateGrid::new(origin, cell, dims, &footprints),
-            edges: CandidateGrid::boundaries(origin, cell, dims, &footprints),
+            edges: OnceLock::new(),
+            dims,
             outlines: footprints
                 .into_iter()
                 .map(|(_, f, _)| match f {
@@ -74,10 +79,27 @@ impl ScreenTiles {
         );
         let x = (x0 - self.centre.0, x1 - self.centre.0);
         let y = (y0 - self.centre.1, y1 - self.centre.1);
-        self.edges.at(cx, cy).iter().any(|&i| {
+        self.edges().at(cx, cy).iter().any(|&i| {
             self.outlines[i as usize]
                 .as_ref()
                 .is_some_and(|p| p.boundary_meets(x, y, MARGIN))
+        })
+    }
+
+    fn edges(&self) -> &CandidateGrid {
+        self.edges.get_or_init(|| {
+            let footprints: Vec<(u32, Footprint, Real)> = (self.outlines.iter().enumerate())
+                .map(|(i, outline)| {
+                    let footprint = match outline {
+                        Some(p) => Footprint::Polygon(p.clone()),
+                        None => Footprint::Everywhere,
+                    };
+                    (i as u32, footprint, MARGIN)
+                })
+                .collect();
+            let origin = [-self.centre.0, -self.centre.1];
+            let cell = [TILE as Real, TILE as Real];
+            CandidateGrid::boundaries(origin, cell, self.dims, &footprints)
         })
     }
 

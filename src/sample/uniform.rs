@@ -15,6 +15,13 @@ pub struct Uniform {
     pub n: u32,
 }
 
+/// Whether two candidate lists are the same: by address first, since neighbouring pixels
+/// mostly share a tile and so the very slice, and comparing contents costs a `memcmp` call.
+#[inline]
+fn same_list(a: &[u32], b: &[u32]) -> bool {
+    std::ptr::eq(a, b) || a == b
+}
+
 impl Uniform {
     /// Renders `line` of the image `eye` sees into `out` (3 bytes a pixel: the width for a row,
     /// the height for a column). Returns `false`, leaving the line partly written, if `cancel`
@@ -45,7 +52,9 @@ impl Uniform {
             // The run of pixels from i on whose tiles list the same objects.
             let candidates = candidates_at(i);
             let mut end = i + 1;
-            while end < len && ((end - i) as usize) < per_batch && candidates_at(end) == candidates
+            while end < len
+                && ((end - i) as usize) < per_batch
+                && same_list(candidates_at(end), candidates)
             {
                 end += 1;
             }

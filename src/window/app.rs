@@ -16,8 +16,11 @@ use super::snapshot;
 use super::title;
 use crate::image::Order;
 use crate::math::Real;
-use crate::render::{RenderError, RenderSettings, RenderStats};
+use crate::math::Vec3;
+use crate::render::{RenderError, RenderSettings, RenderStats, Stage};
 use crate::scene::Scene;
+use crate::stats::RayCounts;
+use crate::visibility::{Linear, Visibility};
 use std::num::NonZeroU32;
 use std::rc::Rc;
 use std::sync::atomic::{AtomicBool, Ordering};
@@ -150,10 +153,13 @@ impl<F: FnMut(&RenderStats)> App<F> {
         }
     }
 
-    fn start_director(&mut self) {
+    fn start_director(&mut self, event_loop: &ActiveEventLoop) {
         if self.director.is_none() {
-            let (scene, proxy) = (self.scene.clone(), self.proxy.clone());
-            self.director = Some(Director::start(scene, proxy));
+            let threads = self.schedule.settings().threads;
+            match Stage::new(self.scene.clone(), threads) {
+                Ok(stage) => self.director = Some(Director::start(stage, self.proxy.clone())),
+                Err(e) => self.fail(event_loop, e.into()),
+            }
         }
     }
 
@@ -356,6 +362,28 @@ impl<F: FnMut(&RenderStats)> App<F> {
         }
     }
 
+    /// The scene point under the cursor: the nearest hit of the ray through the centre of the
+    /// image pixel there, seen by the current camera. `None` over the sky, outside the image,
+    /// or without a cursor.
+    fn point_under_cursor(&self) -> Option<Vec3> {
+        let cursor = self.cursor?;
+        let settings = self.schedule.settings();
+        let (x, y) = (cursor.x.floor(), cursor.y.floor());
+        if !(0.0..settings.width as f64).contains(&x) || !(0.0..settings.height as f64).contains(&y)
+        {
+            return None;
+        }
+        let projection = self
+            .rig
+            .camera()
+            .projection(settings.width, settings.height);
+        let ray = projection.ray(x as Real + 0.5, y as Real + 0.5);
+        let mut counts = RayCounts::default();
+        Linear
+            .nearest_hit(&self.scene, &ray, &mut counts)
+            .map(|hit| hit.point)
+    }
+
     /// Saves the image on screen as a PNG in the working directory.
     fn save(&mut self) {
         self.absorb_stream();
@@ -386,7 +414,7 @@ impl<F: FnMut(&RenderStats)> ApplicationHandler<Event> for App<F> {
             Err(e) => return self.fail(event_loop, WindowError::System(e.to_string())),
         }
         window.request_redraw();
-        self.start_director();
+        self.start_director(event_loop);
         self.schedule();
     }
 
@@ -410,7 +438,13 @@ impl<F: FnMut(&RenderStats)> ApplicationHandler<Event> for App<F> {
                 self.shift = modifiers.state().shift_key();
             }
             WindowEvent::MouseInput { state, button, .. } => {
-                self.drag = Drag::after_button(self.drag, state, button, self.shift);
+                let drag = Drag::after_button(self.drag, state, button, self.shift);
+                if drag.is_some() && self.drag.is_none() {
+                    // A drag starts: it turns about (or pans with) what is under the cursor.
+                    let point = self.point_under_cursor();
+                    self.rig.grab(point);
+                }
+                self.drag = drag;
             }
             WindowEvent::CursorMoved { position, .. } => {
                 if let (Some(drag), Some(last)) = (self.drag, self.cursor) {
@@ -434,7 +468,10 @@ impl<F: FnMut(&RenderStats)> ApplicationHandler<Event> for App<F> {
             WindowEvent::MouseWheel { delta, .. } => {
                 let notches = wheel_notches(delta);
                 // Up (away from the user) brings the eye closer.
-                if notches.is_finite() && self.rig.dolly(DOLLY_PER_NOTCH.powf(notches as Real)) {
+                let point = self.point_under_cursor();
+                if notches.is_finite()
+                    && self.rig.dolly(point, DOLLY_PER_NOTCH.powf(notches as Real))
+                {
                     self.camera_changed();
                 }
             }

@@ -8,8 +8,7 @@ use super::preview::{render_preview, Preview};
 use crate::camera::Camera;
 use crate::math::Real;
 use crate::progress::Progress;
-use crate::render::{RenderError, RenderSettings, RenderStats, Renderer};
-use crate::scene::Scene;
+use crate::render::{RenderError, RenderSettings, RenderStats, Stage};
 use std::sync::atomic::AtomicBool;
 use std::sync::{mpsc, Arc};
 use std::thread::JoinHandle;
@@ -59,10 +58,10 @@ pub(super) struct Director {
 }
 
 impl Director {
-    /// Starts the thread; it renders `scene` and reports through `proxy`.
-    pub fn start(scene: Arc<Scene>, proxy: EventLoopProxy<Event>) -> Self {
+    /// Starts the thread; it renders on `stage` and reports through `proxy`.
+    pub fn start(stage: Stage, proxy: EventLoopProxy<Event>) -> Self {
         let (jobs, rx) = mpsc::channel();
-        let thread = std::thread::spawn(move || direct(&scene, rx, proxy));
+        let thread = std::thread::spawn(move || direct(stage, rx, proxy));
         Self { jobs, thread }
     }
 
@@ -78,14 +77,15 @@ impl Director {
     }
 }
 
-/// Runs jobs one after the other until the event loop hangs up.
-fn direct(scene: &Scene, jobs: mpsc::Receiver<Job>, proxy: EventLoopProxy<Event>) {
+/// Runs jobs one after the other until the event loop hangs up, every one on the same stage:
+/// the plan and the workers are built once, not per frame.
+fn direct(mut stage: Stage, jobs: mpsc::Receiver<Job>, proxy: EventLoopProxy<Event>) {
     for job in jobs {
         let settings = job.settings;
         let event = match job.kind {
             JobKind::Preview { scale } => Event::Preview {
                 job: job.id,
-                result: render_preview(scene, &job.camera, settings, scale, &job.cancel),
+                result: render_preview(&mut stage, &job.camera, settings, scale, &job.cancel),
             },
             JobKind::Refine {
                 frame,
@@ -97,8 +97,9 @@ fn direct(scene: &Scene, jobs: mpsc::Receiver<Job>, proxy: EventLoopProxy<Event>
                     let (lines, _) = order.lines((settings.width, settings.height));
                     Progress::new(lines, order.unit())
                 });
-                let renderer =
-                    Renderer::with_camera(scene, &job.camera, settings).map(|r| r.order(order));
+                let renderer = stage
+                    .renderer(&job.camera, settings)
+                    .map(|r| r.order(order));
                 let renderer = match adaptive {
                     Some(threshold) => renderer.map(|r| r.adaptive(threshold)),
                     None => renderer,

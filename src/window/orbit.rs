@@ -107,11 +107,81 @@ pub fn pixel_size_at_target(camera: &Camera, height: u32) -> Real {
     2.0 * distance(camera) * (0.5 * camera.fov_y_deg).to_radians().tan() / height.max(1) as Real
 }
 
-/// The camera the user moves, and the scene's camera it started from.
+/// `camera` orbited about the point `pivot` (a point of the scene the user grabbed): `yaw`
+/// radians about the up vector through `pivot`, then `pitch` radians about the camera's right
+/// axis through `pivot`, eye and view direction turned together, so that `pivot` stays where it
+/// is on the screen. As in [`orbit`] (which is this with `pivot` the look-at point) positive
+/// yaw moves the eye towards the camera's right and positive pitch raises it, and the view
+/// direction stops [`MIN_POLAR`] short of `up` and of its opposite. A degenerate camera is
+/// returned unchanged.
+pub fn orbit_about(camera: &Camera, pivot: Vec3, yaw: Real, pitch: Real) -> Camera {
+    let Some(up) = camera.up.try_normalize() else {
+        return camera.clone();
+    };
+    // `back` points from the look-at point to the eye, as `orbit`'s offset does.
+    let back = rotate(camera.eye - camera.look_at, up, yaw);
+    let arm = rotate(camera.eye - pivot, up, yaw);
+    let (Some(towards_up), Some(unit_back)) =
+        (back.cross(up).try_normalize(), back.try_normalize())
+    else {
+        return camera.clone();
+    };
+    let polar = unit_back.dot(up).clamp(-1.0, 1.0).acos();
+    let target = (polar - pitch).clamp(MIN_POLAR, consts::PI - MIN_POLAR);
+    let (back, arm) = (
+        rotate(back, towards_up, polar - target),
+        rotate(arm, towards_up, polar - target),
+    );
+    let eye = pivot + arm;
+    Camera {
+        eye,
+        look_at: eye - back,
+        ..camera.clone()
+    }
+}
+
+/// `camera` with its eye moved towards (`factor` < 1) or away from (`factor` > 1) the scene
+/// point `point` (the one under the cursor), the look-at point moved alike so that the view
+/// direction is kept and `point` stays where it is on the screen. The distance to `point` stays
+/// within [`MIN_DISTANCE`, `MAX_DISTANCE`]; a factor that is not finite and positive, or a
+/// point at the eye, leaves the camera as it is.
+pub fn dolly_toward(camera: &Camera, point: Vec3, factor: Real) -> Camera {
+    let offset = camera.eye - point;
+    let distance = offset.length();
+    if !(factor.is_finite() && factor > 0.0 && distance > 0.0 && distance.is_finite()) {
+        return camera.clone();
+    }
+    let wanted = (distance * factor).clamp(MIN_DISTANCE, MAX_DISTANCE);
+    let shift = offset * (wanted / distance) - offset;
+    Camera {
+        eye: camera.eye + shift,
+        look_at: camera.look_at + shift,
+        ..camera.clone()
+    }
+}
+
+/// How far `point` lies in front of `camera`'s eye, along the view direction (its depth).
+pub fn depth(camera: &Camera, point: Vec3) -> Option<Real> {
+    let (_, _, forward) = basis(camera)?;
+    let d = (point - camera.eye).dot(forward);
+    (d.is_finite() && d > 0.0).then_some(d)
+}
+
+/// The size of one pixel of a `height`-pixel image, in scene units, at `depth` in front of the
+/// eye: panning by that much per pixel dragged keeps a point at that depth under the cursor.
+pub fn pixel_size_at_depth(camera: &Camera, depth: Real, height: u32) -> Real {
+    2.0 * depth * (0.5 * camera.fov_y_deg).to_radians().tan() / height.max(1) as Real
+}
+
+/// The camera the user moves, the scene's camera it started from, and the point it turns
+/// about.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Rig {
     home: Camera,
     current: Camera,
+    /// What orbiting turns about and panning keeps under the cursor: the scene point last
+    /// grabbed ([`Self::grab`]), at first the scene camera's look-at point.
+    pivot: Vec3,
 }
 
 impl Rig {
@@ -119,7 +189,21 @@ impl Rig {
     pub fn new(home: Camera) -> Self {
         Self {
             current: home.clone(),
+            pivot: home.look_at,
             home,
+        }
+    }
+
+    /// The point orbiting turns about.
+    pub fn pivot(&self) -> Vec3 {
+        self.pivot
+    }
+
+    /// A drag starts over `point`, the scene point under the cursor: it becomes the pivot.
+    /// Over the sky (`None`) the pivot stays where it was.
+    pub fn grab(&mut self, point: Option<Vec3>) {
+        if let Some(point) = point.filter(|p| p.is_finite()) {
+            self.pivot = point;
         }
     }
 
@@ -141,22 +225,32 @@ impl Rig {
         changed
     }
 
-    /// Orbits (see [`orbit`]); returns whether the camera changed.
+    /// Orbits about the pivot (see [`orbit_about`]); returns whether the camera changed.
     pub fn orbit(&mut self, yaw: Real, pitch: Real) -> bool {
-        self.apply(|c| orbit(c, yaw, pitch))
+        let pivot = self.pivot;
+        self.apply(|c| orbit_about(c, pivot, yaw, pitch))
     }
 
     /// Pans by a drag of `dx`, `dy` pixels (x right, y down) in a `height`-pixel image, so that
-    /// the scene at the look-at distance follows the cursor; returns whether the camera changed.
+    /// the scene at the pivot's depth follows the cursor (at the look-at distance if the pivot
+    /// is behind the eye); returns whether the camera changed.
     pub fn pan_pixels(&mut self, dx: Real, dy: Real, height: u32) -> bool {
-        let scale = pixel_size_at_target(&self.current, height);
+        let scale = match depth(&self.current, self.pivot) {
+            Some(d) => pixel_size_at_depth(&self.current, d, height),
+            None => pixel_size_at_target(&self.current, height),
+        };
         // Dragging right moves the scene right, so the camera goes left; y grows downwards.
         self.apply(|c| pan(c, -dx * scale, dy * scale))
     }
 
-    /// Dollies (see [`dolly`]); returns whether the camera changed.
-    pub fn dolly(&mut self, factor: Real) -> bool {
-        self.apply(|c| dolly(c, factor))
+    /// Dollies towards `point` (the scene point under the cursor, see [`dolly_toward`]), or
+    /// towards the look-at point over the sky (see [`dolly`]); returns whether the camera
+    /// changed.
+    pub fn dolly(&mut self, point: Option<Vec3>, factor: Real) -> bool {
+        match point.filter(|p| p.is_finite()) {
+            Some(p) => self.apply(|c| dolly_toward(c, p, factor)),
+            None => self.apply(|c| dolly(c, factor)),
+        }
     }
 
     /// Walks (see [`walk`]); returns whether the camera changed.
@@ -164,11 +258,19 @@ impl Rig {
         self.apply(|c| walk(c, forward, right, up))
     }
 
-    /// Back to the scene's camera, exactly; returns whether the camera changed.
+    /// Back to the scene's camera, exactly, and the pivot to its look-at point; returns
+    /// whether the camera changed.
     pub fn reset(&mut self) -> bool {
         let changed = self.current != self.home;
         self.current = self.home.clone();
+        self.pivot = self.home.look_at;
         changed
+    }
+
+    /// A new scene camera (the scene file was saved with another camera): the view goes to it,
+    /// as after [`Self::reset`].
+    pub fn rehome(&mut self, home: Camera) {
+        *self = Self::new(home);
     }
 }
 
@@ -319,13 +421,90 @@ mod tests {
         let mut rig = Rig::new(home.clone());
         assert!(rig.orbit(0.7, 0.3));
         assert!(rig.pan_pixels(13.0, -40.0, 480));
-        assert!(rig.dolly(0.37));
+        assert!(rig.dolly(None, 0.37));
+        rig.grab(Some(Vec3::new(1.0, 2.0, -30.0)));
+        assert!(rig.orbit(-0.2, 0.1));
+        assert!(rig.dolly(Some(Vec3::new(0.0, 0.0, -20.0)), 0.8));
         assert!(rig.walk(1.5, -2.0, 0.25));
         assert_ne!(rig.camera(), &home);
         assert!(rig.reset());
         assert_eq!(rig.camera(), &home);
         assert_eq!(rig.home(), &home);
         assert!(!rig.reset(), "a second reset changes nothing");
+        assert_eq!(
+            rig.pivot(),
+            home.look_at,
+            "the pivot is home's look-at point again"
+        );
+    }
+
+    /// Where `p` appears on `c`'s screen: its coordinates along the camera's right and up,
+    /// divided by its depth.
+    fn on_screen(c: &Camera, p: Vec3) -> (Real, Real) {
+        let (r, u, f) = basis(c).unwrap();
+        let d = p - c.eye;
+        (d.dot(r) / d.dot(f), d.dot(u) / d.dot(f))
+    }
+
+    #[test]
+    fn orbit_about_a_pivot_keeps_it_in_place_on_the_screen() {
+        let c = oblique();
+        let pivot = Vec3::new(4.0, -1.0, -25.0);
+        for (yaw, pitch) in [(0.3, 0.0), (0.0, 0.2), (-1.0, -0.4), (2.5, 0.7)] {
+            let o = orbit_about(&c, pivot, yaw, pitch);
+            assert!(
+                ((o.eye - pivot).length() - (c.eye - pivot).length()).abs() < 1e-9,
+                "{yaw}, {pitch}: the distance to the pivot is kept"
+            );
+            let (before, after) = (on_screen(&c, pivot), on_screen(&o, pivot));
+            assert!(
+                (before.0 - after.0).abs() < 1e-9 && (before.1 - after.1).abs() < 1e-9,
+                "{yaw}, {pitch}: the pivot moved on screen from {before:?} to {after:?}"
+            );
+            assert!((o.eye - c.eye).length() > 1e-3, "{yaw}, {pitch}: eye moved");
+            assert_eq!(o.up, c.up);
+        }
+        // About the look-at point it is the plain orbit.
+        let (a, b) = (orbit_about(&c, c.look_at, 0.4, 0.2), orbit(&c, 0.4, 0.2));
+        assert!((a.eye - b.eye).length() < 1e-9 && (a.look_at - b.look_at).length() < 1e-9);
+        // The pitch stops short of looking straight down.
+        let down = orbit_about(&Camera::default(), Vec3::new(0.0, 0.0, -10.0), 0.0, 10.0);
+        let polar = view(&down).dot(Vec3::Y).acos();
+        assert!((polar - (consts::PI - MIN_POLAR)).abs() < 1e-9, "{polar}");
+    }
+
+    #[test]
+    fn dolly_toward_a_point_keeps_it_in_place_and_the_view_direction() {
+        let c = oblique();
+        let point = Vec3::new(6.0, 3.0, -15.0);
+        let near = dolly_toward(&c, point, 0.5);
+        assert!(((near.eye - point).length() - 0.5 * (c.eye - point).length()).abs() < 1e-9);
+        assert!((view(&near) - view(&c)).length() < 1e-12);
+        let (before, after) = (on_screen(&c, point), on_screen(&near, point));
+        assert!((before.0 - after.0).abs() < 1e-9 && (before.1 - after.1).abs() < 1e-9);
+        assert!(
+            ((dolly_toward(&c, point, 1e-30).eye - point).length() - MIN_DISTANCE).abs() < 1e-9
+        );
+        for bad in [0.0, -1.0, Real::NAN, Real::INFINITY] {
+            assert_eq!(dolly_toward(&c, point, bad), c, "factor {bad}");
+        }
+        assert_eq!(dolly_toward(&c, c.eye, 0.5), c, "a point at the eye");
+    }
+
+    #[test]
+    fn grabbing_the_sky_keeps_the_last_pivot_and_panning_follows_the_pivot() {
+        let mut rig = Rig::new(Camera::default());
+        assert_eq!(rig.pivot(), Camera::default().look_at);
+        rig.grab(None);
+        assert_eq!(rig.pivot(), Camera::default().look_at);
+        let grabbed = Vec3::new(1.0, -2.0, -20.0);
+        rig.grab(Some(grabbed));
+        rig.grab(None);
+        rig.grab(Some(Vec3::NAN));
+        assert_eq!(rig.pivot(), grabbed);
+        // At depth 20 a 1000-pixel image spans 10 units: a 100-pixel drag pans by 1.
+        rig.pan_pixels(100.0, 0.0, 1000);
+        assert!((rig.camera().eye - Vec3::new(-1.0, 0.0, 0.0)).length() < 1e-9);
     }
 
     #[test]

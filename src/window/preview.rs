@@ -8,8 +8,7 @@
 use super::present::pack;
 use crate::camera::Camera;
 use crate::math::Real;
-use crate::render::{RenderError, RenderSettings, RenderStats, Renderer};
-use crate::scene::Scene;
+use crate::render::{RenderError, RenderSettings, RenderStats, Stage};
 use std::sync::atomic::{AtomicBool, AtomicU32, Ordering};
 use std::time::{Duration, Instant};
 
@@ -74,12 +73,13 @@ pub struct Preview {
     pub stats: RenderStats,
 }
 
-/// Renders a preview of `scene` through `camera`: 1 sample per pixel at `settings.width /
-/// scale` by `settings.height / scale` (rounded up), upscaled nearest-neighbour to the full
-/// `settings` size by the render workers as each row finishes. `settings.samples` is ignored.
+/// Renders a preview of the `stage`'s scene through `camera`: 1 sample per pixel at
+/// `settings.width / scale` by `settings.height / scale` (rounded up), upscaled
+/// nearest-neighbour to the full `settings` size by the render workers as each row finishes.
+/// `settings.samples` and `settings.threads` are ignored (the stage has its workers).
 /// Raising `cancel` stops it within a pixel.
 pub fn render_preview(
-    scene: &Scene,
+    stage: &mut Stage,
     camera: &Camera,
     settings: RenderSettings,
     scale: u32,
@@ -95,8 +95,7 @@ pub fn render_preview(
         samples: 1,
         threads: settings.threads,
     };
-    let renderer =
-        Renderer::with_camera(scene, &preview_camera(camera, width, height, scale), small)?;
+    let renderer = stage.renderer(&preview_camera(camera, width, height, scale), small)?;
     // The preview block grid overhangs the image by up to scale-1 pixels; split it evenly.
     let (off_x, off_y) = ((pw * scale - width) / 2, (ph * scale - height) / 2);
     let out: Vec<AtomicU32> = (0..width as usize * height as usize)
@@ -193,6 +192,14 @@ mod tests {
     use crate::render::render_image;
     use crate::scene::default_scene;
     use crate::window::present::unpack;
+    use std::sync::Arc;
+
+    /// The default scene's stage, and the scene.
+    fn default_stage() -> (Stage, Arc<crate::scene::Scene>) {
+        let stage = Stage::new(Arc::new(default_scene()), 2).unwrap();
+        let scene = stage.scene().clone();
+        (stage, scene)
+    }
 
     #[test]
     fn initial_scale_keeps_previews_within_the_pixel_budget() {
@@ -210,7 +217,7 @@ mod tests {
 
     #[test]
     fn a_scale_1_preview_is_the_1x1_render() {
-        let scene = default_scene();
+        let (mut stage, scene) = default_stage();
         let settings = RenderSettings {
             width: 60,
             height: 40,
@@ -218,7 +225,7 @@ mod tests {
             threads: 2,
         };
         let never = AtomicBool::new(false);
-        let preview = render_preview(&scene, &scene.camera, settings, 1, &never).unwrap();
+        let preview = render_preview(&mut stage, &scene.camera, settings, 1, &never).unwrap();
         let image = render_image(&scene, settings).unwrap();
         assert_eq!(unpack(&preview.pixels, 60, 40), image);
     }
@@ -227,7 +234,7 @@ mod tests {
     fn previews_upscale_blocks_of_the_matching_coarse_render() {
         // At a scale that divides the size, the preview is the coarse 1x1 render, each pixel
         // repeated over its block.
-        let scene = default_scene();
+        let (mut stage, scene) = default_stage();
         let never = AtomicBool::new(false);
         let settings = RenderSettings {
             width: 90,
@@ -235,7 +242,7 @@ mod tests {
             samples: 1,
             threads: 2,
         };
-        let preview = render_preview(&scene, &scene.camera, settings, 3, &never).unwrap();
+        let preview = render_preview(&mut stage, &scene.camera, settings, 3, &never).unwrap();
         let coarse = render_image(
             &scene,
             RenderSettings {
@@ -262,7 +269,7 @@ mod tests {
         // When the scale does not divide the size, the preview's blocks overhang the image and
         // are centred on it. At an odd scale with an even overhang, a block's centre is the
         // centre of its middle image pixel: the preview there sees what the full 1x1 image sees.
-        let scene = default_scene();
+        let (mut stage, scene) = default_stage();
         let never = AtomicBool::new(false);
         for (side, scale) in [(100u32, 3u32), (103, 7), (101, 5)] {
             let settings = RenderSettings {
@@ -272,7 +279,8 @@ mod tests {
                 threads: 2,
             };
             let full = render_image(&scene, settings).unwrap();
-            let preview = render_preview(&scene, &scene.camera, settings, scale, &never).unwrap();
+            let preview =
+                render_preview(&mut stage, &scene.camera, settings, scale, &never).unwrap();
             let (blocks, _) = preview_size(side, side, scale);
             let off = (blocks * scale - side) / 2;
             assert_eq!(
