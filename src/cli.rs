@@ -518,8 +518,16 @@ pub fn run(args: &Args) -> Result<(), CliError> {
             stats
         }
         None => {
-            let order = args.order.map_or(Order::Rows, Order::from);
-            let shown = window::show(Arc::new(scene), settings, args.adaptive, order, |stats| {
+            let options = window::Options {
+                adaptive: args.adaptive,
+                order: args.order.map_or(Order::Rows, Order::from),
+                // Standard input cannot be read again.
+                watch: args
+                    .scene
+                    .clone()
+                    .filter(|p| !args.no_watch && p != Path::new("-")),
+            };
+            let shown = window::show(Arc::new(scene), settings, options, |stats| {
                 println!("{}", summary_line(&settings, stats));
             })?;
             match shown {

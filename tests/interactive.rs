@@ -362,3 +362,223 @@ fn the_window_answers_keys_and_closes_during_a_long_refinement() {
     assert_eq!(exit.code, Some(0), "{}", exit.stderr);
     assert!(!exit.stderr.contains("panicked"), "{}", exit.stderr);
 }
+
+/// The objects of the default scene that `camera` sees at `width`×`height`: those that at
+/// least 0.1% of the pixel-centre rays meet first.
+fn objects_in_view(camera: &whitted::camera::Camera, width: u32, height: u32) -> usize {
+    use whitted::visibility::{Linear, Visibility};
+    let scene = default_scene();
+    let projection = camera.projection(width, height);
+    let mut pixels = vec![0u32; scene.objects.len()];
+    let mut counts = whitted::stats::RayCounts::default();
+    for y in 0..height {
+        for x in 0..width {
+            let ray = projection.ray(x as f64 + 0.5, y as f64 + 0.5);
+            if let Some(hit) = Linear.nearest_hit(&scene, &ray, &mut counts) {
+                pixels[hit.index] += 1;
+            }
+        }
+    }
+    let least = (width * height) / 1000;
+    pixels.iter().filter(|&&n| n > least.max(1)).count()
+}
+
+#[test]
+#[cfg_attr(no_xvfb, ignore = "needs Xvfb and xdotool (see build.rs)")]
+fn a_first_drag_turns_about_the_point_under_the_cursor_and_keeps_the_scene_in_view() {
+    use whitted::visibility::{Linear, Visibility};
+    use whitted::window::controls::ORBIT_PER_PIXEL;
+    use whitted::window::orbit::{orbit, orbit_about};
+    let (w, h) = (300u32, 300u32);
+    let (from, to) = ((100, 150), (290, 150)); // 190 pixels right
+    let scene = default_scene();
+    let home = scene.camera.clone();
+    let ray = home.projection(w, h).ray(100.5, 150.5);
+    let mut counts = whitted::stats::RayCounts::default();
+    let pivot = Linear
+        .nearest_hit(&scene, &ray, &mut counts)
+        .expect("an object is under the cursor")
+        .point;
+    let yaw = -((to.0 - from.0) as f64) * ORBIT_PER_PIXEL;
+    let expected_camera = orbit_about(&home, pivot, yaw, 0.0);
+    let (kept, before) = (
+        objects_in_view(&expected_camera, w, h),
+        objects_in_view(&home, w, h),
+    );
+    let about_look_at = objects_in_view(&orbit(&home, yaw, 0.0), w, h);
+    eprintln!(
+        "objects in view: {before} at start-up, {kept} after the drag about the point under the cursor, {about_look_at} about the look-at point"
+    );
+    assert!(
+        2 * kept >= scene.objects.len(),
+        "{kept} of {}",
+        scene.objects.len()
+    );
+    // The look-at point (in front of every object) loses the scene: the test can tell.
+    assert!(2 * about_look_at < scene.objects.len(), "{about_look_at}");
+
+    let x = start_xvfb();
+    let size = format!("{w}x{h}");
+    let mut run = x11::Running::start(&x, &["1", "--size", &size], None);
+    let window = run.window(&x);
+    run.wait_for_line("rendered");
+    let conn = x.connect();
+    let start = headless(1, w, h);
+    wait_screenshot(&conn, window, "first frame", |s| *s == start);
+    x.drag(window, 1, None, from, to, 10);
+    // The window composes the drag's steps, the library turns once: equal but for rounding.
+    let settings = RenderSettings {
+        width: w,
+        height: h,
+        samples: 1,
+        threads: 0,
+    };
+    let expected = Renderer::with_camera(&scene, &expected_camera, settings)
+        .unwrap()
+        .render(|_| {})
+        .unwrap()
+        .0;
+    let moved = wait_settled(&conn, window, "orbit", |s| differing(s, &start) > 0.2);
+    let error = whitted::metrics::compare(&moved, &expected).unwrap();
+    if error.frac_differing >= 0.01 {
+        let dir = common::artifact_dir();
+        whitted::output::write_png(&dir.join("pivot-window.png"), &moved).unwrap();
+        whitted::output::write_png(&dir.join("pivot-expected.png"), &expected).unwrap();
+        eprintln!("pivot: window and expected images in {}", dir.display());
+    }
+    assert!(
+        error.frac_differing < 0.01,
+        "the window did not turn about the point under the cursor: {error:?}"
+    );
+    // R: back exactly, the pivot too.
+    x.key(window, "r");
+    wait_screenshot(&conn, window, "reset", |s| *s == start);
+    x.key(window, "Escape");
+    let exit = run.wait_exit();
+    assert_eq!(exit.code, Some(0), "{}", exit.stderr);
+}
+
+/// The default scene's file with the blue mirror in `color` (a RON triple) and the field of
+/// view `fov` (degrees, as RON).
+fn scene_text(color: &str, fov: &str) -> String {
+    whitted::scene::DEFAULT_SCENE_RON
+        .replace(
+            "color: (0.1, 0.2, 0.8), reflectivity",
+            &format!("color: {color}, reflectivity"),
+        )
+        .replace(
+            "fov_y_deg: 28.072486935852957",
+            &format!("fov_y_deg: {fov}"),
+        )
+}
+
+/// Saves `text` as `path` the way vim and VS Code do: a new file beside it, renamed over it.
+fn save_by_rename(path: &std::path::Path, text: &str) {
+    let temporary = path.with_extension("ron.swp");
+    std::fs::write(&temporary, text).unwrap();
+    std::fs::rename(&temporary, path).unwrap();
+}
+
+#[test]
+#[cfg_attr(no_xvfb, ignore = "needs Xvfb and xdotool (see build.rs)")]
+fn saving_the_scene_file_re_renders_it_and_a_bad_save_keeps_the_image() {
+    let (w, h) = (200u32, 150u32);
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("scene.ron");
+    let colours = [
+        "(0.8, 0.2, 0.1)",
+        "(0.1, 0.8, 0.2)",
+        "(0.9, 0.9, 0.1)",
+        "(0.5, 0.1, 0.9)",
+    ];
+    let fov = "28.072486935852957";
+    let render = |text: &str| {
+        let scene = whitted::scene::parse(text, "scene.ron").unwrap();
+        let settings = RenderSettings {
+            width: w,
+            height: h,
+            samples: 1,
+            threads: 0,
+        };
+        render_image(&scene, settings).unwrap()
+    };
+    std::fs::write(&path, scene_text("(0.1, 0.2, 0.8)", fov)).unwrap();
+    let x = start_xvfb();
+    let size = format!("{w}x{h}");
+    let scene_arg = path.to_str().unwrap();
+    let mut run = x11::Running::start(&x, &["1", "--size", &size, "--scene", scene_arg], None);
+    let window = run.window(&x);
+    run.wait_for_line("rendered");
+    let conn = x.connect();
+    let first = render(&scene_text("(0.1, 0.2, 0.8)", fov));
+    wait_screenshot(&conn, window, "first frame", |s| *s == first);
+
+    // Good saves, each shown exactly once refined; the latencies are read from stderr at exit.
+    let mut last = first;
+    for colour in colours {
+        let text = scene_text(colour, fov);
+        save_by_rename(&path, &text);
+        let expected = render(&text);
+        assert_ne!(expected, last, "{colour} changes the image");
+        wait_screenshot(&conn, window, colour, |s| *s == expected);
+        last = expected;
+    }
+
+    // A bad save, written in place: the image stays, the title says where the error is.
+    std::fs::write(&path, scene_text("(0.1, 0.2, oops)", fov)).unwrap();
+    let (title, _) = wait_title(&conn, window, |t| t.contains("scene.ron:"));
+    assert!(title.contains(':'), "{title}");
+    std::thread::sleep(Duration::from_millis(300));
+    assert_eq!(screenshot(&conn, window), last, "the last good image stays");
+
+    // A good save again, with another camera: the view goes to it.
+    let wide = scene_text("(0.1, 0.2, 0.8)", "40");
+    save_by_rename(&path, &wide);
+    let expected = render(&wide);
+    wait_screenshot(&conn, window, "the new camera", |s| *s == expected);
+    let (title, _) = wait_title(&conn, window, done);
+    assert!(!title.contains("scene.ron"), "the error is gone: {title}");
+
+    // A drag, then a save that keeps the camera: the moved view stays; R goes home exactly.
+    x.drag(window, 1, None, (100, 75), (130, 75), 4);
+    wait_settled(&conn, window, "orbit", |s| differing(s, &expected) > 0.1);
+    let red = scene_text("(0.8, 0.2, 0.1)", "40");
+    save_by_rename(&path, &red);
+    let red_home = render(&red);
+    let moved = wait_settled(&conn, window, "reloaded, moved", |s| {
+        differing(s, &expected) > 0.1 && *s != red_home
+    });
+    assert_ne!(moved, red_home, "the moved camera was kept");
+    x.key(window, "r");
+    wait_screenshot(&conn, window, "reset", |s| *s == red_home);
+
+    x.key(window, "Escape");
+    let exit = run.wait_exit();
+    assert_eq!(exit.code, Some(0), "{}", exit.stderr);
+    assert!(!exit.stderr.contains("panicked"), "{}", exit.stderr);
+    // One line for the bad save, with the file and where in it.
+    let errors: Vec<&str> = exit
+        .stderr
+        .lines()
+        .filter(|l| l.starts_with("whitted:") && l.contains("scene.ron:"))
+        .collect();
+    assert_eq!(errors.len(), 1, "{}", exit.stderr);
+    let mut latencies: Vec<f64> = exit
+        .stderr
+        .lines()
+        .filter_map(|l| {
+            l.split("on screen ")
+                .nth(1)?
+                .split(" ms")
+                .next()?
+                .parse()
+                .ok()
+        })
+        .collect();
+    assert!(latencies.len() >= colours.len() + 2, "{}", exit.stderr);
+    latencies.sort_by(f64::total_cmp);
+    let median = latencies[latencies.len() / 2];
+    eprintln!("reload to first frame on screen: median {median:.0} ms of {latencies:?}");
+    // Ten times the 100 ms target: the bound catches a reload that never comes or polls.
+    assert!(median <= 1000.0, "{latencies:?}");
+}

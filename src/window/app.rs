@@ -14,7 +14,9 @@ use super::preview::Preview;
 use super::schedule::{Schedule, Task, TaskKind};
 use super::snapshot;
 use super::title;
-use crate::image::Order;
+use super::watch::{self, Reload, SceneWatch};
+use super::Options;
+use crate::error_chain;
 use crate::math::Real;
 use crate::math::Vec3;
 use crate::render::{RenderError, RenderSettings, RenderStats, Stage};
@@ -22,6 +24,7 @@ use crate::scene::Scene;
 use crate::stats::RayCounts;
 use crate::visibility::{Linear, Visibility};
 use std::num::NonZeroU32;
+use std::path::{Path, PathBuf};
 use std::rc::Rc;
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::Arc;
@@ -48,6 +51,14 @@ pub(super) struct App<F> {
     schedule: Schedule,
     /// The adaptive threshold of full-quality frames, if any.
     adaptive: Option<Real>,
+    /// The scene file to reload on save, and its watch once started.
+    watch_path: Option<PathBuf>,
+    watch: Option<SceneWatch>,
+    /// Why the last save of the scene file did not load, until a save loads.
+    reload_error: Option<String>,
+    /// A reloaded scene on its way to the screen: when its save was seen, and the schedule's
+    /// camera count that its first frame reaches.
+    reloading: Option<(Instant, u64)>,
     /// The running task's cancel flag.
     cancel: Option<(u64, Arc<AtomicBool>)>,
     screen: Screen,
@@ -80,8 +91,7 @@ impl<F: FnMut(&RenderStats)> App<F> {
     pub fn new(
         scene: Arc<Scene>,
         settings: RenderSettings,
-        adaptive: Option<Real>,
-        order: Order,
+        options: Options,
         proxy: EventLoopProxy<Event>,
         on_finished: F,
     ) -> Self {
@@ -93,9 +103,13 @@ impl<F: FnMut(&RenderStats)> App<F> {
             window: None,
             surface: None,
             schedule: Schedule::new(settings),
-            adaptive,
+            adaptive: options.adaptive,
+            watch_path: options.watch,
+            watch: None,
+            reload_error: None,
+            reloading: None,
             cancel: None,
-            screen: Screen::new(settings.width, settings.height, order),
+            screen: Screen::new(settings.width, settings.height, options.order),
             partial_redraw: false,
             last_present: Instant::now(),
             title: String::new(),
@@ -123,6 +137,7 @@ impl<F: FnMut(&RenderStats)> App<F> {
         for save in self.saves.drain(..) {
             let _ = save.join();
         }
+        drop(self.watch.take());
         match self.error.take() {
             Some(error) => Err(error),
             None => Ok(self.first_stats.take()),
@@ -159,6 +174,38 @@ impl<F: FnMut(&RenderStats)> App<F> {
             match Stage::new(self.scene.clone(), threads) {
                 Ok(stage) => self.director = Some(Director::start(stage, self.proxy.clone())),
                 Err(e) => self.fail(event_loop, e.into()),
+            }
+        }
+    }
+
+    fn start_watch(&mut self, event_loop: &ActiveEventLoop) {
+        if let (None, Some(path)) = (&self.watch, &self.watch_path) {
+            match watch::watch(path, self.proxy.clone()) {
+                Ok(watch) => self.watch = Some(watch),
+                Err(e) => self.fail(event_loop, e),
+            }
+        }
+    }
+
+    /// The watched scene file was saved: render what it now says, or keep the last good image
+    /// and say why it did not load.
+    fn reloaded(&mut self, reload: Reload) {
+        match reload.result {
+            Ok(scene) => {
+                // A camera the file did not change stays where the user moved it.
+                if scene.camera != self.scene.camera {
+                    self.rig.rehome(scene.camera.clone());
+                }
+                self.scene = scene;
+                self.reload_error = None;
+                self.camera_changed();
+                self.reloading = Some((reload.changed, self.schedule.camera()));
+            }
+            Err(e) => {
+                let message = error_chain::chain(&e);
+                eprintln!("whitted: {message}");
+                self.reload_error = Some(message);
+                self.update_title();
             }
         }
     }
@@ -212,6 +259,7 @@ impl<F: FnMut(&RenderStats)> App<F> {
         };
         let job = Job {
             id: task.id,
+            scene: self.scene.clone(),
             camera: self.rig.camera().clone(),
             settings,
             cancel: cancel.clone(),
@@ -305,6 +353,17 @@ impl<F: FnMut(&RenderStats)> App<F> {
             return self.fail(event_loop, WindowError::System(e.to_string()));
         }
         self.last_present = Instant::now();
+        if let Some((changed, camera)) = self.reloading {
+            if self.schedule.shown_camera() >= camera {
+                self.reloading = None;
+                let path = self.watch_path.as_deref().unwrap_or(Path::new("?"));
+                eprintln!(
+                    "reloaded {}: on screen {:.0} ms after the save",
+                    path.display(),
+                    changed.elapsed().as_secs_f64() * 1000.0
+                );
+            }
+        }
         if let Some(stats) = self.announce.take() {
             self.first_stats = Some(stats);
             (self.on_finished)(&stats);
@@ -313,12 +372,15 @@ impl<F: FnMut(&RenderStats)> App<F> {
     }
 
     fn update_title(&mut self) {
-        let title = title::title(
-            &self.schedule,
-            self.screen.percent(),
-            self.adaptive.is_some(),
-            self.last_frame,
-        );
+        let title = match &self.reload_error {
+            Some(error) => format!("whitted: {error}"),
+            None => title::title(
+                &self.schedule,
+                self.screen.percent(),
+                self.adaptive.is_some(),
+                self.last_frame,
+            ),
+        };
         if title != self.title {
             if let Some(window) = &self.window {
                 window.set_title(&title);
@@ -415,6 +477,7 @@ impl<F: FnMut(&RenderStats)> ApplicationHandler<Event> for App<F> {
         }
         window.request_redraw();
         self.start_director(event_loop);
+        self.start_watch(event_loop);
         self.schedule();
     }
 
@@ -426,6 +489,7 @@ impl<F: FnMut(&RenderStats)> ApplicationHandler<Event> for App<F> {
         match event {
             Event::Preview { job, result } => self.preview_done(event_loop, job, result),
             Event::Refined { job, result } => self.refine_done(event_loop, job, result),
+            Event::Reloaded(reload) => self.reloaded(reload),
         }
         self.update_title();
     }

@@ -23,7 +23,7 @@ While the camera moves, frames are 1 sample per pixel at reduced resolution; whe
 the image refines to full resolution and N x N samples, row by row.";
 
 /// Orbit per pixel dragged, in radians: a drag across a 1000-pixel window is about 290°.
-pub(super) const ORBIT_PER_PIXEL: Real = 0.005;
+pub const ORBIT_PER_PIXEL: Real = 0.005;
 /// Dolly factor per wheel notch: 10% closer.
 pub(super) const DOLLY_PER_NOTCH: Real = 0.9;
 /// Pixels of a touchpad scroll that count as one wheel notch.

@@ -5,10 +5,12 @@
 
 use super::present::Frame;
 use super::preview::{render_preview, Preview};
+use super::watch::Reload;
 use crate::camera::Camera;
 use crate::math::Real;
 use crate::progress::Progress;
 use crate::render::{RenderError, RenderSettings, RenderStats, Stage};
+use crate::scene::Scene;
 use std::sync::atomic::AtomicBool;
 use std::sync::{mpsc, Arc};
 use std::thread::JoinHandle;
@@ -26,11 +28,15 @@ pub(super) enum Event {
         job: u64,
         result: Result<RenderStats, RenderError>,
     },
+    /// The watched scene file was saved and loaded again.
+    Reloaded(Reload),
 }
 
 /// A render for the director thread.
 pub(super) struct Job {
     pub id: u64,
+    /// The scene to render: the window's, which a reload replaces.
+    pub scene: Arc<Scene>,
     pub camera: Camera,
     /// Size, N and threads of the render (a preview takes 1 sample per pixel whatever N is).
     pub settings: RenderSettings,
@@ -81,6 +87,9 @@ impl Director {
 /// the plan and the workers are built once, not per frame.
 fn direct(mut stage: Stage, jobs: mpsc::Receiver<Job>, proxy: EventLoopProxy<Event>) {
     for job in jobs {
+        if !Arc::ptr_eq(stage.scene(), &job.scene) {
+            stage.set_scene(job.scene.clone());
+        }
         let settings = job.settings;
         let event = match job.kind {
             JobKind::Preview { scale } => Event::Preview {

@@ -27,6 +27,7 @@
 //! - [`present`]: rows on their way to the screen: packed pixels, the shared frame, the blit.
 //! - [`snapshot`]: the image on screen saved as a PNG (P).
 //! - `title`: the window's title, which says N, the mode and the last frame's time.
+//! - `watch`: live reload, the scene file watched and loaded again when it is saved.
 
 mod app;
 pub mod controls;
@@ -38,6 +39,7 @@ pub mod preview;
 pub mod schedule;
 pub mod snapshot;
 mod title;
+mod watch;
 
 pub use controls::KEY_HELP;
 pub use error::WindowError;
@@ -49,8 +51,21 @@ use crate::render::{RenderSettings, RenderStats};
 use crate::scene::Scene;
 use app::App;
 use director::Event;
+use std::path::PathBuf;
 use std::sync::Arc;
 use winit::event_loop::EventLoop;
+
+/// How the window renders, besides the settings of its images.
+#[derive(Clone, Debug, Default)]
+pub struct Options {
+    /// Full-quality frames sample adaptively with this threshold, N×N the finest grid
+    /// ([`crate::render::Renderer::adaptive`]).
+    pub adaptive: Option<Real>,
+    /// Refinements stream in this order: rows or columns.
+    pub order: Order,
+    /// The scene file to watch: each save re-renders it (live reload).
+    pub watch: Option<PathBuf>,
+}
 
 /// How a windowed run ended.
 #[derive(Debug)]
@@ -73,17 +88,14 @@ fn display_name() -> Result<String, WindowError> {
 }
 
 /// Renders `scene` into a new window, presenting rows as they finish, then lets the user move
-/// the camera, and returns when the window is closed (Esc, Q or the close button). With
-/// `adaptive`, the full-quality frames sample adaptively with that threshold
-/// ([`crate::render::Renderer::adaptive`]), N×N the finest grid. Refinements stream in
-/// `order`: rows, or columns.
+/// the camera, and returns when the window is closed (Esc, Q or the close button); `options`
+/// say how (adaptive sampling, the order of rows, the file to reload on save).
 /// `on_finished` runs on the event-loop thread right after the first complete image (the
 /// scene's camera at `settings`) has been presented, if no input interrupted it.
 pub fn show(
     scene: Arc<Scene>,
     settings: RenderSettings,
-    adaptive: Option<Real>,
-    order: Order,
+    options: Options,
     on_finished: impl FnMut(&RenderStats),
 ) -> Result<Outcome, WindowError> {
     let display = display_name()?;
@@ -94,8 +106,7 @@ pub fn show(
     let mut app = App::new(
         scene,
         settings,
-        adaptive,
-        order,
+        options,
         event_loop.create_proxy(),
         on_finished,
     );

@@ -111,7 +111,17 @@ impl Schedule {
         self.shown != self.camera
     }
 
-    /// The camera moved.
+    /// How many times the camera has changed ([`Self::camera_changed`]).
+    pub fn camera(&self) -> u64 {
+        self.camera
+    }
+
+    /// The camera count of the frame on screen: [`Self::camera`] when it shows the current one.
+    pub fn shown_camera(&self) -> u64 {
+        self.shown
+    }
+
+    /// The camera moved (or the scene changed under it).
     pub fn camera_changed(&mut self) {
         self.camera += 1;
     }
