@@ -9,9 +9,9 @@ use winit::keyboard::{Key, KeyCode, NamedKey};
 /// The window's controls, printed by H.
 pub const KEY_HELP: &str = "\
 whitted controls:
-  left drag                      orbit around the look-at point
+  left drag                      orbit around the point under the cursor
   right drag, shift + left drag  pan (middle drag too)
-  wheel                          dolly towards / away from the look-at point
+  wheel                          dolly towards / away from the point under the cursor
   W A S D, arrow keys (hold)     fly forward, left, back, right
   Page Up / Page Down (hold)     fly up / down
   R                              reset to the scene's camera
@@ -20,7 +20,8 @@ whitted controls:
   H                              this list
   Esc, Q                         quit
 While the camera moves, frames are 1 sample per pixel at reduced resolution; when it stops,
-the image refines to full resolution and N x N samples, row by row.";
+the image refines to full resolution and N x N samples, row by row. With --scene FILE,
+saving the file re-renders it.";
 
 /// Orbit per pixel dragged, in radians: a drag across a 1000-pixel window is about 290°.
 pub const ORBIT_PER_PIXEL: Real = 0.005;

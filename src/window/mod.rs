@@ -15,6 +15,12 @@
 //!   refinement, the workers stop within a pixel, and its rows are no longer copied: frames
 //!   reach the screen in the order of their cameras, and nothing rendered for an older camera
 //!   follows a newer camera's frame.
+//! - When the `--scene` file is saved: the new scene, as if the camera had moved (preview, then
+//!   refinement), the moved camera kept unless the file's changed; a file that does not load
+//!   leaves the image and puts its error in the title (`watch`).
+//!
+//! Every frame renders on one [`crate::render::Stage`], the scene's plan and the worker pool
+//! built once: a frame pays for its camera's screen tiles and its rays.
 //!
 //! The parts, from the event loop down:
 //! - `app`: the winit application: window and surface, input, title; sends tasks to the

@@ -1,5 +1,6 @@
-//! Camera controls for the interactive window: orbit about the look-at point, pan, dolly, walk
-//! and reset, plus the scripted orbit that `--fps-test` replays.
+//! Camera controls for the interactive window: orbit about a pivot (the point under the cursor)
+//! or the look-at point, pan, dolly towards a point, walk and reset, plus the scripted orbit
+//! that `--fps-test` replays.
 //!
 //! Everything here is a pure function of a [`Camera`], with no window types, so that the math is
 //! tested without a display and the benchmark moves the camera exactly as a person would.
