@@ -257,7 +257,7 @@ impl<'a> Renderer<'a> {
         }
     }
 
-    /// Samples adaptively (see [`crate::adaptive`]): `threshold` is the largest channel
+    /// Samples adaptively (see [`crate::sample::adaptive`]): `threshold` is the largest channel
     /// difference between a pixel's first samples that still counts as flat, and N of the
     /// settings is the finest grid a pixel may reach.
     pub fn adaptive(mut self, threshold: Real) -> Self {

@@ -60,7 +60,7 @@ impl View {
     }
 
     /// The footprint of an object whose every visible point lies on a line from the origin
-    /// through the convex hull of `hull` (see [`crate::shape::Shape::hull`]).
+    /// through the convex hull of `hull` (see [`crate::shape::Hints::hull`]).
     ///
     /// Clipping: every point of the window's pyramid has depth c equal to its L∞ distance in
     /// window-scaled coordinates, max(|a|/A, |b|/B, c). If the hull's box is at scaled L∞

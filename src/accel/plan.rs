@@ -96,7 +96,7 @@ struct Receiver {
     /// Index of the object.
     index: usize,
     /// Whether the shadow ray must still be tested against it (see
-    /// [`crate::shape::Shape::may_reenter`]).
+    /// [`crate::shape::Hints::may_reenter`]).
     test: bool,
 }
 
@@ -209,7 +209,7 @@ impl Plan {
     }
 
     /// Whether a ray leaving object `index` with cosine `outward_dot_dir` to its outward normal
-    /// can meet it again ([`crate::shape::Shape::may_reenter`]).
+    /// can meet it again ([`crate::shape::Hints::may_reenter`]).
     #[inline]
     pub fn may_reenter(&self, index: usize, outward_dot_dir: Real) -> bool {
         self.reentry[index].allows(outward_dot_dir)

@@ -54,7 +54,7 @@ struct Sample {
     first: FirstHit,
     /// The primary hit point (NaN for a miss).
     point: Vec3,
-    /// How far from it the pattern cell stays the same ([`crate::shape::Shape::pattern_radius`]).
+    /// How far from it the pattern cell stays the same ([`crate::shape::Hints::pattern_radius`]).
     radius: Real,
     /// What its shadow rays found.
     shadows: ShadowBits,

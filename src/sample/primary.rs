@@ -101,7 +101,7 @@ pub struct PrimarySample {
     /// Where it met it (NaN for a miss, so that no stale point can leak into a decision).
     pub point: Vec3,
     /// How far from the point the pattern cell stays the same
-    /// ([`crate::shape::Shape::pattern_radius`]; infinite for a miss).
+    /// ([`crate::shape::Hints::pattern_radius`]; infinite for a miss).
     pub pattern_radius: Real,
     /// What its shadow rays found.
     pub shadows: ShadowBits,

@@ -109,7 +109,7 @@ impl JuliaPlane {
     }
 
     /// The colour, escape count and pattern radius at `p` from one orbit: the escape count
-    /// falls out of the orbit that bounds the radius ([`Shape::pattern_radius`]).
+    /// falls out of the orbit that bounds the radius ([`crate::shape::Hints::pattern_radius`]).
     pub fn surface_with_radius(&self, p: Vec3) -> SurfaceDetail {
         self.surfaces_with_radius([p])[0]
     }
