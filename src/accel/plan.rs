@@ -77,17 +77,36 @@ fn reaching_into(scene: &Scene) -> Vec<Vec<u32>> {
                 (None, None) => true,
             }
     };
-    (0..scene.objects.len())
-        .map(|i| {
-            if !scene.objects[i].shape.encloses_volume() {
-                return Vec::new();
+    // Sweep and prune (along x): with the boxes in order of their low x, the objects a box
+    // can overlap follow it up to the first whose low x is past its high x, so that pairs are
+    // tested where boxes meet, not all n² of them.
+    let n = scene.objects.len();
+    let mut order: Vec<usize> = (0..n).collect();
+    order.sort_by(|&i, &j| bounds[i].min.x.total_cmp(&bounds[j].min.x));
+    let solid: Vec<bool> = scene
+        .objects
+        .iter()
+        .map(|o| o.shape.encloses_volume())
+        .collect();
+    let mut inside: Vec<Vec<u32>> = vec![Vec::new(); n];
+    for (k, &i) in order.iter().enumerate() {
+        for &j in &order[k + 1..] {
+            if bounds[j].min.x >= bounds[i].max.x {
+                break; // and every later box starts farther on
             }
-            (0..scene.objects.len())
-                .filter(|&j| j != i && reach_into(i, j))
-                .map(|j| j as u32)
-                .collect()
-        })
-        .collect()
+            if (solid[i] || solid[j]) && reach_into(i, j) {
+                if solid[i] {
+                    inside[i].push(j as u32);
+                }
+                if solid[j] {
+                    inside[j].push(i as u32);
+                }
+            }
+        }
+    }
+    // In object order, as the tracer's tests of them are.
+    inside.iter_mut().for_each(|list| list.sort_unstable());
+    inside
 }
 
 /// The surface a shadow ray leaves, and whether the ray can meet it again.
@@ -417,5 +436,82 @@ impl Visibility for Plan {
             }
         }
         filter
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::material::Material;
+    use crate::scene::Object;
+    use crate::shape::{Cuboid, Sphere};
+
+    #[test]
+    fn the_sweep_finds_what_testing_every_pair_finds() {
+        let mut state = 0x2545_f491_4f6c_dd1d_u64;
+        let mut next = || {
+            state ^= state << 13;
+            state ^= state >> 7;
+            state ^= state << 17;
+            (state >> 11) as Real / (1u64 << 53) as Real
+        };
+        let mut scene = Scene::default();
+        for k in 0..300 {
+            let c = Vec3::new(next() * 40.0, next() * 10.0, next() * 10.0);
+            let size = 0.2 + next() * 2.0;
+            scene.objects.push(if k % 3 == 0 {
+                Object::new(
+                    Cuboid::new(c, Vec3::splat(size), next()),
+                    Material::default(),
+                )
+            } else {
+                Object::new(Sphere::new(c, size), Material::default())
+            });
+        }
+        // A plane (a sheet, no volume) crossing everything, and a touching pair.
+        scene.objects.push(Object::new(
+            crate::shape::Plane::new(
+                Vec3::new(-100.0, 5.0, -100.0),
+                Vec3::new(100.0, 5.0, -100.0),
+                Vec3::new(100.0, 5.0, 100.0),
+                Vec3::new(-100.0, 5.0, 100.0),
+            ),
+            Material::default(),
+        ));
+        let found = reaching_into(&scene);
+        // Every pair on its own, as the reference.
+        let everything = |i: usize| -> Vec<u32> {
+            (0..scene.objects.len())
+                .filter(|&j| j != i && scene.objects[i].shape.encloses_volume())
+                .filter(|&j| found_pair(&scene, i, j))
+                .map(|j| j as u32)
+                .collect()
+        };
+        let mut pairs = 0;
+        for (i, list) in found.iter().enumerate() {
+            assert_eq!(list, &everything(i), "object {i}");
+            pairs += list.len();
+        }
+        assert!(pairs > 50, "the test scene has overlaps to find: {pairs}");
+    }
+
+    /// Whether object `j` reaches into solid `i`, from a scene of just the two (where the sweep
+    /// skips the pair only if their boxes are apart along x).
+    fn found_pair(scene: &Scene, i: usize, j: usize) -> bool {
+        let two = Scene {
+            objects: vec![
+                clone_object(&scene.objects[i]),
+                clone_object(&scene.objects[j]),
+            ],
+            ..Scene::default()
+        };
+        reaching_into(&two)[0] == [1]
+    }
+
+    fn clone_object(o: &Object) -> Object {
+        Object::boxed(
+            o.shape.transformed(&crate::math::Similarity::IDENTITY),
+            o.material.clone(),
+        )
     }
 }
