@@ -82,6 +82,31 @@ impl Bvh {
     /// `0..t_max`; `visit(object, t_max)` tests one object and may shrink the range by returning
     /// a new `t_max`, or stop the walk by returning `None`.
     ///
+    /// Calls `visit(object)` for every object whose box may overlap `query` (the boxes touch or
+    /// overlap; closed intervals on every axis): the candidates of a box against box search.
+    pub fn overlapping(&self, query: &Aabb, mut visit: impl FnMut(usize)) {
+        let meets = |b: &Aabb| b.min.cmple(query.max).all() && query.min.cmple(b.max).all();
+        let mut stack = Vec::with_capacity(STACK);
+        if self.nodes.first().is_some_and(|root| meets(&root.bounds)) {
+            stack.push(0usize);
+        }
+        while let Some(node) = stack.pop() {
+            let n = &self.nodes[node];
+            if n.count > 0 {
+                let first = n.index as usize;
+                for &object in &self.order[first..first + n.count as usize] {
+                    visit(object as usize);
+                }
+                continue;
+            }
+            for child in [node + 1, n.index as usize] {
+                if meets(&self.nodes[child].bounds) {
+                    stack.push(child);
+                }
+            }
+        }
+    }
+
     /// Each box is tested once: a child's entry distance is computed when its parent is opened
     /// and kept on the stack, so that a postponed child is dropped without a second slab test
     /// when a nearer hit has already shrunk `t_max` below it.

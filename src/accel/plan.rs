@@ -77,31 +77,18 @@ fn reaching_into(scene: &Scene) -> Vec<Vec<u32>> {
                 (None, None) => true,
             }
     };
-    // Sweep and prune (along x): with the boxes in order of their low x, the objects a box
-    // can overlap follow it up to the first whose low x is past its high x, so that pairs are
-    // tested where boxes meet, not all n² of them.
+    // Each solid against the objects whose boxes meet its box, found in a hierarchy over the
+    // boxes: pairs are tested where boxes meet, not all n² of them.
     let n = scene.objects.len();
-    let mut order: Vec<usize> = (0..n).collect();
-    order.sort_by(|&i, &j| bounds[i].min.x.total_cmp(&bounds[j].min.x));
-    let solid: Vec<bool> = scene
-        .objects
-        .iter()
-        .map(|o| o.shape.encloses_volume())
-        .collect();
+    let hierarchy = Bvh::new(&bounds);
     let mut inside: Vec<Vec<u32>> = vec![Vec::new(); n];
-    for (k, &i) in order.iter().enumerate() {
-        for &j in &order[k + 1..] {
-            if bounds[j].min.x >= bounds[i].max.x {
-                break; // and every later box starts farther on
-            }
-            if (solid[i] || solid[j]) && reach_into(i, j) {
-                if solid[i] {
-                    inside[i].push(j as u32);
+    for (i, list) in inside.iter_mut().enumerate() {
+        if scene.objects[i].shape.encloses_volume() {
+            hierarchy.overlapping(&bounds[i], |j| {
+                if j != i && reach_into(i, j) {
+                    list.push(j as u32);
                 }
-                if solid[j] {
-                    inside[j].push(i as u32);
-                }
-            }
+            });
         }
     }
     // In object order, as the tracer's tests of them are.
@@ -447,7 +434,7 @@ mod tests {
     use crate::shape::{Cuboid, Sphere};
 
     #[test]
-    fn the_sweep_finds_what_testing_every_pair_finds() {
+    fn the_hierarchy_finds_what_testing_every_pair_finds() {
         let mut state = 0x2545_f491_4f6c_dd1d_u64;
         let mut next = || {
             state ^= state << 13;
@@ -495,8 +482,8 @@ mod tests {
         assert!(pairs > 50, "the test scene has overlaps to find: {pairs}");
     }
 
-    /// Whether object `j` reaches into solid `i`, from a scene of just the two (where the sweep
-    /// skips the pair only if their boxes are apart along x).
+    /// Whether object `j` reaches into solid `i`, from a scene of just the two (where the
+    /// hierarchy skips the pair only if their boxes are apart).
     fn found_pair(scene: &Scene, i: usize, j: usize) -> bool {
         let two = Scene {
             objects: vec![
