@@ -482,7 +482,8 @@ fn save_by_rename(path: &std::path::Path, text: &str) {
 #[test]
 #[cfg_attr(no_xvfb, ignore = "needs Xvfb and xdotool (see build.rs)")]
 fn saving_the_scene_file_re_renders_it_and_a_bad_save_keeps_the_image() {
-    let (w, h) = (200u32, 150u32);
+    // The default scene at its default size: the size the 100 ms target is for.
+    let (w, h) = (1000u32, 1000u32);
     let dir = tempfile::tempdir().unwrap();
     let path = dir.path().join("scene.ron");
     let colours = [
