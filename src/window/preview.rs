@@ -9,7 +9,8 @@ use super::present::pack;
 use crate::camera::Camera;
 use crate::math::Real;
 use crate::render::{RenderError, RenderSettings, RenderStats, Stage};
-use std::sync::atomic::{AtomicBool, AtomicU32, Ordering};
+use std::sync::atomic::AtomicBool;
+use std::sync::Mutex;
 use std::time::{Duration, Instant};
 
 /// Most preview pixels the first preview may have, and the fixed preview size of `--fps-test`:
@@ -98,31 +99,28 @@ pub fn render_preview(
     let renderer = stage.renderer(&preview_camera(camera, width, height, scale), small)?;
     // The preview block grid overhangs the image by up to scale-1 pixels; split it evenly.
     let (off_x, off_y) = ((pw * scale - width) / 2, (ph * scale - height) / 2);
-    let out: Vec<AtomicU32> = (0..width as usize * height as usize)
-        .map(|_| AtomicU32::new(0))
-        .collect();
     let (w, s) = (width as usize, scale as usize);
+    // Workers fill disjoint rows, a few times a frame each: one lock per preview row costs
+    // nothing next to the rays, where atomics per pixel cost a tenth of a 1/4-scale frame.
+    let out = Mutex::new(vec![0u32; w * height as usize]);
     // Rows: the renderer's default order, whatever the window's.
     let mut stats = renderer.render_streaming(cancel, |line, rgb| {
         let j = line.index();
-        // One expanded row, then copied to every image row this preview row covers.
-        let row: Vec<u32> = rgb
-            .chunks_exact(3)
-            .flat_map(|px| std::iter::repeat_n(pack(px), s))
-            .skip(off_x as usize)
-            .take(w)
-            .collect();
-        let first = (j * scale).saturating_sub(off_y);
-        let last = ((j + 1) * scale).saturating_sub(off_y).min(height);
+        // One expanded row, each preview pixel repeated `scale` times, then its `width` image
+        // pixels (from the overhang on) copied to every image row this preview row covers.
+        let mut row = vec![0u32; rgb.len() / 3 * s];
+        for (block, px) in row.chunks_exact_mut(s).zip(rgb.chunks_exact(3)) {
+            block.fill(pack(px));
+        }
+        let row = &row[off_x as usize..off_x as usize + w];
+        let first = (j * scale).saturating_sub(off_y) as usize;
+        let last = ((j + 1) * scale).saturating_sub(off_y).min(height) as usize;
+        let mut out = out.lock().unwrap_or_else(|e| e.into_inner());
         for y in first..last {
-            let start = y as usize * w;
-            for (slot, &p) in out[start..start + w].iter().zip(&row) {
-                slot.store(p, Ordering::Relaxed);
-            }
+            out[y * w..(y + 1) * w].copy_from_slice(row);
         }
     })?;
-    // The workers have been joined: their stores are visible here.
-    let pixels = out.into_iter().map(AtomicU32::into_inner).collect();
+    let pixels = out.into_inner().unwrap_or_else(|e| e.into_inner());
     stats.seconds = start.elapsed().as_secs_f64();
     Ok(Preview {
         pixels,
