@@ -108,9 +108,9 @@ pub fn render_preview(
         let j = line.index();
         // One expanded row, each preview pixel repeated `scale` times, then its `width` image
         // pixels (from the overhang on) copied to every image row this preview row covers.
-        let mut row = vec![0u32; rgb.len() / 3 * s];
-        for (block, px) in row.chunks_exact_mut(s).zip(rgb.chunks_exact(3)) {
-            block.fill(pack(px));
+        let mut row = Vec::with_capacity(rgb.len() / 3 * s);
+        for px in rgb.chunks_exact(3) {
+            row.extend(std::iter::repeat_n(pack(px), s));
         }
         let row = &row[off_x as usize..off_x as usize + w];
         let first = (j * scale).saturating_sub(off_y) as usize;
