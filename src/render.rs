@@ -465,3 +465,89 @@ fn check(settings: RenderSettings) -> Result<(), RenderError> {
 pub fn render_image(scene: &Scene, settings: RenderSettings) -> Result<Image, RenderError> {
     Ok(Renderer::new(scene, settings)?.render(|_| {})?.0)
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::math::Vec3;
+    use crate::scene::default_scene;
+
+    fn settings() -> RenderSettings {
+        RenderSettings {
+            width: 48,
+            height: 40,
+            samples: 2,
+            threads: 2,
+        }
+    }
+
+    fn image(renderer: &Renderer<'_>) -> Image {
+        renderer.render(|_| {}).unwrap().0
+    }
+
+    #[test]
+    fn a_stage_renders_every_camera_as_a_fresh_renderer_does() {
+        let scene = Arc::new(default_scene());
+        let mut stage = Stage::new(scene.clone(), 2).unwrap();
+        let home = scene.camera.clone();
+        let cameras = [
+            home.clone(),
+            Camera {
+                eye: Vec3::new(30.0, 20.0, -10.0),
+                ..home.clone()
+            },
+            // Far beyond the scene camera's reach: the stage plans again for it.
+            Camera {
+                eye: Vec3::new(0.0, 50.0, 4000.0),
+                fov_y_deg: 2.0,
+                ..home.clone()
+            },
+            home,
+        ];
+        for camera in &cameras {
+            let fresh = Renderer::with_camera(&scene, camera, settings()).unwrap();
+            let shared = stage.renderer(camera, settings()).unwrap();
+            assert_eq!(image(&shared), image(&fresh), "{camera:?}");
+        }
+        assert!(
+            stage.plan.serves(cameras[2].eye),
+            "re-planned for the far eye"
+        );
+        assert_eq!(stage.threads(), 2);
+    }
+
+    #[test]
+    fn a_stage_takes_a_new_scene_and_keeps_its_workers() {
+        let mut stage = Stage::new(Arc::new(default_scene()), 1).unwrap();
+        let mut other = default_scene();
+        other.objects.truncate(3);
+        let other = Arc::new(other);
+        stage.set_scene(other.clone());
+        assert!(Arc::ptr_eq(stage.scene(), &other));
+        let camera = other.camera.clone();
+        let shared = image(&stage.renderer(&camera, settings()).unwrap());
+        assert_eq!(shared, render_image(&other, settings()).unwrap());
+        assert_ne!(shared, render_image(&default_scene(), settings()).unwrap());
+        assert_eq!(stage.threads(), 1);
+    }
+
+    #[test]
+    fn a_shared_renderer_reports_the_workers_threads() {
+        let scene = default_scene();
+        let plan = Plan::new(&scene);
+        let workers = Workers::new(3).unwrap();
+        let zero = RenderSettings {
+            threads: 0,
+            ..settings()
+        };
+        let renderer = Renderer::shared(&scene, &plan, &workers, &scene.camera, zero).unwrap();
+        assert_eq!(renderer.settings().threads, 3);
+        let (_, stats) = renderer.render(|_| {}).unwrap();
+        assert_eq!(stats.threads, 3);
+        let empty = RenderSettings {
+            width: 0,
+            ..settings()
+        };
+        assert!(Renderer::shared(&scene, &plan, &workers, &scene.camera, empty).is_err());
+    }
+}
