@@ -3,6 +3,7 @@
 use indicatif::{ProgressBar, ProgressStyle};
 use std::io::IsTerminal;
 use std::sync::atomic::{AtomicU32, Ordering};
+use std::sync::Mutex;
 
 /// Counts finished lines (rows or columns) and reports them. Shared by the render workers.
 pub struct Progress {
@@ -11,6 +12,9 @@ pub struct Progress {
     /// What a line is called: "rows" or "columns".
     unit: &'static str,
     done: AtomicU32,
+    /// The last quarter said in plain lines: a worker that counted a line and was then held up
+    /// (on a busy machine) must not print its older figure after a newer one.
+    said: Mutex<u64>,
 }
 
 impl Progress {
@@ -31,6 +35,7 @@ impl Progress {
             total,
             unit,
             done: AtomicU32::new(0),
+            said: Mutex::new(0),
         }
     }
 
@@ -42,7 +47,9 @@ impl Progress {
             None => {
                 // Plain lines at each quarter: enough to see it move, few enough for a log.
                 let quarter = |lines: u32| lines as u64 * 4 / self.total.max(1) as u64;
-                if quarter(done) > quarter(done - 1) {
+                let mut said = self.said.lock().unwrap_or_else(|e| e.into_inner());
+                if quarter(done) > *said {
+                    *said = quarter(done);
                     eprintln!(
                         "rendering: {}% ({done}/{} {})",
                         done as u64 * 100 / self.total.max(1) as u64,
