@@ -143,6 +143,7 @@ fn render_time() {
         height: 1000,
         samples: 2,
         threads: 0,
+        ..RenderSettings::default()
     };
     let scene = default_scene();
     let mut times = Vec::new();

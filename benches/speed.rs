@@ -39,6 +39,7 @@ fn frame_renderer(scene: &Scene, threads: usize) -> Renderer<'_> {
         height: n,
         samples: 2,
         threads,
+        ..RenderSettings::default()
     };
     Renderer::new(scene, settings).expect("settings")
 }

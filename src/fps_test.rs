@@ -63,6 +63,7 @@ pub fn fps_test(
         height,
         samples: 1,
         threads,
+        ..RenderSettings::default()
     };
     if frames == 0 {
         return Err(RenderError::Empty {

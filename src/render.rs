@@ -10,7 +10,7 @@ use crate::camera::Camera;
 pub use crate::image::{Image, Line, Order, SampleMap};
 use crate::math::Real;
 use crate::sample::adaptive::{self, Refinement};
-use crate::sample::{Adaptive, Eye, Primaries, Uniform};
+use crate::sample::{Adaptive, Eye, Pattern, Primaries, Uniform};
 use crate::scene::Scene;
 use crate::stats::RayCounts;
 use std::sync::atomic::{AtomicBool, AtomicU32, Ordering};
@@ -28,6 +28,9 @@ pub struct RenderSettings {
     pub samples: u32,
     /// Worker threads; 0 means one per core.
     pub threads: usize,
+    /// Where in a pixel its samples lie (uniform N×N, and the finest cells of adaptive
+    /// refinement); the report's grid by default.
+    pub pattern: Pattern,
 }
 
 impl Default for RenderSettings {
@@ -38,6 +41,7 @@ impl Default for RenderSettings {
             height: 1000,
             samples: 2,
             threads: 0,
+            pattern: Pattern::Grid,
         }
     }
 }
@@ -91,6 +95,8 @@ pub struct Renderer<'a> {
     adaptive: Option<Adaptive>,
     /// Rows or columns.
     order: Order,
+    /// The seed of a random pattern's numbers.
+    seed: u32,
 }
 
 impl<'a> Renderer<'a> {
@@ -119,6 +125,7 @@ impl<'a> Renderer<'a> {
             settings,
             adaptive: None,
             order: Order::Rows,
+            seed: 0,
         })
     }
 
@@ -133,6 +140,14 @@ impl<'a> Renderer<'a> {
     /// Renders in `order`: rows (the default) or columns. The pixels are the same either way.
     pub fn order(mut self, order: Order) -> Self {
         self.order = order;
+        self
+    }
+
+    /// Draws a random pattern's numbers ([`Pattern::Jittered`], [`Pattern::Sobol`]) from
+    /// `seed` instead of 0: another seed gives independent samples (the quality benchmark's
+    /// reference is the mean of two). The grid and the rotated grid have no randomness.
+    pub fn seed(mut self, seed: u32) -> Self {
+        self.seed = seed;
         self
     }
 
@@ -196,6 +211,8 @@ impl<'a> Renderer<'a> {
             plan: &plan,
             shadows_only_others: &shadows_only_others,
             size: (width, height),
+            pattern: self.settings.pattern,
+            seed: self.seed,
         });
         pool.broadcast(|_| {
             let mut primaries = Primaries::new(self.scene, &plan);
@@ -217,7 +234,11 @@ impl<'a> Renderer<'a> {
                     }
                 }
             } else {
-                let uniform = Uniform { n };
+                let uniform = Uniform {
+                    n,
+                    pattern: self.settings.pattern,
+                    seed: self.seed,
+                };
                 let mut bytes = vec![0u8; along as usize * 3];
                 let spent = vec![n * n; along as usize];
                 loop {

@@ -1,12 +1,15 @@
-//! Where the samples of a pixel go and how they become its colour: the report's uniform N×N
-//! grid (3.6, [`uniform`]) or adaptive refinement ([`adaptive`]), both drawing their rays from
-//! the [`Eye`] and tracing them as batches of [`primary`] samples.
+//! Where the samples of a pixel go and how they become its colour: N×N samples in every pixel
+//! ([`uniform`]) or adaptive refinement ([`adaptive`]), their places inside the pixel set by a
+//! [`pattern`] (the report's regular grid, 3.6, by default), both drawing their rays from the
+//! [`Eye`] and tracing them as batches of [`primary`] samples.
 
 pub mod adaptive;
+pub mod pattern;
 pub mod primary;
 pub mod uniform;
 
 pub use adaptive::Adaptive;
+pub use pattern::{Pattern, PixelPattern};
 pub use primary::{FirstHit, Primaries, PrimarySample, ShadowBits, ShadowHint, PIXEL_BATCH};
 pub use uniform::Uniform;
 

@@ -25,6 +25,7 @@ fn headless(samples: u32, width: u32, height: u32) -> Image {
         height,
         samples,
         threads: 0,
+        ..RenderSettings::default()
     };
     render_image(&default_scene(), settings).unwrap()
 }
@@ -244,6 +245,7 @@ fn adaptive_frames_are_the_headless_adaptive_images() {
             height: 120,
             samples,
             threads: 0,
+            ..RenderSettings::default()
         };
         let scene = default_scene();
         let renderer = Renderer::new(&scene, settings).unwrap().adaptive(0.05);

@@ -29,6 +29,7 @@ fn settings() -> RenderSettings {
         height: 160,
         samples: 2,
         threads: 0,
+        ..RenderSettings::default()
     }
 }
 

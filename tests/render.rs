@@ -15,6 +15,7 @@ fn settings(width: u32, height: u32, samples: u32, threads: usize) -> RenderSett
         height,
         samples,
         threads,
+        ..RenderSettings::default()
     }
 }
 
@@ -62,6 +63,49 @@ fn one_and_two_threads_give_identical_bytes() {
     assert!(one == two, "thread count changed the image");
     // And a second run is the same as the first.
     assert!(two == render_image(&scene, settings(160, 120, 2, 2)).unwrap());
+}
+
+/// Every sample pattern, uniform and adaptive: the same bytes on 1 and 3 threads and in
+/// either order, and the random patterns differ from the grid and between seeds.
+#[test]
+fn every_pattern_is_the_same_on_any_thread_count() {
+    use whitted::render::{Order, Renderer};
+    use whitted::sample::Pattern;
+    let scene = default_scene();
+    for pattern in Pattern::ALL {
+        for adaptive in [None, Some(0.02)] {
+            let render = |threads: usize, order: Order, seed: u32| {
+                let settings = RenderSettings {
+                    pattern,
+                    ..settings(72, 54, 4, threads)
+                };
+                let mut r = Renderer::new(&scene, settings)
+                    .unwrap()
+                    .order(order)
+                    .seed(seed);
+                if let Some(t) = adaptive {
+                    r = r.adaptive(t);
+                }
+                r.render(|_| {}).unwrap().0
+            };
+            let one = render(1, Order::Rows, 0);
+            assert!(
+                one == render(3, Order::Rows, 0),
+                "{pattern:?} {adaptive:?}: thread count changed the image"
+            );
+            assert!(
+                one == render(2, Order::Columns, 0),
+                "{pattern:?} {adaptive:?}: order changed the image"
+            );
+            let reseeded = render(2, Order::Rows, 1);
+            let random = matches!(pattern, Pattern::Jittered | Pattern::Sobol);
+            assert_eq!(
+                one != reseeded,
+                random,
+                "{pattern:?} {adaptive:?}: a new seed changes a random pattern only"
+            );
+        }
+    }
 }
 
 #[test]

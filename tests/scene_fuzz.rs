@@ -171,6 +171,7 @@ fn loader_never_panics_on_10000_mutated_scene_files() {
                     height: 3,
                     samples: 1,
                     threads: 1,
+                    ..RenderSettings::default()
                 };
                 // The renderer's set-up (screen tiles) and both ray queries, on the centre ray.
                 Renderer::new(&scene, settings).expect("valid settings");

@@ -19,6 +19,7 @@ fn small(samples: u32) -> RenderSettings {
         height: 48,
         samples,
         threads: 0,
+        ..RenderSettings::default()
     }
 }
 

@@ -536,6 +536,7 @@ fn settings(size: u32) -> RenderSettings {
         height: size,
         samples: 1,
         threads: 0,
+        ..RenderSettings::default()
     }
 }
 

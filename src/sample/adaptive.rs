@@ -26,11 +26,16 @@
 //! ([`ShadowHint`]): those samples trace what they would anyway, minus the
 //! shadow rays whose answer is known.
 //!
+//! The finest cells are valued by the sample the [`Pattern`] puts in each (by default its
+//! centre); corners stay on the pixel lattice, which neighbours share, whatever the pattern.
+//!
 //! Every sample is a pure function of its position, so the image is the same for any thread
 //! count; lines (rows, or columns for [`Order::Columns`]) are rendered in bands of [`BAND`] so
 //! that the corner lines are shared, and handed on line by line.
 
-use super::{Eye, FirstHit, Primaries, PrimarySample, ShadowBits, ShadowHint};
+use super::{
+    Eye, FirstHit, Pattern, PixelPattern, Primaries, PrimarySample, ShadowBits, ShadowHint,
+};
 use crate::accel::Plan;
 use crate::image::{to_bytes, Line, Order};
 use crate::math::{Color, Ray, Real, Vec3};
@@ -114,6 +119,9 @@ pub(crate) struct Buffers {
     row: Vec<u8>,
     /// Primary samples per pixel of the line (see [`Refinement::render_band`]).
     spent: Vec<u32>,
+    /// The place of each finest cell's sample in the pixel being refined
+    /// ([`PixelPattern::subpixels`]).
+    subpixels: Vec<(Real, Real)>,
 }
 
 impl Buffers {
@@ -125,6 +133,7 @@ impl Buffers {
             lattice: vec![None; side * side],
             row: vec![0; along as usize * 3],
             spent: vec![0; along as usize],
+            subpixels: vec![(0.5, 0.5); finest as usize * finest as usize],
         }
     }
 }
@@ -145,6 +154,10 @@ pub(crate) struct Refinement<'a> {
     pub shadows_only_others: &'a [bool],
     /// The image size.
     pub size: (u32, u32),
+    /// Where in its finest cell each cell's sample lies.
+    pub pattern: Pattern,
+    /// The seed of a random pattern's numbers.
+    pub seed: u32,
 }
 
 impl Refinement<'_> {
@@ -188,6 +201,11 @@ impl Refinement<'_> {
         }
         let n = self.finest.max(1);
         let side = n as usize + 1;
+        // A pattern that is the same in every pixel is placed once; a random one per pixel.
+        let random = matches!(self.pattern, Pattern::Jittered | Pattern::Sobol);
+        if !random {
+            PixelPattern::new(self.pattern, n, self.seed, (0, 0)).subpixels(&mut buffers.subpixels);
+        }
         for r in 0..lines {
             let line = order.line(line0 + r);
             for p in 0..along {
@@ -213,6 +231,10 @@ impl Refinement<'_> {
                     mean(&corners)
                 } else {
                     // Refine on the pixel's lattice, reusing its corners.
+                    if random {
+                        PixelPattern::new(self.pattern, n, self.seed, (x, y))
+                            .subpixels(&mut buffers.subpixels);
+                    }
                     let lattice = &mut buffers.lattice;
                     lattice.fill(None);
                     lattice[0] = Some(corners[0]);
@@ -229,6 +251,7 @@ impl Refinement<'_> {
                             y: pixel.y,
                             n,
                         },
+                        subpixels: &buffers.subpixels,
                         hint: None,
                     };
                     with_shadow_hint(&corners, self, &mut sampler, |sampler| {
@@ -325,6 +348,8 @@ struct PixelSampler<'s, 't, 'a> {
     lattice: &'s mut [Option<Sample>],
     side: usize,
     grid: PixelGrid,
+    /// The place in the pixel of each finest cell's sample, row by row.
+    subpixels: &'s [(Real, Real)],
     /// The shadow answers the square being refined hands on to its samples
     /// ([`with_shadow_hint`]).
     hint: Option<ShadowHint>,
@@ -368,14 +393,18 @@ impl PixelSampler<'_, '_, '_> {
         });
     }
 
-    /// The mean of the centres of the `size`×`size` cells from cell (`i`, `j`), in row order,
-    /// in batches of those that lie in one screen tile ([`Primaries::pixels`]). Centres are
-    /// never judged, so they need no pattern radius, and each is sampled once.
+    /// The mean of the samples of the `size`×`size` cells from cell (`i`, `j`) (their centres
+    /// for [`Pattern::Grid`]), in row order, in batches of those that lie in one screen tile
+    /// ([`Primaries::pixels`]). These samples are never judged, so they need no pattern
+    /// radius, and each is sampled once.
     fn centres(&mut self, i: u32, j: u32, size: u32) -> Color {
-        let (eye, grid, hint) = (self.eye, self.grid, self.hint);
+        let (eye, grid, hint, subpixels) = (self.eye, self.grid, self.hint, self.subpixels);
         let primaries = &mut *self.primaries;
-        let positions = (0..size * size)
-            .map(|k| grid.at((i + k % size) as Real + 0.5, (j + k / size) as Real + 0.5));
+        let positions = (0..size * size).map(|k| {
+            let (ci, cj) = (i + k % size, j + k / size);
+            let (ox, oy) = subpixels[(cj * grid.n + ci) as usize];
+            (grid.x + ox, grid.y + oy)
+        });
         let mut sum = Color::ZERO;
         for_each_tile_run(eye, positions, |rays, candidates| {
             primaries.pixels(

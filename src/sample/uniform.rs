@@ -1,18 +1,22 @@
-//! The report's supersampling (3.6): each pixel the mean of an N×N grid of samples at the
-//! centres of its N×N subpixels, each sample clamped to [0, 1] first so that an over-bright
-//! highlight cannot bleed into its neighbours.
+//! The report's supersampling (3.6): each pixel the mean of N×N samples, by default at the
+//! centres of its N×N subpixels (the [`Pattern`] places them), each sample clamped to [0, 1]
+//! first so that an over-bright highlight cannot bleed into its neighbours.
 
-use super::{Eye, Primaries, PIXEL_BATCH};
+use super::{Eye, Pattern, PixelPattern, Primaries, PIXEL_BATCH};
 use crate::image::{to_bytes, Line};
 use crate::math::{Color, Real};
 use crate::visibility::Visibility;
 use std::sync::atomic::{AtomicBool, Ordering};
 
-/// The uniform N×N grid.
+/// N×N samples in every pixel.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub struct Uniform {
     /// N: samples per pixel side, 1 or more.
     pub n: u32,
+    /// Where in the pixel the samples lie.
+    pub pattern: Pattern,
+    /// The seed of a random pattern's numbers.
+    pub seed: u32,
 }
 
 impl Uniform {
@@ -69,18 +73,17 @@ impl Uniform {
         primaries: &mut Primaries<'_, V>,
         out: &mut [u8],
     ) {
-        let n = self.n;
+        let (n, pattern, seed) = (self.n, self.pattern, self.seed);
         let per_pixel = (n * n) as usize;
-        let step = 1.0 / n as Real;
         let count = out.len() / 3;
-        // One flat range rather than nested iterators, which do not inline as well.
+        // One flat range rather than nested iterators, which do not inline as well. The
+        // pattern is a pure function of pixel and sample index: nothing is kept between
+        // samples, nothing allocated.
         let rays = (0..count as u32 * n * n).map(|k| {
             let (dp, k) = (k / (n * n), k % (n * n));
-            let (i, j) = (k % n, k / n);
             let (x, y) = line.pixel(first + dp);
-            let sx = x as Real + (i as Real + 0.5) * step;
-            let sy = y as Real + (j as Real + 0.5) * step;
-            eye.ray(sx, sy)
+            let (ox, oy) = PixelPattern::new(pattern, n, seed, (x, y)).offset(k);
+            eye.ray(x as Real + ox, y as Real + oy)
         });
         let mut sums = [Color::ZERO; PIXEL_BATCH];
         primaries.pixels(rays, candidates, per_pixel, &mut sums[..count], None);

@@ -94,6 +94,9 @@ pub fn render_preview(
         height: ph,
         samples: 1,
         threads: settings.threads,
+        // The grid's one sample, the pixel centre, whatever the pattern: a random one would
+        // shimmer while the camera moves.
+        ..RenderSettings::default()
     };
     let renderer =
         Renderer::with_camera(scene, &preview_camera(camera, width, height, scale), small)?;
@@ -216,6 +219,7 @@ mod tests {
             height: 40,
             samples: 1,
             threads: 2,
+            ..RenderSettings::default()
         };
         let never = AtomicBool::new(false);
         let preview = render_preview(&scene, &scene.camera, settings, 1, &never).unwrap();
@@ -234,6 +238,7 @@ mod tests {
             height: 60,
             samples: 1,
             threads: 2,
+            ..RenderSettings::default()
         };
         let preview = render_preview(&scene, &scene.camera, settings, 3, &never).unwrap();
         let coarse = render_image(
@@ -270,6 +275,7 @@ mod tests {
                 height: side,
                 samples: 1,
                 threads: 2,
+                ..RenderSettings::default()
             };
             let full = render_image(&scene, settings).unwrap();
             let preview = render_preview(&scene, &scene.camera, settings, scale, &never).unwrap();

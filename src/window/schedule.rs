@@ -232,6 +232,7 @@ mod tests {
             height: side,
             samples,
             threads: 1,
+            ..RenderSettings::default()
         })
     }
 

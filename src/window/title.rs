@@ -50,6 +50,7 @@ mod tests {
             height: 1000,
             samples: 4,
             threads: 1,
+            ..RenderSettings::default()
         });
         assert_eq!(title(&s, 0, false, None), "whitted: N=4 | waiting");
         let first = s.next(false).unwrap();
