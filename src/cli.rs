@@ -6,6 +6,7 @@ use crate::math::Real;
 use crate::output::{self, ImageFormat, OutputError, IMAGE_EXTENSIONS};
 use crate::progress::Progress;
 use crate::render::{Order, RenderError, RenderSettings, RenderStats, Renderer};
+use crate::sample::Pattern;
 use crate::scene::{default_scene, load_file, parse, Scene, SceneError, DEFAULT_SCENE_RON};
 use crate::stats::RayCounts;
 use crate::window::{self, WindowError};
@@ -73,6 +74,12 @@ pub struct Args {
     #[arg(long, value_enum, value_name = "ORDER")]
     pub order: Option<OrderArg>,
 
+    /// Where the N×N samples of a pixel lie: the report's regular grid, a rotated grid, one
+    /// random point per subpixel, or scrambled Sobol' points; with --adaptive, the samples of
+    /// the finest cells [default: grid]
+    #[arg(long, value_enum, value_name = "PATTERN")]
+    pub pattern: Option<PatternArg>,
+
     /// Print the default scene's RON on stdout (a starting point for your own) and exit
     #[arg(long)]
     pub print_default_scene: bool,
@@ -104,6 +111,7 @@ impl Args {
             ("--scene", self.scene.is_some()),
             ("--fps-test", self.fps_test.is_some()),
             ("--order", self.order.is_some()),
+            ("--pattern", self.pattern.is_some()),
         ]
     }
 }
@@ -115,6 +123,30 @@ pub enum OrderArg {
     Rows,
     /// Column by column, left to right.
     Columns,
+}
+
+/// The values of `--pattern` ([`Pattern`]).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
+pub enum PatternArg {
+    /// The report's regular grid: the centre of each subpixel.
+    Grid,
+    /// The grid turned by atan(1/N) and wrapped into the pixel (RGSS at N = 2).
+    Rotated,
+    /// Stratified: one random point in each subpixel.
+    Jittered,
+    /// Owen-scrambled Sobol' points.
+    Sobol,
+}
+
+impl From<PatternArg> for Pattern {
+    fn from(pattern: PatternArg) -> Self {
+        match pattern {
+            PatternArg::Grid => Pattern::Grid,
+            PatternArg::Rotated => Pattern::Rotated,
+            PatternArg::Jittered => Pattern::Jittered,
+            PatternArg::Sobol => Pattern::Sobol,
+        }
+    }
 }
 
 impl From<OrderArg> for Order {
@@ -211,12 +243,17 @@ impl CliError {
 pub fn summary_line(settings: &RenderSettings, stats: &RenderStats) -> String {
     let rays = stats.rays.total() as f64;
     let n = settings.samples;
+    // The report's grid goes unnamed, as it always has.
+    let pattern = match settings.pattern {
+        Pattern::Grid => String::new(),
+        other => format!(" {}", other.name()),
+    };
     let sampling = match &stats.adaptive {
-        None => format!("{n}x{n} = {} samples/px", n * n),
+        None => format!("{n}x{n}{pattern} = {} samples/px", n * n),
         Some(a) => {
             let pixels = (settings.width as f64 * settings.height as f64).max(1.0);
             format!(
-                "adaptive {}, finest {n}x{n} = {:.2} samples/px",
+                "adaptive {}, finest {n}x{n}{pattern} = {:.2} samples/px",
                 a.threshold,
                 stats.rays.primary as f64 / pixels
             )
@@ -242,6 +279,7 @@ struct StatsJson {
     supersampling: u32,
     samples_per_pixel: f64,
     adaptive_threshold: Option<Real>,
+    pattern: &'static str,
     threads: usize,
     seconds: f64,
     #[serde(flatten)]
@@ -257,6 +295,7 @@ fn stats_json(settings: &RenderSettings, stats: &RenderStats) -> String {
         samples_per_pixel: stats.rays.primary as f64
             / (settings.width as f64 * settings.height as f64).max(1.0),
         adaptive_threshold: stats.adaptive.map(|a| a.threshold),
+        pattern: settings.pattern.name(),
         threads: stats.threads,
         seconds: stats.seconds,
         rays: stats.rays,
@@ -293,6 +332,7 @@ pub fn validate(args: &Args) -> Result<(), CliError> {
             "--scene",
             "--fps-test",
             "--order",
+            "--pattern",
         ]);
         if !others.is_empty() {
             return usage(format!(
@@ -309,6 +349,7 @@ pub fn validate(args: &Args) -> Result<(), CliError> {
             "--sample-map",
             "--stats-json",
             "--order",
+            "--pattern",
         ]);
         if !others.is_empty() {
             return usage(format!(
@@ -443,6 +484,7 @@ pub fn run(args: &Args) -> Result<(), CliError> {
         height,
         samples,
         threads: args.threads.map_or(0, usize::from),
+        pattern: args.pattern.map_or(Pattern::Grid, Pattern::from),
     };
     // Fail on a bad path now, not after a long render.
     if let Some(path) = &args.output {

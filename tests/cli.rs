@@ -636,3 +636,58 @@ fn order_columns_writes_the_same_file_as_rows() {
         "--fps-test cannot be used with --order (the benchmark renders previews at 1 sample per pixel and writes no file)",
     );
 }
+
+#[test]
+fn pattern_grid_is_the_default_bit_for_bit_and_a_bad_pattern_is_refused() {
+    let dir = scratch("pattern");
+    let mut files = Vec::new();
+    for (name, extra) in [
+        ("none", &[][..]),
+        ("grid", &["--pattern", "grid"][..]),
+        ("adaptive-none", &["--adaptive"][..]),
+        ("adaptive-grid", &["--adaptive", "--pattern", "grid"][..]),
+        ("sobol", &["--pattern", "sobol"][..]),
+    ] {
+        let (out, json) = (
+            dir.join(format!("{name}.png")),
+            dir.join(format!("{name}.json")),
+        );
+        let mut args = vec!["3"];
+        args.extend(extra);
+        let o = whitted_40x30(&args, &out, &json);
+        assert!(o.status.success(), "{name}: {}", text(&o.stderr));
+        let pattern = if name == "sobol" { "sobol" } else { "grid" };
+        assert_eq!(stats(&json)["pattern"], pattern, "{name}");
+        let sampling = match name {
+            "sobol" => "3x3 sobol = 9 samples/px",
+            "none" | "grid" => "3x3 = 9 samples/px",
+            _ => "adaptive 0.02, finest 3x3 = ",
+        };
+        assert!(
+            text(&o.stdout).starts_with(&format!("rendered 40x30 at {sampling}")),
+            "{name}: {}",
+            text(&o.stdout)
+        );
+        files.push(std::fs::read(&out).unwrap());
+    }
+    assert!(files[0] == files[1], "--pattern grid differs from no flag");
+    assert!(
+        files[2] == files[3],
+        "adaptive: --pattern grid differs from no flag"
+    );
+    assert!(files[0] != files[4], "--pattern sobol is the grid");
+    let o = whitted(&["--pattern", "halton"]);
+    assert_eq!(o.status.code(), Some(2));
+    let stderr = text(&o.stderr);
+    assert!(
+        stderr.starts_with("error: invalid value 'halton' for '--pattern <PATTERN>'")
+            && stderr.contains("[possible values: grid, rotated, jittered, sobol]")
+            && stderr.ends_with("For more information, try '--help'.\n"),
+        "{stderr}"
+    );
+    refused(
+        &["--fps-test", "2", "--pattern", "sobol"],
+        2,
+        "--fps-test cannot be used with --pattern (the benchmark renders previews at 1 sample per pixel and writes no file)",
+    );
+}
