@@ -2,20 +2,28 @@
 //!
 //! For the default scene and two scenes with thin features and hard shadows (`thin.ron`,
 //! `spotlight.ron`), at 1000×1000 (`WHITTED_QUALITY_SIZE=300` for a quick run):
-//! - a reference rendered with uniform 16×16 (256 samples per pixel), cached under
-//!   `target/quality/cache/`, keyed by the scene text, the size and this executable's own bytes
-//!   (any change to the renderer rebuilds the benchmark and so the reference);
-//! - uniform N = 1, 2, 3, 4, 6, 8 and adaptive sampling at several thresholds and finest grids,
-//!   each timed as the median of 3 rounds (one render of every configuration per round, so
-//!   that a slow spell of the machine falls on all of them alike) and compared with the
-//!   reference;
+//! - a converged truth that favours no sample pattern: the mean of two independent 16×16
+//!   renders (256 samples per pixel), one jittered and one Sobol', with seeds no measured
+//!   render uses; their mutual RMSE bounds the reference's own error and is printed (for two
+//!   independent unbiased estimates the mean's error is about half of it). Both are cached
+//!   under `target/quality/cache/`, keyed by the scene text, the size and this executable's own
+//!   bytes (any change to the renderer rebuilds the benchmark and so the reference);
+//! - uniform N = 1, 2, 3, 4, 6, 8 with each sample pattern (`mode` is `uniform` for the
+//!   report's grid, else the pattern's name), adaptive sampling on the grid at several
+//!   thresholds and finest grids (`adaptive`), and a few adaptive points with the random
+//!   patterns (`adaptive-jittered`, `adaptive-sobol`), each timed as the median of 3 rounds
+//!   (`WHITTED_QUALITY_ROUNDS`; one render of every configuration per round, so that a slow
+//!   spell of the machine falls on all of them alike) and compared with the reference;
 //! - a table on stdout, `target/quality/<scene>.csv`, and `target/quality/<scene>.svg`: error
 //!   against time on log–log axes, one line per mode, the Pareto front marked (SVG, so that the
 //!   viewer draws the text and no font ships with the benchmark);
 //! - for each uniform point from N = 2 up, whether an adaptive point beats it in both time and
 //!   RMSE (the issue's dominance target), and if not, the best adaptive point within its time;
 //! - how much of uniform N×N's error lies in pixels with pattern detail finer than the pixel,
-//!   and the floor that puts on the samples of any sampler at uniform 4×4's RMSE.
+//!   and the floor that puts on the samples of any grid-like sampler at uniform 4×4's RMSE;
+//! - the sample patterns' targets (issue 21): each pattern against the grid at 16 samples per
+//!   pixel, the fastest configuration that reaches uniform 4×4's RMSE and worst pixel, and how
+//!   far each pattern falls behind the grid at equal samples, against the reference's error.
 
 mod common;
 
@@ -25,6 +33,7 @@ use std::path::{Path, PathBuf};
 use whitted::math::Real;
 use whitted::metrics::{compare, median, split_error, Digest, ErrorSplit, ImageError};
 use whitted::render::{Image, RenderSettings, RenderStats, Renderer};
+use whitted::sample::Pattern;
 use whitted::scene::{parse, Scene};
 
 const SCENES: [(&str, &str); 3] = [
@@ -36,7 +45,46 @@ const SCENES: [(&str, &str); 3] = [
 const UNIFORM: [u32; 6] = [1, 2, 3, 4, 6, 8];
 const ADAPTIVE_THRESHOLDS: [Real; 5] = [0.005, 0.01, 0.02, 0.05, 0.2];
 const ADAPTIVE_FINEST: [u32; 6] = [2, 3, 4, 5, 8, 10];
-const RUNS: usize = 3;
+/// Adaptive points with the random patterns: enough to see whether they move the front.
+const PATTERN_ADAPTIVE_THRESHOLDS: [Real; 3] = [0.005, 0.02, 0.05];
+const PATTERN_ADAPTIVE_FINEST: [u32; 2] = [4, 8];
+/// N of the reference's two renders, and their patterns and seeds: the measured renders use
+/// seed 0, so none shares the reference's random numbers.
+const REFERENCE_N: u32 = 16;
+const REFERENCE_RENDERS: [(Pattern, u32); 2] = [(Pattern::Jittered, 1), (Pattern::Sobol, 2)];
+
+/// One configuration: N, the pattern, and the threshold if adaptive.
+#[derive(Clone, Copy, Debug)]
+struct Config {
+    n: u32,
+    pattern: Pattern,
+    adaptive: Option<Real>,
+}
+
+impl Config {
+    /// The `mode` column: `uniform` and `adaptive` for the report's grid (as before there were
+    /// patterns), the pattern's name otherwise.
+    fn mode(&self) -> &'static str {
+        match (self.pattern, self.adaptive.is_some()) {
+            (Pattern::Grid, false) => "uniform",
+            (Pattern::Grid, true) => "adaptive",
+            (Pattern::Rotated, false) => "rotated",
+            (Pattern::Rotated, true) => "adaptive-rotated",
+            (Pattern::Jittered, false) => "jittered",
+            (Pattern::Jittered, true) => "adaptive-jittered",
+            (Pattern::Sobol, false) => "sobol",
+            (Pattern::Sobol, true) => "adaptive-sobol",
+        }
+    }
+}
+
+fn rounds() -> usize {
+    std::env::var("WHITTED_QUALITY_ROUNDS")
+        .ok()
+        .and_then(|v| v.parse().ok())
+        .filter(|&r| r >= 1)
+        .unwrap_or(3)
+}
 
 #[derive(Clone, Debug)]
 struct Row {
@@ -61,18 +109,21 @@ fn out_dir() -> PathBuf {
     dir
 }
 
-fn settings(n: u32) -> RenderSettings {
+fn settings(n: u32, pattern: Pattern) -> RenderSettings {
     RenderSettings {
         width: side(),
         height: side(),
         samples: n,
         threads: 0,
+        pattern,
     }
 }
 
-fn render(scene: &Scene, n: u32, adaptive: Option<Real>) -> (Image, RenderStats) {
-    let mut renderer = Renderer::new(scene, settings(n)).expect("settings");
-    if let Some(t) = adaptive {
+fn render(scene: &Scene, config: Config, seed: u32) -> (Image, RenderStats) {
+    let mut renderer = Renderer::new(scene, settings(config.n, config.pattern))
+        .expect("settings")
+        .seed(seed);
+    if let Some(t) = config.adaptive {
         renderer = renderer.adaptive(t);
     }
     renderer.render(|_| {}).expect("render")
@@ -87,47 +138,83 @@ fn read_png(path: &Path) -> Option<Image> {
     })
 }
 
-fn reference(name: &str, text: &str, scene: &Scene) -> Image {
+/// The converged truth: the mean of two independent renders ([`REFERENCE_RENDERS`]), and
+/// their mutual error.
+fn reference(name: &str, text: &str, scene: &Scene) -> (Image, ImageError) {
     let exe = std::env::current_exe()
         .ok()
         .and_then(|p| std::fs::read(p).ok())
         .unwrap_or_default();
     let key = Digest::new()
         .bytes(text.as_bytes())
-        .words(&[side()])
+        .words(&[side(), REFERENCE_N])
         .bytes(&exe)
         .value();
-    let path = out_dir().join(format!("cache/{name}-{}-{key:016x}.png", side()));
-    if let Some(image) = read_png(&path) {
-        println!("  reference: cached {}", path.display());
-        return image;
-    }
-    let start = std::time::Instant::now();
-    let (image, _) = render(scene, 16, None);
-    whitted::output::write_png(&path, &image).expect("write reference");
+    let halves = REFERENCE_RENDERS.map(|(pattern, seed)| {
+        let path = out_dir().join(format!(
+            "cache/{name}-{}-{key:016x}-{}-{seed}.png",
+            side(),
+            pattern.name()
+        ));
+        if let Some(image) = read_png(&path) {
+            println!("  reference: cached {}", path.display());
+            return image;
+        }
+        let start = std::time::Instant::now();
+        let config = Config {
+            n: REFERENCE_N,
+            pattern,
+            adaptive: None,
+        };
+        let (image, _) = render(scene, config, seed);
+        whitted::output::write_png(&path, &image).expect("write reference");
+        println!(
+            "  reference: {0} {1}x{1}, seed {seed}, rendered in {2:.1} s, cached as {3}",
+            pattern.name(),
+            REFERENCE_N,
+            start.elapsed().as_secs_f64(),
+            path.display()
+        );
+        image
+    });
+    let [a, b] = &halves;
+    let mutual = compare(a, b).expect("same size");
+    let mean = Image {
+        width: a.width,
+        height: a.height,
+        pixels: a
+            .pixels
+            .iter()
+            .zip(&b.pixels)
+            .map(|(&p, &q)| {
+                // Halves round to even, so that the mean has no bias up or down.
+                let sum = p as u16 + q as u16;
+                let half = sum / 2;
+                (half + (sum & 1 & half)) as u8
+            })
+            .collect(),
+    };
     println!(
-        "  reference: uniform 16x16 rendered in {:.1} s, cached as {}",
-        start.elapsed().as_secs_f64(),
-        path.display()
+        "  reference: mean of the two; their mutual RMSE {:.6} (worst pixel {:.4}, 99.9th percentile {:.4}) bounds its own error, about half that ({:.6}) if they are independent and unbiased",
+        mutual.rmse, mutual.max_err, mutual.p999_err, mutual.rmse / 2.0
     );
-    image
+    (mean, mutual)
 }
 
-/// Renders every configuration (N, and the threshold for adaptive ones) in [`RUNS`] rounds of
-/// one render each, so that a slow spell of a shared machine falls on all of them alike, and
+/// Renders every configuration in [`rounds`] rounds of one render each, so that a slow spell of a shared machine falls on all of them alike, and
 /// compares each with the reference; the time is the median over the rounds.
 fn measure(
     name: &str,
     scene: &Scene,
     reference: &Image,
-    configs: &[(u32, Option<Real>)],
+    configs: &[Config],
     mut inspect: impl FnMut(&Row, &Image),
 ) -> Vec<Row> {
     let mut rows = Vec::new();
     let mut times = vec![Vec::new(); configs.len()];
-    for round in 0..RUNS {
-        for (k, &(n, adaptive)) in configs.iter().enumerate() {
-            let (image, stats) = render(scene, n, adaptive);
+    for round in 0..rounds() {
+        for (k, &config) in configs.iter().enumerate() {
+            let (image, stats) = render(scene, config, 0);
             times[k].push(stats.seconds);
             if round > 0 {
                 continue; // the images are the same in every round
@@ -135,13 +222,9 @@ fn measure(
             let pixels = (image.width * image.height) as f64;
             rows.push(Row {
                 scene: name.to_owned(),
-                mode: if adaptive.is_some() {
-                    "adaptive"
-                } else {
-                    "uniform"
-                },
-                param: adaptive.map(|t| format!("{t}")).unwrap_or_default(),
-                n,
+                mode: config.mode(),
+                param: config.adaptive.map(|t| format!("{t}")).unwrap_or_default(),
+                n: config.n,
                 seconds: 0.0,
                 samples_per_pixel: stats.rays.primary as f64 / pixels,
                 rays_per_pixel: stats.rays.total() as f64 / pixels,
@@ -182,6 +265,116 @@ fn error_floor(share: f64, splits: &[(u32, ErrorSplit)]) -> Vec<String> {
         lines.push(format!(
             "floor at uniform 4x4's RMSE: {per_pixel:.1} samples in each of them, {spp:.2} samples per pixel in all ({:.0}% of uniform 4x4's 16)",
             100.0 * spp / 16.0
+        ));
+    }
+    lines
+}
+
+/// The sample patterns' targets (issue 21), from the rows of one scene: each pattern against
+/// the grid at 16 samples per pixel (target: the best pattern's RMSE at most 0.75 of the
+/// grid's, its worst pixel and 99.9th percentile no worse); the fastest configuration whose
+/// RMSE and worst pixel are uniform 4×4's or better (target: at most 35% of its time); and the
+/// most any pattern's RMSE exceeds the grid's at equal N (target: within the reference's own
+/// error, of which `mutual`, the RMSE between the reference's two halves, is a bound).
+fn targets(rows: &[Row], mutual: &ImageError) -> Vec<String> {
+    let mut lines = Vec::new();
+    let uniform = |mode: &str, n: u32| rows.iter().find(|r| r.mode == mode && r.n == n);
+    let Some(grid) = uniform("uniform", 4) else {
+        return lines;
+    };
+    let g = &grid.error;
+    let yes = |met: bool| if met { "met" } else { "not met" };
+    lines.push(format!(
+        "at 4x4 = 16 samples per pixel: grid RMSE {:.6}, worst pixel {:.4}, 99.9th percentile {:.4}",
+        g.rmse, g.max_err, g.p999_err
+    ));
+    let mut best: Option<&Row> = None;
+    for mode in ["rotated", "jittered", "sobol"] {
+        let Some(r) = uniform(mode, 4) else { continue };
+        let e = &r.error;
+        lines.push(format!(
+            "  {mode}: RMSE {:.6} ({:.3} of the grid's), worst pixel {:.4}, 99.9th percentile {:.4}",
+            e.rmse,
+            e.rmse / g.rmse,
+            e.max_err,
+            e.p999_err
+        ));
+        if best.is_none_or(|b| e.rmse < b.error.rmse) {
+            best = Some(r);
+        }
+    }
+    if let Some(b) = best {
+        let e = &b.error;
+        let met = e.rmse <= 0.75 * g.rmse && e.max_err <= g.max_err && e.p999_err <= g.p999_err;
+        lines.push(format!(
+            "  target (best pattern RMSE <= 0.75 x grid's, worst pixel and 99.9th percentile no worse): {}, {} at {:.3}, worst pixel {}, 99.9th percentile {}",
+            yes(met),
+            b.mode,
+            e.rmse / g.rmse,
+            if e.max_err <= g.max_err { "no worse" } else { "worse" },
+            if e.p999_err <= g.p999_err { "no worse" } else { "worse" },
+        ));
+    }
+    let describe = |r: &Row| {
+        let param = if r.param.is_empty() {
+            String::new()
+        } else {
+            format!(" at {}", r.param)
+        };
+        format!(
+            "{0} {1}x{1}{param}: {2:.3} s ({3:.0}% of uniform 4x4's {4:.3} s), {5:.2} samples/px, RMSE {6:.6}, worst pixel {7:.4}",
+            r.mode,
+            r.n,
+            r.seconds,
+            100.0 * r.seconds / grid.seconds,
+            grid.seconds,
+            r.samples_per_pixel,
+            r.error.rmse,
+            r.error.max_err
+        )
+    };
+    let others = || rows.iter().filter(|r| !std::ptr::eq(*r, grid));
+    let reaching = others()
+        .filter(|r| r.error.rmse <= g.rmse && r.error.max_err <= g.max_err)
+        .min_by(|a, b| a.seconds.total_cmp(&b.seconds));
+    match reaching {
+        Some(r) => lines.push(format!(
+            "fastest at uniform 4x4's RMSE and worst pixel or better: {} (target <= 35%: {})",
+            describe(r),
+            yes(r.seconds <= 0.35 * grid.seconds)
+        )),
+        None => lines.push(
+            "fastest at uniform 4x4's RMSE and worst pixel or better: none (target not met)".into(),
+        ),
+    }
+    if let Some(r) = others()
+        .filter(|r| r.error.rmse <= g.rmse)
+        .min_by(|a, b| a.seconds.total_cmp(&b.seconds))
+    {
+        lines.push(format!("fastest at its RMSE alone: {}", describe(r)));
+    }
+    let mut worst: Option<(f64, &Row)> = None;
+    for r in rows
+        .iter()
+        .filter(|r| r.param.is_empty() && r.mode != "uniform")
+    {
+        let Some(g) = uniform("uniform", r.n) else {
+            continue;
+        };
+        let excess = r.error.rmse - g.error.rmse;
+        if worst.is_none_or(|(w, _)| excess > w) {
+            worst = Some((excess, r));
+        }
+    }
+    if let Some((excess, r)) = worst {
+        lines.push(format!(
+            "most a pattern's RMSE exceeds the grid's at equal N: {excess:+.6} ({0} {1}x{1}); the reference's own error is about {2:.6}, at most {3:.6} (target, no more than that: {4} against the estimate, {5} against the bound)",
+            r.mode,
+            r.n,
+            mutual.rmse / 2.0,
+            mutual.rmse,
+            yes(excess <= mutual.rmse / 2.0),
+            yes(excess <= mutual.rmse)
         ));
     }
     lines
@@ -277,7 +470,7 @@ fn chart(name: &str, rows: &[Row], path: &Path) -> Result<(), Box<dyn std::error
     let mut chart = ChartBuilder::on(&root)
         .caption(
             format!(
-                "{name}: RMSE against the 16x16 reference vs. render time ({0}x{0})",
+                "{name}: RMSE against the converged truth vs. render time ({0}x{0})",
                 side()
             ),
             ("sans-serif", 20),
@@ -292,18 +485,55 @@ fn chart(name: &str, rows: &[Row], path: &Path) -> Result<(), Box<dyn std::error
     chart
         .configure_mesh()
         .x_label_formatter(&|t| log_axis_label(*t))
-        .x_desc("wall time (s), median of 3 rounds")
+        .x_desc(format!("wall time (s), median of {} rounds", rounds()))
         .y_desc("RMSE")
         .label_style(("sans-serif", 14))
         .draw()?;
     let series: Vec<(String, Vec<&Row>, RGBColor)> = {
-        let mut v = vec![(
-            "uniform NxN".to_string(),
-            rows.iter()
-                .filter(|r| r.mode == "uniform")
-                .collect::<Vec<_>>(),
-            RGBColor(40, 90, 200),
-        )];
+        let by_mode = |mode: &str| rows.iter().filter(|r| r.mode == mode).collect::<Vec<_>>();
+        let mut v = vec![
+            (
+                "uniform NxN, grid".to_string(),
+                by_mode("uniform"),
+                RGBColor(40, 90, 200),
+            ),
+            (
+                "uniform NxN, rotated".to_string(),
+                by_mode("rotated"),
+                RGBColor(110, 150, 230),
+            ),
+            (
+                "uniform NxN, jittered".to_string(),
+                by_mode("jittered"),
+                RGBColor(200, 40, 60),
+            ),
+            (
+                "uniform NxN, sobol".to_string(),
+                by_mode("sobol"),
+                RGBColor(0, 0, 0),
+            ),
+        ];
+        let shades = [
+            (
+                "adaptive-jittered",
+                [RGBColor(240, 130, 150), RGBColor(150, 20, 40)],
+            ),
+            (
+                "adaptive-sobol",
+                [RGBColor(150, 150, 150), RGBColor(70, 70, 70)],
+            ),
+        ];
+        for (mode, colors) in shades {
+            for (&finest, color) in PATTERN_ADAPTIVE_FINEST.iter().zip(colors) {
+                v.push((
+                    format!("{mode}, finest {finest}x{finest}"),
+                    rows.iter()
+                        .filter(|r| r.mode == mode && r.n == finest)
+                        .collect(),
+                    color,
+                ));
+            }
+        }
         for (k, &finest) in ADAPTIVE_FINEST.iter().enumerate() {
             let color = [
                 RGBColor(150, 60, 170),
@@ -368,11 +598,32 @@ fn main() {
         let scene = parse(text, name).expect("example scenes are valid");
         println!("== {name}, {0}x{0}", side());
         let reference = reference(name, text, &scene);
-        let mut configs: Vec<(u32, Option<Real>)> = UNIFORM.iter().map(|&n| (n, None)).collect();
-        for finest in ADAPTIVE_FINEST {
-            configs.extend(ADAPTIVE_THRESHOLDS.iter().map(|&t| (finest, Some(t))));
+        let (reference, mutual) = reference;
+        let mut configs = Vec::new();
+        for pattern in Pattern::ALL {
+            configs.extend(UNIFORM.iter().map(|&n| Config {
+                n,
+                pattern,
+                adaptive: None,
+            }));
         }
-        let mask = Renderer::new(&scene, settings(16))
+        for finest in ADAPTIVE_FINEST {
+            configs.extend(ADAPTIVE_THRESHOLDS.iter().map(|&t| Config {
+                n: finest,
+                pattern: Pattern::Grid,
+                adaptive: Some(t),
+            }));
+        }
+        for pattern in [Pattern::Jittered, Pattern::Sobol] {
+            for finest in PATTERN_ADAPTIVE_FINEST {
+                configs.extend(PATTERN_ADAPTIVE_THRESHOLDS.iter().map(|&t| Config {
+                    n: finest,
+                    pattern,
+                    adaptive: Some(t),
+                }));
+            }
+        }
+        let mask = Renderer::new(&scene, settings(16, Pattern::Grid))
             .expect("settings")
             .pattern_limited_pixels();
         let share = mask.iter().filter(|&&m| m).count() as f64 / mask.len().max(1) as f64;
@@ -387,7 +638,7 @@ fn main() {
         });
         let front = pareto(&rows);
         println!(
-            "  {:<9} {:>6} {:>3} {:>8} {:>7} {:>7} {:>9} {:>7} {:>7} {:>7} {:>8} front",
+            "  {:<17} {:>6} {:>3} {:>8} {:>7} {:>7} {:>9} {:>7} {:>7} {:>7} {:>8} front",
             "mode",
             "param",
             "n",
@@ -403,7 +654,7 @@ fn main() {
         for (r, f) in rows.iter().zip(&front) {
             let e = &r.error;
             println!(
-                "  {:<9} {:>6} {:>3} {:>8.3} {:>7.2} {:>7.2} {:>9.6} {:>7.2} {:>7.4} {:>7.4} {:>8.5} {}",
+                "  {:<17} {:>6} {:>3} {:>8.3} {:>7.2} {:>7.2} {:>9.6} {:>7.2} {:>7.4} {:>7.4} {:>8.5} {}",
                 r.mode, r.param, r.n, r.seconds, r.samples_per_pixel, r.rays_per_pixel, e.rmse, e.psnr_db,
                 e.max_err, e.p999_err, e.frac_over_4, if *f { "*" } else { "" }
             );
@@ -412,6 +663,9 @@ fn main() {
             println!("  {line}");
         }
         for line in error_floor(share, &splits) {
+            println!("  {line}");
+        }
+        for line in targets(&rows, &mutual) {
             println!("  {line}");
         }
         let csv_path = dir.join(format!("{name}.csv"));
