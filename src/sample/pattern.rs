@@ -77,9 +77,10 @@ const BELOW_ONE: Real = 1.0 - Real::EPSILON / 2.0;
 pub struct PixelPattern {
     pattern: Pattern,
     n: u32,
-    /// The pixel's hash (random patterns only): jitter draws from it, and the Sobol'
-    /// scrambles of the two axes are seeded by it.
+    /// The pixel's hash (random patterns only): jitter draws from it.
     key: u32,
+    /// The seeds of the Sobol' scrambles of the two axes, from the key.
+    scramble: [u32; 2],
 }
 
 impl PixelPattern {
@@ -91,7 +92,16 @@ impl PixelPattern {
             Pattern::Grid | Pattern::Rotated => 0,
             Pattern::Jittered | Pattern::Sobol => hash(&[seed, x, y]),
         };
-        Self { pattern, n, key }
+        let scramble = match pattern {
+            Pattern::Sobol => [hash(&[key, 0]), hash(&[key, 1])],
+            _ => [0; 2],
+        };
+        Self {
+            pattern,
+            n,
+            key,
+            scramble,
+        }
     }
 
     /// Sample `k`'s place in the pixel (0 ≤ k < N²), in pixels from its top-left corner, each
@@ -133,8 +143,8 @@ impl PixelPattern {
     #[inline]
     fn sobol(&self, k: u32) -> (u32, u32) {
         (
-            owen_scramble(sobol_0(k), hash(&[self.key, 0])),
-            owen_scramble(sobol_1(k), hash(&[self.key, 1])),
+            owen_scramble(sobol_0(k), self.scramble[0]),
+            owen_scramble(sobol_1(k), self.scramble[1]),
         )
     }
 

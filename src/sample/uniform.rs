@@ -77,12 +77,16 @@ impl Uniform {
         let per_pixel = (n * n) as usize;
         let count = out.len() / 3;
         // One flat range rather than nested iterators, which do not inline as well. The
-        // pattern is a pure function of pixel and sample index: nothing is kept between
-        // samples, nothing allocated.
+        // pattern is a pure function of pixel and sample index, its hashes taken once a pixel;
+        // nothing is allocated.
+        let mut place = PixelPattern::new(pattern, n, seed, line.pixel(first));
         let rays = (0..count as u32 * n * n).map(|k| {
             let (dp, k) = (k / (n * n), k % (n * n));
             let (x, y) = line.pixel(first + dp);
-            let (ox, oy) = PixelPattern::new(pattern, n, seed, (x, y)).offset(k);
+            if k == 0 {
+                place = PixelPattern::new(pattern, n, seed, (x, y));
+            }
+            let (ox, oy) = place.offset(k);
             eye.ray(x as Real + ox, y as Real + oy)
         });
         let mut sums = [Color::ZERO; PIXEL_BATCH];
