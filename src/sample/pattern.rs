@@ -77,6 +77,8 @@ const BELOW_ONE: Real = 1.0 - Real::EPSILON / 2.0;
 pub struct PixelPattern {
     pattern: Pattern,
     n: u32,
+    /// 1/N, the grid's subpixel side.
+    step: Real,
     /// The pixel's hash (random patterns only): jitter draws from it.
     key: u32,
     /// The seeds of the Sobol' scrambles of the two axes, from the key.
@@ -99,6 +101,7 @@ impl PixelPattern {
         Self {
             pattern,
             n,
+            step: 1.0 / n as Real,
             key,
             scramble,
         }
@@ -114,7 +117,7 @@ impl PixelPattern {
         match self.pattern {
             Pattern::Grid => {
                 // The report's arithmetic exactly, so that the images stay bit for bit.
-                let step = 1.0 / n as Real;
+                let step = self.step;
                 ((i as Real + 0.5) * step, (j as Real + 0.5) * step)
             }
             Pattern::Rotated => {
