@@ -51,6 +51,7 @@ fn main() {
         height: side,
         samples: 2,
         threads: THREADS,
+        ..RenderSettings::default()
     };
 
     let mut stage = Stage::new(scene.clone(), THREADS).expect("workers");

@@ -81,6 +81,7 @@ pub fn fps_test(
         height,
         samples: 1,
         threads: stage.threads(),
+        ..RenderSettings::default()
     };
     if frames == 0 {
         return Err(RenderError::Empty {

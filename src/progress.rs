@@ -12,9 +12,9 @@ pub struct Progress {
     /// What a line is called: "rows" or "columns".
     unit: &'static str,
     done: AtomicU32,
-    /// The last quarter printed without a terminal: workers that finish lines at once print
-    /// under this lock, and never a smaller figure after a larger one.
-    printed: Mutex<u64>,
+    /// The last quarter said in plain lines: a worker that counted a line and was then held up
+    /// (on a busy machine) must not print its older figure after a newer one.
+    said: Mutex<u64>,
 }
 
 impl Progress {
@@ -35,7 +35,7 @@ impl Progress {
             total,
             unit,
             done: AtomicU32::new(0),
-            printed: Mutex::new(0),
+            said: Mutex::new(0),
         }
     }
 
@@ -47,9 +47,9 @@ impl Progress {
             None => {
                 // Plain lines at each quarter: enough to see it move, few enough for a log.
                 let quarter = |lines: u32| lines as u64 * 4 / self.total.max(1) as u64;
-                let mut printed = self.printed.lock().unwrap_or_else(|e| e.into_inner());
-                if quarter(done) > *printed {
-                    *printed = quarter(done);
+                let mut said = self.said.lock().unwrap_or_else(|e| e.into_inner());
+                if quarter(done) > *said {
+                    *said = quarter(done);
                     eprintln!(
                         "rendering: {}% ({done}/{} {})",
                         done as u64 * 100 / self.total.max(1) as u64,

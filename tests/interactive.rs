@@ -25,6 +25,7 @@ fn headless(samples: u32, width: u32, height: u32) -> Image {
         height,
         samples,
         threads: 0,
+        ..RenderSettings::default()
     };
     render_image(&default_scene(), settings).unwrap()
 }
@@ -304,6 +305,7 @@ fn adaptive_frames_are_the_headless_adaptive_images() {
             height: 120,
             samples,
             threads: 0,
+            ..RenderSettings::default()
         };
         let scene = default_scene();
         let renderer = Renderer::new(&scene, settings).unwrap().adaptive(0.05);
@@ -432,6 +434,7 @@ fn a_first_drag_turns_about_the_point_under_the_cursor_and_keeps_the_scene_in_vi
         height: h,
         samples: 1,
         threads: 0,
+        ..RenderSettings::default()
     };
     let expected = Renderer::with_camera(&scene, &expected_camera, settings)
         .unwrap()
@@ -500,6 +503,7 @@ fn saving_the_scene_file_re_renders_it_and_a_bad_save_keeps_the_image() {
             height: h,
             samples: 1,
             threads: 0,
+            ..RenderSettings::default()
         };
         render_image(&scene, settings).unwrap()
     };

@@ -95,6 +95,9 @@ pub fn render_preview(
         height: ph,
         samples: 1,
         threads: settings.threads,
+        // The grid's one sample, the pixel centre, whatever the pattern: a random one would
+        // shimmer while the camera moves.
+        ..RenderSettings::default()
     };
     let renderer = stage.renderer(&preview_camera(camera, width, height, scale), small)?;
     // The preview block grid overhangs the image by up to scale-1 pixels; split it evenly.
@@ -221,6 +224,7 @@ mod tests {
             height: 40,
             samples: 1,
             threads: 2,
+            ..RenderSettings::default()
         };
         let never = AtomicBool::new(false);
         let preview = render_preview(&mut stage, &scene.camera, settings, 1, &never).unwrap();
@@ -239,6 +243,7 @@ mod tests {
             height: 60,
             samples: 1,
             threads: 2,
+            ..RenderSettings::default()
         };
         let preview = render_preview(&mut stage, &scene.camera, settings, 3, &never).unwrap();
         let coarse = render_image(
@@ -275,6 +280,7 @@ mod tests {
                 height: side,
                 samples: 1,
                 threads: 2,
+                ..RenderSettings::default()
             };
             let full = render_image(&scene, settings).unwrap();
             let preview =

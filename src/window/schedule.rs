@@ -242,6 +242,7 @@ mod tests {
             height: side,
             samples,
             threads: 1,
+            ..RenderSettings::default()
         })
     }
 
