@@ -256,7 +256,13 @@ impl<'a> Renderer<'a> {
             scene,
             plan,
             workers,
-            eye: Eye::new(scene, camera, (settings.width, settings.height)),
+            eye: Eye::for_samples(
+                scene,
+                camera,
+                (settings.width, settings.height),
+                // The most a render of these settings casts (adaptive sampling casts fewer).
+                settings.width as u64 * settings.height as u64 * (settings.samples as u64).pow(2),
+            ),
             settings,
             adaptive: None,
             order: Order::Rows,

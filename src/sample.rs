@@ -28,9 +28,21 @@ pub struct Eye {
 
 impl Eye {
     /// `camera` looking at `scene` for a `width`×`height` image.
-    pub fn new(scene: &Scene, camera: &Camera, (width, height): (u32, u32)) -> Self {
+    pub fn new(scene: &Scene, camera: &Camera, size: (u32, u32)) -> Self {
+        Self::for_samples(scene, camera, size, u64::MAX)
+    }
+
+    /// [`Self::new`] for an image of about `samples` primary samples, which decides whether the
+    /// screen tiles outline the objects ([`ScreenTiles::for_samples`]): a preview of a scene of
+    /// thousands of objects does not pay for outlines its few rays cannot use.
+    pub fn for_samples(
+        scene: &Scene,
+        camera: &Camera,
+        (width, height): (u32, u32),
+        samples: u64,
+    ) -> Self {
         let projection = camera.projection(width, height);
-        let tiles = ScreenTiles::new(&scene.objects, &projection, (width, height));
+        let tiles = ScreenTiles::for_samples(&scene.objects, &projection, (width, height), samples);
         Self { projection, tiles }
     }
 

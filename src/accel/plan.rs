@@ -137,7 +137,9 @@ impl Plan {
                 .max(b.max.abs().max_element())
         });
         let size = scene.objects.iter().fold(0.0, |m, o| o.size().max(m));
-        let eye_reach = eye.abs().max_element();
+        // Room for the camera to move: any eye within four times the scene's extent is served,
+        // so that orbiting and flying about the scene do not re-plan it.
+        let eye_reach = eye.abs().max_element().max(4.0 * extent);
         let ray_length = 2.0 * (3.0 as Real).sqrt() * extent.max(eye_reach);
         let spawn_slack = spawn_offset(Vec3::splat(extent), size.max(ray_length));
         Self {

@@ -13,6 +13,17 @@ use std::sync::OnceLock;
 /// Side of a tile, in pixels.
 const TILE: u32 = 8;
 
+/// Primary samples an object's outline must serve to pay for itself: projecting it costs about
+/// 16 µs, and the tiles save a primary sample about 80 ns of tests against the hierarchy
+/// (random spheres, 2,000 and 10,000 of them, docs/performance.md). An image with fewer samples
+/// than this many per object gets no outlines: one list of every object for the whole image,
+/// and primary rays search the hierarchy.
+const SAMPLES_PER_OUTLINE: u64 = 200;
+
+/// Scenes of at most this many objects are always outlined: it costs next to nothing, and
+/// adaptive sampling then knows where silhouettes are.
+const ALWAYS_OUTLINED: usize = 64;
+
 /// Margin around every outline, in pixels: far above the rounding of projected points, far
 /// below a pixel.
 const MARGIN: Real = 1e-4;
@@ -29,13 +40,47 @@ pub struct ScreenTiles {
     /// The tiles' dimensions, for building `edges`.
     dims: (u32, u32),
     /// Per object, its outline in image coordinates relative to the centre (`None` if the
-    /// object is seen everywhere).
+    /// object is seen everywhere); empty when not outlined ([`Self::for_samples`]).
     outlines: Vec<Option<ConvexPolygon>>,
+    /// Whether the outlines were made: without them every tile lists every object, and any
+    /// outline may cross anywhere.
+    outlined: bool,
 }
 
 impl ScreenTiles {
-    /// The tiles of a `width`×`height` image seen through `projection`.
-    pub fn new(objects: &[Object], projection: &Projection, (width, height): (u32, u32)) -> Self {
+    /// The tiles of a `width`×`height` image seen through `projection`, every object outlined.
+    pub fn new(objects: &[Object], projection: &Projection, size: (u32, u32)) -> Self {
+        Self::for_samples(objects, projection, size, u64::MAX)
+    }
+
+    /// The tiles of a `width`×`height` image of about `samples` primary samples: outlined if
+    /// the outlines pay for themselves ([`SAMPLES_PER_OUTLINE`]), else one list of every
+    /// object, which leaves primary rays to the hierarchy and tells adaptive sampling that an
+    /// outline may cross anywhere. The hits are the same either way.
+    pub fn for_samples(
+        objects: &[Object],
+        projection: &Projection,
+        (width, height): (u32, u32),
+        samples: u64,
+    ) -> Self {
+        let centre = (0.5 * width as Real, 0.5 * height as Real);
+        let origin = [-centre.0, -centre.1];
+        let outlined = objects.len() <= ALWAYS_OUTLINED
+            || (objects.len() as u64).saturating_mul(SAMPLES_PER_OUTLINE) <= samples;
+        if !outlined {
+            let everywhere: Vec<(u32, Footprint, Real)> = (0..objects.len() as u32)
+                .map(|i| (i, Footprint::Everywhere, MARGIN))
+                .collect();
+            let whole = [width as Real, height as Real];
+            return Self {
+                centre,
+                grid: CandidateGrid::new(origin, whole, (1, 1), &everywhere),
+                edges: OnceLock::new(),
+                dims: (1, 1),
+                outlines: Vec::new(),
+                outlined: false,
+            };
+        }
         let view = View::of_image(projection, width, height);
         let footprints: Vec<(u32, Footprint, Real)> = objects
             .iter()
@@ -48,8 +93,6 @@ impl ScreenTiles {
                 )
             })
             .collect();
-        let centre = (0.5 * width as Real, 0.5 * height as Real);
-        let origin = [-centre.0, -centre.1];
         let cell = [TILE as Real, TILE as Real];
         let dims = (width.div_ceil(TILE), height.div_ceil(TILE));
         Self {
@@ -64,6 +107,7 @@ impl ScreenTiles {
                     Footprint::Everywhere => None,
                 })
                 .collect(),
+            outlined: true,
         }
     }
 
@@ -73,6 +117,9 @@ impl ScreenTiles {
     /// it. Hidden outlines count too (the test knows nothing of depth), which costs samples,
     /// never misses.
     pub fn outline_crosses(&self, (x0, x1): (Real, Real), (y0, y1): (Real, Real)) -> bool {
+        if !self.outlined {
+            return true;
+        }
         let (cx, cy) = (
             0.5 * (x0 + x1) - self.centre.0,
             0.5 * (y0 + y1) - self.centre.1,
@@ -121,5 +168,40 @@ impl ScreenTiles {
     /// The mean number of candidates per tile.
     pub fn mean_candidates(&self) -> Real {
         self.grid.mean_candidates()
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::camera::Camera;
+    use crate::material::Material;
+    use crate::math::Vec3;
+    use crate::shape::Sphere;
+
+    #[test]
+    fn outlines_are_made_only_where_the_samples_pay_for_them() {
+        let objects: Vec<Object> = (0..100)
+            .map(|i| {
+                let c = Vec3::new(
+                    (i % 10) as Real * 3.0 - 15.0,
+                    (i / 10) as Real * 3.0 - 15.0,
+                    -60.0,
+                );
+                Object::new(Sphere::new(c, 1.0), Material::default())
+            })
+            .collect();
+        let projection = Camera::default().projection(64, 64);
+        let few = ScreenTiles::for_samples(&objects, &projection, (64, 64), 100 * 199);
+        let many = ScreenTiles::for_samples(&objects, &projection, (64, 64), 100 * 200);
+        // Without outlines every position lists every object, and an outline may cross anywhere.
+        assert_eq!(few.candidates_at(3.0, 60.0).len(), 100);
+        assert!(few.outline_crosses((0.0, 0.5), (0.0, 0.5)));
+        // With them, a corner tile lists few, and no outline crosses the empty corner.
+        assert!(many.candidates_at(0.5, 0.5).len() < 100);
+        assert!(!many.outline_crosses((0.0, 0.5), (0.0, 0.5)));
+        // Small scenes are always outlined.
+        let small = ScreenTiles::for_samples(&objects[..10], &projection, (64, 64), 1);
+        assert!(!small.outline_crosses((0.0, 0.5), (0.0, 0.5)));
     }
 }
