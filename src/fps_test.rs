@@ -27,10 +27,6 @@ pub struct FpsReport {
     pub threads: usize,
     /// A hash of every frame's pixels, in order: equal digests mean the same frames.
     pub digest: u64,
-    /// Rays cast by all the frames.
-    pub rays: u64,
-    /// The rendering time of all the frames, in seconds.
-    pub seconds: f64,
     /// Each frame's time in milliseconds and its rays, in order.
     pub each: Vec<(f64, u64)>,
 }
@@ -41,14 +37,24 @@ impl FpsReport {
         1000.0 / self.median_ms.max(1e-9)
     }
 
+    /// Rays cast by all the frames.
+    pub fn rays(&self) -> u64 {
+        self.each.iter().map(|&(_, rays)| rays).sum()
+    }
+
+    /// The rendering time of all the frames, in seconds.
+    pub fn seconds(&self) -> f64 {
+        self.each.iter().map(|&(ms, _)| ms).sum::<f64>() / 1000.0
+    }
+
     /// Millions of rays per second over all the frames.
     pub fn mrays_per_second(&self) -> f64 {
-        self.rays as f64 / self.seconds.max(1e-12) / 1e6
+        self.rays() as f64 / self.seconds().max(1e-12) / 1e6
     }
 
     /// Rays a frame, on average.
     pub fn rays_per_frame(&self) -> f64 {
-        self.rays as f64 / self.frames.max(1) as f64
+        self.rays() as f64 / self.frames.max(1) as f64
     }
 
     /// The one line `--fps-test` prints on stdout.
@@ -94,7 +100,6 @@ pub fn fps_test(
         .unwrap_or_else(|| initial_scale(width, height))
         .clamp(1, MAX_PREVIEW_SCALE);
     let never = AtomicBool::new(false);
-    let mut times = Vec::with_capacity(frames as usize);
     let mut digest = Digest::new();
     let mut each = Vec::with_capacity(frames as usize);
     let home = stage.scene().camera.clone();
@@ -103,10 +108,10 @@ pub fn fps_test(
         let start = Instant::now();
         let preview = render_preview(stage, &camera, settings, scale, &never)?;
         let ms = start.elapsed().as_secs_f64() * 1000.0;
-        times.push(ms);
         each.push((ms, preview.stats.rays.total()));
         digest = digest.words(&preview.pixels);
     }
+    let times: Vec<f64> = each.iter().map(|&(ms, _)| ms).collect();
     Ok(FpsReport {
         frames,
         median_ms: median(&times),
@@ -115,8 +120,6 @@ pub fn fps_test(
         preview: preview_size(width, height, scale),
         threads: stage.threads(),
         digest: digest.value(),
-        rays: each.iter().map(|&(_, rays)| rays).sum(),
-        seconds: times.iter().sum::<f64>() / 1000.0,
         each,
     })
 }
@@ -149,7 +152,7 @@ mod tests {
         assert!(line.starts_with("fps-test: 6 frames, median "), "{line}");
         assert!(fps_test(&mut two, 64, 48, 0, None).is_err());
         // Every frame casts at least its primary rays, and the figures follow from them.
-        assert!(a.rays >= 6 * 64 * 48, "{}", a.rays);
+        assert!(a.rays() >= 6 * 64 * 48, "{}", a.rays());
         assert!(a.mrays_per_second() > 0.0 && a.mrays_per_second().is_finite());
         assert!(line.ends_with(" M rays/s"), "{line}");
     }
@@ -161,7 +164,12 @@ mod tests {
         assert_eq!((full.scale, full.preview), (1, (64, 48)));
         let half = fps_test(&mut stage, 64, 48, 2, Some(2)).unwrap();
         assert_eq!((half.scale, half.preview), (2, (32, 24)));
-        assert!(half.rays < full.rays, "{} against {}", half.rays, full.rays);
+        assert!(
+            half.rays() < full.rays(),
+            "{} against {}",
+            half.rays(),
+            full.rays()
+        );
         let coarsest = fps_test(&mut stage, 64, 48, 2, Some(99)).unwrap();
         assert_eq!(coarsest.scale, MAX_PREVIEW_SCALE);
     }

@@ -12,7 +12,7 @@ mod x11;
 
 use std::process::Command;
 use std::time::{Duration, Instant};
-use whitted::render::{render_image, Image, RenderSettings, Renderer};
+use whitted::render::{Image, RenderSettings, Renderer};
 use whitted::scene::default_scene;
 use x11::{screenshot, send_close_request, start_xvfb, wait_screenshot, wait_title};
 use x11rb::protocol::xproto::Window;
@@ -20,6 +20,18 @@ use x11rb::rust_connection::RustConnection;
 
 /// The headless image of the default scene, as `whitted N --size WxH --output` writes it.
 fn headless(samples: u32, width: u32, height: u32) -> Image {
+    let scene = default_scene();
+    headless_of(&scene, &scene.camera, samples, width, height)
+}
+
+/// The headless image of `scene` seen through `camera`, N×N `samples`, `width`×`height`.
+fn headless_of(
+    scene: &whitted::scene::Scene,
+    camera: &whitted::camera::Camera,
+    samples: u32,
+    width: u32,
+    height: u32,
+) -> Image {
     let settings = RenderSettings {
         width,
         height,
@@ -27,7 +39,20 @@ fn headless(samples: u32, width: u32, height: u32) -> Image {
         threads: 0,
         ..RenderSettings::default()
     };
-    render_image(&default_scene(), settings).unwrap()
+    Renderer::with_camera(scene, camera, settings)
+        .unwrap()
+        .render(|_| {})
+        .unwrap()
+        .0
+}
+
+/// Presses Escape and checks that the window exits with status 0 and without a panic.
+fn escape_exits_cleanly(x: &x11::Xvfb, window: Window, run: x11::Running) -> x11::Exit {
+    x.key(window, "Escape");
+    let exit = run.wait_exit();
+    assert_eq!(exit.code, Some(0), "{}", exit.stderr);
+    assert!(!exit.stderr.contains("panicked"), "{}", exit.stderr);
+    exit
 }
 
 /// Share of pixels that differ between two images of the same size.
@@ -217,10 +242,7 @@ fn dragging_orbits_and_r_refines_back_to_exactly_the_headless_image() {
     x.key(window, "r");
     wait_screenshot(&conn, window, "reset", |s| *s == expected);
 
-    x.key(window, "Escape");
-    let exit = run.wait_exit();
-    assert_eq!(exit.code, Some(0), "{}", exit.stderr);
-    assert!(!exit.stderr.contains("panicked"), "{}", exit.stderr);
+    let exit = escape_exits_cleanly(&x, window, run);
     // The summary is for the start-up render only.
     let rest = exit.unread;
     assert!(!rest.iter().any(|l| l.starts_with("rendered")), "{rest:?}");
@@ -429,18 +451,7 @@ fn a_first_drag_turns_about_the_point_under_the_cursor_and_keeps_the_scene_in_vi
     wait_screenshot(&conn, window, "first frame", |s| *s == start);
     x.drag(window, 1, None, from, to, 10);
     // The window composes the drag's steps, the library turns once: equal but for rounding.
-    let settings = RenderSettings {
-        width: w,
-        height: h,
-        samples: 1,
-        threads: 0,
-        ..RenderSettings::default()
-    };
-    let expected = Renderer::with_camera(&scene, &expected_camera, settings)
-        .unwrap()
-        .render(|_| {})
-        .unwrap()
-        .0;
+    let expected = headless_of(&scene, &expected_camera, 1, w, h);
     let moved = wait_settled(&conn, window, "orbit", |s| differing(s, &start) > 0.2);
     let error = whitted::metrics::compare(&moved, &expected).unwrap();
     if error.frac_differing >= 0.01 {
@@ -498,14 +509,7 @@ fn saving_the_scene_file_re_renders_it_and_a_bad_save_keeps_the_image() {
     let fov = "28.072486935852957";
     let render = |text: &str| {
         let scene = whitted::scene::parse(text, "scene.ron").unwrap();
-        let settings = RenderSettings {
-            width: w,
-            height: h,
-            samples: 1,
-            threads: 0,
-            ..RenderSettings::default()
-        };
-        render_image(&scene, settings).unwrap()
+        headless_of(&scene, &scene.camera, 1, w, h)
     };
     std::fs::write(&path, scene_text("(0.1, 0.2, 0.8)", fov)).unwrap();
     let x = start_xvfb();
@@ -557,10 +561,7 @@ fn saving_the_scene_file_re_renders_it_and_a_bad_save_keeps_the_image() {
     x.key(window, "r");
     wait_screenshot(&conn, window, "reset", |s| *s == red_home);
 
-    x.key(window, "Escape");
-    let exit = run.wait_exit();
-    assert_eq!(exit.code, Some(0), "{}", exit.stderr);
-    assert!(!exit.stderr.contains("panicked"), "{}", exit.stderr);
+    let exit = escape_exits_cleanly(&x, window, run);
     // One line for the bad save, with the file and where in it.
     let errors: Vec<&str> = exit
         .stderr
