@@ -111,6 +111,59 @@ fn hierarchy_matches_the_reference_on_many_spheres() {
     check(&load_file(&path).unwrap(), true);
 }
 
+/// Small spheres on a lattice in a box in front of the camera, each jittered, with two lights
+/// far off: a crowd in which every light-buffer cell would list many spheres.
+fn sphere_crowd(count: usize) -> Scene {
+    use whitted::material::Material;
+    use whitted::scene::Object;
+    use whitted::shape::Sphere;
+    let mut scene = default_scene();
+    scene.objects.clear();
+    scene.fog = None;
+    scene.lights = vec![
+        Light::point(Vec3::new(-30.0, 40.0, -20.0), Vec3::splat(0.7)),
+        Light::point(Vec3::new(40.0, 30.0, -60.0), Vec3::splat(0.5)),
+    ];
+    scene.camera.eye = Vec3::ZERO;
+    scene.camera.look_at = Vec3::new(0.0, 0.0, -40.0);
+    let side = (count as Real).cbrt().ceil() as usize;
+    for k in 0..count {
+        let (i, j, l) = (k % side, (k / side) % side, k / (side * side));
+        let wobble = (k as Real * 0.618_033_988_75).fract() - 0.5;
+        let cell = 60.0 / side as Real;
+        let centre = Vec3::new(
+            -30.0 + (i as Real + 0.5) * cell,
+            -30.0 + (j as Real + 0.5 + 0.3 * wobble) * cell,
+            -100.0 - (l as Real + 0.5) * cell,
+        );
+        scene.objects.push(Object::new(
+            Sphere::new(centre, cell * (0.2 + 0.1 * wobble)),
+            Material::default(),
+        ));
+    }
+    scene
+}
+
+#[test]
+fn crowded_light_buffers_are_left_out_and_their_shadows_still_match() {
+    let crowd = sphere_crowd(8_000);
+    let plan = Plan::new(&crowd);
+    for l in 0..crowd.lights.len() {
+        assert!(plan.light_buffer(l).is_none(), "light {l} got a buffer");
+    }
+    check(&crowd, true);
+    // Scenes of a few objects, and the shipped examples, keep theirs.
+    for (name, scene) in common::example_scenes() {
+        let plan = Plan::new(&scene);
+        for l in 0..scene.lights.len() {
+            assert!(
+                plan.light_buffer(l).is_some(),
+                "{name}: light {l} lost its buffer"
+            );
+        }
+    }
+}
+
 /// Scenes for the candidate grids: every example file, and the default scene seen from inside
 /// the glass, from among the objects (some behind the eye), and lit from inside a sphere and
 /// from right beside the floor.
@@ -199,7 +252,10 @@ fn light_buffers_hold_every_occluder() {
         }
         assert!(tested > 200, "{name}: only {tested} shadow rays");
         let mean: Real = (0..scene.lights.len())
-            .map(|l| plan.light_buffer(l).mean_candidates())
+            .map(|l| {
+                plan.light_buffer(l)
+                    .map_or(Real::NAN, |b| b.mean_candidates())
+            })
             .sum::<Real>()
             / scene.lights.len().max(1) as Real;
         println!(

@@ -55,6 +55,82 @@ fn face_of(d: Vec3) -> (usize, [Real; 3]) {
     (2 * axis + usize::from(components[0] < 0.0), components)
 }
 
+/// The number of candidates a shadow ray would find in its cell of a buffer at `position` over
+/// objects with padded bounds `boxes`, estimated in O(N) from the balls around the boxes,
+/// without projecting any outline. A shadow ray starts on some object, and lands in the cells
+/// that object covers, so a cell is weighted by its count: the estimate is Σc² / Σc over the
+/// cells, c being how many balls cover a cell. The plan builds a buffer only where this is
+/// small ([`crate::accel::Plan`]): where it is large, the cells are crowded and their rays are
+/// searched in the hierarchy anyway, and the outlines would cost set-up time and memory for
+/// nothing.
+pub fn expected_candidates(position: Vec3, boxes: &[Aabb]) -> Real {
+    let n = RESOLUTION as usize;
+    // Per face, a two-dimensional difference array: a ball adds 1 to a rectangle of cells in
+    // O(1), and one prefix sum per face gives the counts.
+    let mut diff = vec![0i64; 6 * (n + 1) * (n + 1)];
+    let mut everywhere = 0i64;
+    let cell = 2.0 / RESOLUTION as Real;
+    for b in boxes {
+        let centre = b.centroid();
+        let radius = 0.5 * (b.max - b.min).length();
+        let offset = centre - position;
+        let distance = offset.length();
+        // Within 45° of the light's view of the ball, treat it as seen everywhere.
+        if !(distance > radius * std::f64::consts::SQRT_2 as Real) {
+            everywhere += 1;
+            continue;
+        }
+        let (face, [depth, u, v]) = face_of(offset);
+        let (u, v) = (u / depth.abs(), v / depth.abs());
+        // A ball of angular radius α covers at most 2·tan α of face coordinate around its
+        // centre's direction (the face's scale, sec² of the angle off its axis, is at most 2).
+        let sine = radius / distance;
+        let reach = 2.0 * sine / (1.0 - sine * sine).sqrt();
+        let span = |c: Real| {
+            let first = ((c - reach + 1.0) / cell)
+                .floor()
+                .clamp(0.0, n as Real - 1.0) as usize;
+            let last = ((c + reach + 1.0) / cell)
+                .floor()
+                .clamp(0.0, n as Real - 1.0) as usize;
+            (first, last + 1)
+        };
+        let ((u0, u1), (v0, v1)) = (span(u), span(v));
+        let at = |i: usize, j: usize| face * (n + 1) * (n + 1) + j * (n + 1) + i;
+        diff[at(u0, v0)] += 1;
+        diff[at(u1, v0)] -= 1;
+        diff[at(u0, v1)] -= 1;
+        diff[at(u1, v1)] += 1;
+    }
+    let (mut sum, mut squares) = (0.0, 0.0);
+    for face in diff.chunks_mut((n + 1) * (n + 1)) {
+        for j in 0..n {
+            for i in 0..n {
+                let k = j * (n + 1) + i;
+                let mut c = face[k];
+                if i > 0 {
+                    c += face[k - 1];
+                }
+                if j > 0 {
+                    c += face[k - (n + 1)];
+                }
+                if i > 0 && j > 0 {
+                    c -= face[k - (n + 1) - 1];
+                }
+                face[k] = c;
+                let c = (c + everywhere) as Real;
+                sum += c;
+                squares += c * c;
+            }
+        }
+    }
+    if sum > 0.0 {
+        squares / sum
+    } else {
+        0.0
+    }
+}
+
 impl LightBuffer {
     /// Builds the buffer of a light at `position` over `objects`, whose padded bounds are
     /// `boxes`. `spawn_slack` bounds how far a shadow ray's origin is lifted off its surface
@@ -261,6 +337,35 @@ mod tests {
         )];
         let buffer = LightBuffer::new(Vec3::new(0.0, 10.0, 0.0), &ball, &boxes(&ball), 1e-9);
         assert!(!beside(&buffer, Vec3::new(0.0, 5.0, 0.0)));
+    }
+
+    #[test]
+    fn the_estimate_counts_the_balls_a_shadow_ray_meets_in_its_cell() {
+        let ball = |c: Vec3, r: Real| {
+            Object::new(Sphere::new(c, r), Material::default())
+                .shape
+                .bounds()
+                .padded()
+        };
+        // One small ball: every cell it covers lists it alone.
+        let one = [ball(Vec3::new(0.0, 0.0, -50.0), 0.1)];
+        assert!((expected_candidates(Vec3::ZERO, &one) - 1.0).abs() < 1e-12);
+        // Ten in a row behind one another: a ray at them finds all ten.
+        let row: Vec<Aabb> = (0..10)
+            .map(|k| ball(Vec3::new(0.0, 0.0, -50.0 - 3.0 * k as Real), 0.1))
+            .collect();
+        assert!((expected_candidates(Vec3::ZERO, &row) - 10.0).abs() < 1e-12);
+        // Ten spread over the faces: one each.
+        let spread: Vec<Aabb> = (0..10)
+            .map(|k| {
+                let a = k as Real * 0.6;
+                ball(50.0 * Vec3::new(a.cos(), a.sin(), 0.3 * a.cos()), 0.1)
+            })
+            .collect();
+        assert!((expected_candidates(Vec3::ZERO, &spread) - 1.0).abs() < 1e-12);
+        // A light inside a ball sees it in every cell.
+        let shells: Vec<Aabb> = (1..=20).map(|k| ball(Vec3::ZERO, k as Real)).collect();
+        assert!((expected_candidates(Vec3::ZERO, &shells) - 20.0).abs() < 1e-12);
     }
 
     #[test]

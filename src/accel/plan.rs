@@ -14,7 +14,7 @@
 //! - A ray inside a solid is tested against the solid and the objects that reach into it,
 //!   usually none.
 
-use crate::accel::light_buffer::LightBuffer;
+use crate::accel::light_buffer::{expected_candidates, LightBuffer};
 use crate::accel::Bvh;
 use crate::light::LightSample;
 use crate::math::Aabb;
@@ -36,8 +36,9 @@ pub struct Plan {
     bvh: Option<Bvh>,
     /// Whether any object lets light through.
     any_transmissive: bool,
-    /// One per light, in the scene's order.
-    light_buffers: Vec<LightBuffer>,
+    /// One per light, in the scene's order; `None` for a light whose buffer's cells would be
+    /// crowded ([`expected_candidates`]): its shadow rays search the hierarchy.
+    light_buffers: Vec<Option<LightBuffer>>,
     /// Per object, when a ray leaving it can meet it again ([`crate::shape::Shape::reentry`]),
     /// asked once per render instead of once per shadow ray.
     reentry: Vec<Reentry>,
@@ -142,14 +143,24 @@ impl Plan {
         let eye_reach = eye.abs().max_element().max(4.0 * extent);
         let ray_length = 2.0 * (3.0 as Real).sqrt() * extent.max(eye_reach);
         let spawn_slack = spawn_offset(Vec3::splat(extent), size.max(ray_length));
+        let bvh = (scene.objects.len() > LINEAR_SEARCH_MAX).then(|| Bvh::new(&boxes));
         Self {
             reentry: scene.objects.iter().map(|o| o.shape.reentry()).collect(),
             light_buffers: scene
                 .lights
                 .iter()
-                .map(|l| LightBuffer::new(l.position(), &scene.objects, &boxes, spawn_slack))
+                .map(|l| {
+                    // Where the cells would be crowded, their shadow rays would go to the
+                    // hierarchy anyway: the outlines would cost set-up and memory (12 outlines
+                    // per object and light) for nothing.
+                    let crowded = bvh.is_some()
+                        && expected_candidates(l.position(), &boxes) > LINEAR_SEARCH_MAX as Real;
+                    (!crowded).then(|| {
+                        LightBuffer::new(l.position(), &scene.objects, &boxes, spawn_slack)
+                    })
+                })
                 .collect(),
-            bvh: (scene.objects.len() > LINEAR_SEARCH_MAX).then(|| Bvh::new(&boxes)),
+            bvh,
             any_transmissive: scene.objects.iter().any(|o| o.material.transmits()),
             inside: reaching_into(scene),
             eye_reach,
@@ -191,9 +202,11 @@ impl Plan {
     /// (see [`LightBuffer::outline_between`]): where a shadow edge may run between them. The
     /// outline of object `except` is left out.
     pub fn shadow_edge_between(&self, at: &[Vec3; 4], except: Option<u32>) -> bool {
-        self.light_buffers
-            .iter()
-            .any(|b| b.outline_between(at, except))
+        self.light_buffers.iter().any(|b| match b {
+            Some(b) => b.outline_between(at, except),
+            // Without outlines an edge may be anywhere.
+            None => true,
+        })
     }
 
     /// Per object, whether it cannot shadow any point of itself that is seen from `eye`: a flat
@@ -229,9 +242,9 @@ impl Plan {
         self.reentry[index] == Reentry::Never
     }
 
-    /// The light buffer of light `index`.
-    pub fn light_buffer(&self, index: usize) -> &LightBuffer {
-        &self.light_buffers[index]
+    /// The light buffer of light `index`, if it has one (see [`expected_candidates`]).
+    pub fn light_buffer(&self, index: usize) -> Option<&LightBuffer> {
+        self.light_buffers[index].as_ref()
     }
 
     /// How much light gets through from the light at `distance` along `ray`, testing every
@@ -391,8 +404,10 @@ impl Visibility for Plan {
         sample: &LightSample,
         counts: &mut RayCounts,
     ) -> Color {
-        let buffer = &self.light_buffers[light];
         let distance = sample.distance;
+        let Some(buffer) = &self.light_buffers[light] else {
+            return self.transmittance_along(scene, ray, distance, counts);
+        };
         let candidates = buffer.candidates(sample.from_light);
         if candidates.len() > LINEAR_SEARCH_MAX && self.bvh.is_some() {
             return self.transmittance_along(scene, ray, distance, counts);

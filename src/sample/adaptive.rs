@@ -534,7 +534,11 @@ fn shadow_hint(corners: &[Sample; 4], plan: &Plan) -> Option<ShadowHint> {
     while agreed != 0 {
         let i = agreed.trailing_zeros();
         agreed &= agreed - 1;
-        if plan.light_buffer(i as usize).outline_between(&points, own) {
+        // Without a light buffer, an outline may pass anywhere.
+        if plan
+            .light_buffer(i as usize)
+            .is_none_or(|b| b.outline_between(&points, own))
+        {
             clear &= !(1 << i);
             blocked &= !(1 << i);
         }
