@@ -160,23 +160,12 @@ fn pov_trace_time(n: u32, julia: &str) -> Result<f64, String> {
         .output()
         .map_err(|_| "not installed: skipped (apt-get install povray)".to_string())?;
     let log = String::from_utf8_lossy(&run.stderr);
-    // "  Trace Time:       0 hours  0 minutes  1 seconds (1.234 seconds)"
-    log.lines()
-        .find(|l| l.trim_start().starts_with("Trace Time:"))
-        .and_then(|l| {
-            l.rsplit_once('(')?
-                .1
-                .split_whitespace()
-                .next()?
-                .parse::<f64>()
-                .ok()
-        })
-        .ok_or_else(|| {
-            format!(
-                "could not read the trace time; its output ends:\n{}",
-                log.lines().rev().take(5).collect::<Vec<_>>().join("\n")
-            )
-        })
+    common::pov_seconds(&log, "Trace").ok_or_else(|| {
+        format!(
+            "could not read the trace time; its output ends:\n{}",
+            log.lines().rev().take(5).collect::<Vec<_>>().join("\n")
+        )
+    })
 }
 
 fn without(mut edit: impl FnMut(&mut Scene)) -> Scene {

@@ -9,3 +9,18 @@ pub fn side_from_env(var: &str) -> u32 {
         .filter(|&n| n > 0)
         .unwrap_or(1000)
 }
+
+/// The seconds POV-Ray 3.7 reports for one of its phases ("Parse", "Bounding", "Trace") in its
+/// log on standard error, e.g. `  Trace Time:   0 hours  0 minutes  1 seconds (1.234 seconds)`.
+#[allow(dead_code)] // Not every benchmark runs POV-Ray.
+pub fn pov_seconds(log: &str, phase: &str) -> Option<f64> {
+    let label = format!("{phase} Time:");
+    log.lines()
+        .find(|l| l.trim_start().starts_with(&label))?
+        .rsplit_once('(')?
+        .1
+        .split_whitespace()
+        .next()?
+        .parse()
+        .ok()
+}

@@ -14,8 +14,8 @@ struct Node {
     count: u32,
 }
 
-/// A bounding-volume hierarchy over object boxes (median split on the widest axis of the box
-/// centres: simple and good enough for the few to few hundred objects of a Whitted scene).
+/// A bounding-volume hierarchy over object boxes, split by the surface area heuristic
+/// ([`split`]).
 #[derive(Clone, Debug)]
 pub struct Bvh {
     nodes: Vec<Node>,
@@ -25,8 +25,98 @@ pub struct Bvh {
 
 /// Objects per leaf at most.
 const LEAF_SIZE: usize = 2;
-/// Deepest traversal stack; median splits of up to 2^32 objects stay far below it.
-const STACK: usize = 64;
+/// Deepest traversal stack: the build halves by count below [`SAH_DEPTH`], so that up to 2^32
+/// objects stay below it whatever the boxes.
+const STACK: usize = 96;
+/// Depth below which the build splits by count, not by area: the area heuristic may peel off
+/// one object per level, and the tree must stay shallower than [`STACK`].
+const SAH_DEPTH: usize = 56;
+
+/// Bins per axis of the split search.
+const BINS: usize = 16;
+
+/// Reorders `items` (more than one) so that `items[..k]` and `items[k..]` are the two children,
+/// and returns `k`: the split of the binned surface area heuristic (Wald, "On fast Construction
+/// of SAH-based Bounding Volume Hierarchies", IEEE Symposium on Interactive Ray Tracing 2007).
+/// The centres are sorted into [`BINS`] bins along each axis, and the plane between bins that
+/// minimises area(left)·count(left) + area(right)·count(right), the expected cost of a ray that
+/// crosses the parent, is taken. Where every centre falls in one bin (boxes centred alike) the
+/// items are halved by their order along the widest axis instead, as they are without `by_area`.
+fn split(boxes: &[Aabb], items: &mut [u32], by_area: bool) -> usize {
+    let centre = |i: u32| boxes[i as usize].centroid();
+    let centres = Aabb::from_points(items.iter().map(|&i| centre(i)));
+    let extent = centres.max - centres.min;
+    let area = |b: &Aabb| {
+        let d = (b.max - b.min).max(crate::math::Vec3::ZERO);
+        d.x * d.y + d.y * d.z + d.z * d.x
+    };
+    // (cost, axis, first bin of the right side)
+    let mut best: Option<(Real, usize, usize)> = None;
+    for axis in 0..3 {
+        if !by_area || !(extent[axis] > 0.0) {
+            continue;
+        }
+        let per_unit = BINS as Real / extent[axis];
+        let bin =
+            |i: u32| (((centre(i)[axis] - centres.min[axis]) * per_unit) as usize).min(BINS - 1);
+        let mut bins = [(Aabb::EMPTY, 0usize); BINS];
+        for &i in items.iter() {
+            let b = &mut bins[bin(i)];
+            b.0 = b.0.union(&boxes[i as usize]);
+            b.1 += 1;
+        }
+        // Sweep from the right for the right sides' areas, then from the left.
+        let mut right = [(0.0 as Real, 0usize); BINS];
+        let (mut acc, mut count) = (Aabb::EMPTY, 0);
+        for k in (1..BINS).rev() {
+            acc = acc.union(&bins[k].0);
+            count += bins[k].1;
+            right[k] = (area(&acc), count);
+        }
+        let (mut acc, mut count) = (Aabb::EMPTY, 0);
+        for k in 1..BINS {
+            acc = acc.union(&bins[k - 1].0);
+            count += bins[k - 1].1;
+            let (right_area, right_count) = right[k];
+            if count == 0 || right_count == 0 {
+                continue;
+            }
+            let cost = area(&acc) * count as Real + right_area * right_count as Real;
+            if best.is_none_or(|(c, _, _)| cost < c) {
+                best = Some((cost, axis, k));
+            }
+        }
+    }
+    match best {
+        Some((_, axis, k)) => {
+            let per_unit = BINS as Real / extent[axis];
+            let left = |i: &u32| {
+                ((((centre(*i)[axis] - centres.min[axis]) * per_unit) as usize).min(BINS - 1)) < k
+            };
+            // A stable partition keeps the input order within each side, so that the tree
+            // does not depend on how an unstable partition shuffles.
+            let (mut l, r): (Vec<u32>, Vec<u32>) = items.iter().partition(|i| left(i));
+            let mid = l.len();
+            l.extend(r);
+            items.copy_from_slice(&l);
+            mid
+        }
+        None => {
+            let axis = if extent.x >= extent.y && extent.x >= extent.z {
+                0
+            } else if extent.y >= extent.z {
+                1
+            } else {
+                2
+            };
+            let mid = items.len() / 2;
+            items.select_nth_unstable_by(mid, |&a, &b| {
+                centre(a)[axis].total_cmp(&centre(b)[axis]).then(a.cmp(&b))
+            });
+            mid
+        }
+    }
+}
 
 impl Bvh {
     /// Builds the hierarchy over `boxes` (one per object).
@@ -37,13 +127,13 @@ impl Bvh {
         };
         if !boxes.is_empty() {
             let mut order = std::mem::take(&mut bvh.order);
-            bvh.build(boxes, &mut order, 0);
+            bvh.build(boxes, &mut order, 0, 0);
             bvh.order = order;
         }
         bvh
     }
 
-    fn build(&mut self, boxes: &[Aabb], items: &mut [u32], first: usize) -> usize {
+    fn build(&mut self, boxes: &[Aabb], items: &mut [u32], first: usize, depth: usize) -> usize {
         let bounds = items
             .iter()
             .fold(Aabb::EMPTY, |b, &i| b.union(&boxes[i as usize]));
@@ -56,32 +146,20 @@ impl Bvh {
         if items.len() <= LEAF_SIZE {
             return node;
         }
-        let centres = Aabb::from_points(items.iter().map(|&i| boxes[i as usize].centroid()));
-        let extent = centres.max - centres.min;
-        let axis = if extent.x >= extent.y && extent.x >= extent.z {
-            0
-        } else if extent.y >= extent.z {
-            1
-        } else {
-            2
-        };
-        let mid = items.len() / 2;
-        items.select_nth_unstable_by(mid, |&a, &b| {
-            let (ca, cb) = (boxes[a as usize].centroid(), boxes[b as usize].centroid());
-            ca[axis].total_cmp(&cb[axis])
-        });
+        let mid = split(boxes, items, depth < SAH_DEPTH);
         let (left, right) = items.split_at_mut(mid);
-        self.build(boxes, left, first);
-        let right_node = self.build(boxes, right, first + mid);
+        self.build(boxes, left, first, depth + 1);
+        let right_node = self.build(boxes, right, first + mid, depth + 1);
         self.nodes[node].index = right_node as u32;
         self.nodes[node].count = 0;
         node
     }
 
-    /// Visits, nearest box first, every leaf object whose box `ray` crosses within
-    /// `0..t_max`; `visit(object, t_max)` tests one object and may shrink the range by returning
-    /// a new `t_max`, or stop the walk by returning `None`.
-    ///
+    /// The objects in the order of the leaves, neighbours in space mostly next to each other.
+    pub fn leaf_order(&self) -> impl Iterator<Item = usize> + '_ {
+        self.order.iter().map(|&i| i as usize)
+    }
+
     /// Calls `visit(object)` for every object whose box may overlap `query` (the boxes touch or
     /// overlap; closed intervals on every axis): the candidates of a box against box search.
     pub fn overlapping(&self, query: &Aabb, mut visit: impl FnMut(usize)) {
@@ -107,6 +185,10 @@ impl Bvh {
         }
     }
 
+    /// Visits, nearest box first, every leaf object whose box `ray` crosses within
+    /// `0..t_max`; `visit(object, t_max)` tests one object and may shrink the range by returning
+    /// a new `t_max`, or stop the walk by returning `None`.
+    ///
     /// Each box is tested once: a child's entry distance is computed when its parent is opened
     /// and kept on the stack, so that a postponed child is dropped without a second slab test
     /// when a nearer hit has already shrunk `t_max` below it.
@@ -184,6 +266,99 @@ impl Bvh {
 mod tests {
     use super::*;
     use crate::math::Vec3;
+
+    /// The depth of the deepest leaf.
+    fn depth(bvh: &Bvh, node: usize) -> usize {
+        let n = &bvh.nodes[node];
+        if n.count > 0 {
+            1
+        } else {
+            1 + depth(bvh, node + 1).max(depth(bvh, n.index as usize))
+        }
+    }
+
+    fn random() -> impl FnMut() -> Real {
+        let mut state = 0x9e37_79b9_7f4a_7c15_u64;
+        move || {
+            state ^= state << 13;
+            state ^= state >> 7;
+            state ^= state << 17;
+            (state >> 11) as Real / (1u64 << 53) as Real
+        }
+    }
+
+    #[test]
+    fn the_area_split_tree_finds_every_crossed_box_and_each_once() {
+        let mut next = random();
+        // Clusters of small boxes and a few large ones: where area splits differ from halving.
+        let boxes: Vec<Aabb> = (0..3000)
+            .map(|k| {
+                let cluster = Vec3::new((k % 5) as Real * 20.0, 0.0, (k % 3) as Real * 15.0);
+                let c = cluster + Vec3::new(next(), next(), next()) * 4.0;
+                let size = if k % 100 == 0 { 10.0 } else { 0.3 * next() };
+                Aabb::from_points([c - Vec3::splat(size), c + Vec3::splat(size)])
+            })
+            .collect();
+        let bvh = Bvh::new(&boxes);
+        assert!(depth(&bvh, 0) < STACK);
+        let mut leaves: Vec<usize> = bvh.leaf_order().collect();
+        leaves.sort_unstable();
+        assert_eq!(leaves, (0..boxes.len()).collect::<Vec<_>>());
+        let mut crossed = 0;
+        for _ in 0..500 {
+            let origin = Vec3::new(next() * 120.0 - 10.0, next() * 10.0 - 5.0, -20.0);
+            let dir = Vec3::new(next() - 0.5, next() - 0.5, 1.0).normalize();
+            let ray = Ray::new(origin, dir);
+            let mut seen = Vec::new();
+            bvh.traverse(&ray, Real::INFINITY, |i, t| {
+                seen.push(i);
+                Some(t)
+            });
+            seen.sort_unstable();
+            let visits = seen.len();
+            seen.dedup();
+            assert_eq!(seen.len(), visits, "an object visited twice");
+            // Every crossed box is visited (and a leaf's other object with it).
+            let inv = dir.recip();
+            for i in (0..boxes.len()).filter(|&i| {
+                boxes[i]
+                    .entry(origin, inv, &(0.0..Real::INFINITY))
+                    .is_some()
+            }) {
+                assert!(
+                    seen.binary_search(&i).is_ok(),
+                    "box {i} crossed, not visited"
+                );
+            }
+            crossed += seen.len();
+        }
+        assert!(crossed > 1000, "the rays cross few boxes: {crossed}");
+    }
+
+    #[test]
+    fn boxes_the_area_heuristic_would_peel_one_by_one_keep_the_tree_shallow() {
+        // Nested shells around one point, then a row of ever larger boxes: an area split
+        // takes one box off per level here, until the build turns to halving.
+        let mut boxes: Vec<Aabb> = (1..=5000)
+            .map(|k| Aabb::from_points([Vec3::splat(-(k as Real)), Vec3::splat(k as Real)]))
+            .collect();
+        boxes.extend((0..60).map(|k| {
+            let size = (1.5 as Real).powi(k);
+            Aabb::from_points([Vec3::new(size, 0.0, 0.0), Vec3::new(2.0 * size, 1.0, 1.0)])
+        }));
+        let bvh = Bvh::new(&boxes);
+        assert!(depth(&bvh, 0) < STACK, "depth {}", depth(&bvh, 0));
+        let mut count = 0;
+        bvh.traverse(
+            &Ray::new(Vec3::new(0.0, 0.5, 0.5), Vec3::X),
+            Real::INFINITY,
+            |_, t| {
+                count += 1;
+                Some(t)
+            },
+        );
+        assert_eq!(count, boxes.len());
+    }
 
     #[test]
     fn traversal_visits_exactly_the_crossed_boxes_nearest_first() {

@@ -56,7 +56,10 @@ pub struct Plan {
 /// where rounding makes them overlap by a hair, as it does once the scene is moved or turned:
 /// there the surfaces meet at most in a point or along a face, where which of the two a ray
 /// inside meets first is a matter of rounding, and the solid's own face is the stable answer.
-fn reaching_into(scene: &Scene) -> Vec<Vec<u32>> {
+///
+/// `hierarchy` is over boxes that hold the objects' bounds (padded ones do): it only proposes
+/// the pairs to test.
+fn reaching_into(scene: &Scene, hierarchy: &Bvh) -> Vec<Vec<u32>> {
     let bounds: Vec<Aabb> = scene.objects.iter().map(|o| o.shape.bounds()).collect();
     let balls: Vec<_> = scene.objects.iter().map(|o| o.shape.ball()).collect();
     let reach_into = |i: usize, j: usize| {
@@ -79,12 +82,14 @@ fn reaching_into(scene: &Scene) -> Vec<Vec<u32>> {
             }
     };
     // Each solid against the objects whose boxes meet its box, found in a hierarchy over the
-    // boxes: pairs are tested where boxes meet, not all n² of them.
+    // boxes: pairs are tested where boxes meet, not all n² of them. The solids are taken in
+    // the hierarchy's leaf order, so that one query walks much the same nodes as the last,
+    // still in cache.
     let n = scene.objects.len();
-    let hierarchy = Bvh::new(&bounds);
     let mut inside: Vec<Vec<u32>> = vec![Vec::new(); n];
-    for (i, list) in inside.iter_mut().enumerate() {
+    for i in hierarchy.leaf_order() {
         if scene.objects[i].shape.encloses_volume() {
+            let list = &mut inside[i];
             hierarchy.overlapping(&bounds[i], |j| {
                 if j != i && reach_into(i, j) {
                     list.push(j as u32);
@@ -143,7 +148,9 @@ impl Plan {
         let eye_reach = eye.abs().max_element().max(4.0 * extent);
         let ray_length = 2.0 * (3.0 as Real).sqrt() * extent.max(eye_reach);
         let spawn_slack = spawn_offset(Vec3::splat(extent), size.max(ray_length));
-        let bvh = (scene.objects.len() > LINEAR_SEARCH_MAX).then(|| Bvh::new(&boxes));
+        let hierarchy = Bvh::new(&boxes);
+        let inside = reaching_into(scene, &hierarchy);
+        let bvh = (scene.objects.len() > LINEAR_SEARCH_MAX).then_some(hierarchy);
         Self {
             reentry: scene.objects.iter().map(|o| o.shape.reentry()).collect(),
             light_buffers: scene
@@ -162,7 +169,7 @@ impl Plan {
                 .collect(),
             bvh,
             any_transmissive: scene.objects.iter().any(|o| o.material.transmits()),
-            inside: reaching_into(scene),
+            inside,
             eye_reach,
         }
     }
@@ -482,7 +489,8 @@ mod tests {
             ),
             Material::default(),
         ));
-        let found = reaching_into(&scene);
+        let boxes: Vec<Aabb> = scene.objects.iter().map(|o| o.shape.bounds()).collect();
+        let found = reaching_into(&scene, &Bvh::new(&boxes));
         // Every pair on its own, as the reference.
         let everything = |i: usize| -> Vec<u32> {
             (0..scene.objects.len())
@@ -509,7 +517,8 @@ mod tests {
             ],
             ..Scene::default()
         };
-        reaching_into(&two)[0] == [1]
+        let boxes: Vec<Aabb> = two.objects.iter().map(|o| o.shape.bounds()).collect();
+        reaching_into(&two, &Bvh::new(&boxes))[0] == [1]
     }
 
     fn clone_object(o: &Object) -> Object {
