@@ -6,6 +6,9 @@
 //! - random spheres (10² to 10⁵, a fixed seed): non-overlapping, one per cell of a lattice
 //!   filling a box in front of the camera, two point lights, 500×500, 1 sample per pixel,
 //!   2 threads (POV-Ray: `-A +WT2`);
+//! - a torus-knot mesh of 10⁴ to 10⁶ triangles with vertex normals, two point lights,
+//!   1000×1000 with 2×2 samples, 2 threads (POV-Ray: `mesh2`, `+AM1 +A0.0 +R2 +WT2`, its
+//!   regular 2×2 grid);
 //!
 //! Each scene is written once as RON (and as POV-Ray's SDL) under `target/scale/`. Every
 //! measurement is a fresh process, so that its peak memory is its own: this benchmark runs
@@ -16,6 +19,8 @@
 //! axes. `WHITTED_SCALE_MAX=10000` stops at a smaller N for a quick look.
 
 mod common;
+#[path = "common/knot.rs"]
+mod knot;
 
 use plotters::prelude::*;
 use std::fmt::Write as _;
@@ -25,8 +30,7 @@ use std::time::Instant;
 use whitted::metrics::median;
 use whitted::render::{RenderSettings, Renderer};
 
-/// Image side and threads of the timed render.
-const SIDE: u32 = 500;
+/// Threads of the timed render.
 const THREADS: usize = 2;
 
 /// One measured run of whitted, from the child process.
@@ -154,12 +158,13 @@ fn peak_rss_mib() -> f64 {
         .map_or(f64::NAN, |kib| kib / 1024.0)
 }
 
-/// The child: load, plan, render, then an 8×8 render from scratch; prints the figures.
-fn child(path: &Path) {
+/// The child: load, plan, render at `side`×`side` with `samples`×`samples` per pixel, then an
+/// 8×8 render from scratch; prints the figures.
+fn child(path: &Path, side: u32, samples: u32) {
     let settings = RenderSettings {
-        width: SIDE,
-        height: SIDE,
-        samples: 1,
+        width: side,
+        height: side,
+        samples,
         threads: THREADS,
         ..RenderSettings::default()
     };
@@ -186,10 +191,12 @@ fn child(path: &Path) {
     println!("figures {load} {setup} {trace} {tiny} {}", peak_rss_mib());
 }
 
-fn run_whitted(scene: &Path) -> Result<Whitted, String> {
+fn run_whitted(work: &Workload) -> Result<Whitted, String> {
     let me = std::env::current_exe().map_err(|e| e.to_string())?;
     let out = Command::new(me)
-        .env("WHITTED_SCALE_CHILD", scene)
+        .env("WHITTED_SCALE_CHILD", &work.ron)
+        .env("WHITTED_SCALE_SIDE", work.side.to_string())
+        .env("WHITTED_SCALE_SAMPLES", work.samples.to_string())
         .output()
         .map_err(|e| e.to_string())?;
     let text = String::from_utf8_lossy(&out.stdout);
@@ -217,9 +224,11 @@ fn run_whitted(scene: &Path) -> Result<Whitted, String> {
     }
 }
 
-/// POV-Ray on `scene` at the benchmark's size, its peak memory read by `/usr/bin/time` when
-/// that is installed.
-fn run_povray(scene: &Path) -> Result<Pov, String> {
+/// POV-Ray on the workload's scene at its size and samples, its peak memory read by
+/// `/usr/bin/time` when that is installed.
+fn run_povray(work: &Workload) -> Result<Pov, String> {
+    let scene = &work.pov;
+    let side = work.side;
     let dir = scene.parent().unwrap_or(Path::new("."));
     let rss_file = dir.join("povray-rss");
     let timed = Path::new("/usr/bin/time").exists();
@@ -233,13 +242,11 @@ fn run_povray(scene: &Path) -> Result<Pov, String> {
     let out = command
         .arg(format!("+I{}", scene.display()))
         .arg(format!("+O{}", dir.join("povray.png").display()))
-        .args([
-            &format!("+W{SIDE}"),
-            &format!("+H{SIDE}"),
-            "-A",
-            "+WT2",
-            "-D",
-        ])
+        .args([&format!("+W{side}"), &format!("+H{side}"), "+WT2", "-D"])
+        .args(match work.samples {
+            1 => vec!["-A".to_string()],
+            n => vec!["+AM1".into(), "+A0.0".into(), format!("+R{n}")],
+        })
         .output()
         .map_err(|_| "not installed: skipped (apt-get install povray)".to_string())?;
     let log = String::from_utf8_lossy(&out.stderr);
@@ -263,12 +270,14 @@ fn run_povray(scene: &Path) -> Result<Pov, String> {
     })
 }
 
-/// A scene of the benchmark, written out for both renderers.
+/// A scene of the benchmark, written out for both renderers, and how it is rendered.
 struct Workload {
-    label: String,
+    label: &'static str,
     n: usize,
     ron: PathBuf,
     pov: PathBuf,
+    side: u32,
+    samples: u32,
 }
 
 fn workloads(dir: &Path, max: usize) -> Vec<Workload> {
@@ -283,13 +292,99 @@ fn workloads(dir: &Path, max: usize) -> Vec<Workload> {
         std::fs::write(&ron, sphere_ron(&balls)).expect("write the scene");
         std::fs::write(&pov, sphere_pov(&balls)).expect("write the scene");
         list.push(Workload {
-            label: "spheres".into(),
+            label: "spheres",
             n,
             ron,
             pov,
+            side: 500,
+            samples: 1,
+        });
+    }
+    for (rings, sides) in [(100, 50), (1_000, 50), (5_000, 100)] {
+        let n = 2 * rings * sides;
+        if n as usize > max {
+            continue;
+        }
+        let tube = knot::torus_knot(2, 3, 0.45, rings, sides);
+        let obj = dir.join(format!("knot-{n}.obj"));
+        std::fs::write(&obj, tube.to_obj("the scale benchmark's knot")).expect("write the mesh");
+        let ron = dir.join(format!("knot-{n}.ron"));
+        let pov = dir.join(format!("knot-{n}.pov"));
+        std::fs::write(&ron, knot_ron(&format!("knot-{n}.obj"))).expect("write the scene");
+        std::fs::write(&pov, knot_pov(&tube)).expect("write the scene");
+        list.push(Workload {
+            label: "mesh",
+            n: n as usize,
+            ron,
+            pov,
+            side: 1000,
+            samples: 2,
         });
     }
     list
+}
+
+/// Where the knot sits: scaled by 10 and moved 60 in front of the camera.
+const KNOT_SCALE: f64 = 10.0;
+const KNOT_AT: [f64; 3] = [0.0, 0.0, -60.0];
+const KNOT_COLOUR: [f64; 3] = [0.85, 0.45, 0.25];
+
+fn knot_ron(obj: &str) -> String {
+    let mut s = String::from(
+        "(camera: (eye: (0, 0, 0), look_at: (0, 0, -40), up: (0, 1, 0), fov_y_deg: 60),\n lights: [",
+    );
+    for (p, c) in LIGHTS {
+        let _ = write!(
+            s,
+            "Point(position: ({}, {}, {}), color: ({c}, {c}, {c})), ",
+            p[0], p[1], p[2]
+        );
+    }
+    let [x, y, z] = KNOT_AT;
+    let [r, g, b] = KNOT_COLOUR;
+    let _ = write!(
+        s,
+        "],\n objects: [(shape: Mesh(path: \"{obj}\", transform: (scale: {KNOT_SCALE}, rotate: ((1, 0, 0), 90), translate: ({x}, {y}, {z}))), material: (color: ({r}, {g}, {b})))])\n"
+    );
+    s
+}
+
+/// The knot as a `mesh2`, turned and moved as in [`knot_ron`] and then mirrored in z into
+/// POV-Ray's left-handed frame.
+fn knot_pov(tube: &knot::Tube) -> String {
+    let mut s = String::from(
+        "#version 3.7;\nglobal_settings { assumed_gamma 1 }\n\
+         camera { perspective location <0, 0, 0> look_at <0, 0, 40> angle 60 right x up y }\n",
+    );
+    for (p, c) in LIGHTS {
+        let _ = writeln!(
+            s,
+            "light_source {{ <{}, {}, {}> color rgb {c} }}",
+            p[0], p[1], -p[2]
+        );
+    }
+    let vectors = |name: &str, v: &[[f64; 3]]| {
+        let mut s = format!("  {name} {{ {},\n", v.len());
+        for p in v {
+            let _ = writeln!(s, "    <{:.6}, {:.6}, {:.6}>,", p[0], p[1], p[2]);
+        }
+        s.push_str("  }\n");
+        s
+    };
+    s.push_str("mesh2 {\n");
+    s.push_str(&vectors("vertex_vectors", &tube.positions));
+    s.push_str(&vectors("normal_vectors", &tube.normals));
+    let _ = writeln!(s, "  face_indices {{ {},", tube.triangles.len());
+    for t in &tube.triangles {
+        let _ = writeln!(s, "    <{}, {}, {}>,", t[0], t[1], t[2]);
+    }
+    let [x, y, z] = KNOT_AT;
+    let [r, g, b] = KNOT_COLOUR;
+    let _ = writeln!(
+        s,
+        "  }}\n  pigment {{ rgb <{r}, {g}, {b}> }}\n  finish {{ ambient 0.2 diffuse 0.8 phong 0.5 phong_size 50 }}\n  scale {KNOT_SCALE} rotate <90, 0, 0> translate <{x}, {y}, {z}> scale <1, 1, -1>\n}}"
+    );
+    s
 }
 
 fn medians<T: Copy>(runs: &[T], field: impl Fn(&T) -> f64) -> f64 {
@@ -298,16 +393,20 @@ fn medians<T: Copy>(runs: &[T], field: impl Fn(&T) -> f64) -> f64 {
 
 /// One row of the table: the medians of the rounds.
 struct Row {
-    label: String,
+    label: &'static str,
+    /// Size and samples, as the table says them.
+    image: String,
     n: usize,
     whitted: Whitted,
     pov: Option<Pov>,
 }
 
 fn table(rows: &[Row], rounds: usize) {
-    println!("== scale: {SIDE}x{SIDE}, 1 sample per pixel, {THREADS} threads; median of {rounds} rounds, whitted and POV-Ray alternating");
-    println!("| scene | N | load (s) | set-up (s) | trace (s) | 8x8 render (s) | peak RSS (MiB) | POV-Ray parse + bounding (s) | POV-Ray trace (s) | POV-Ray peak RSS (MiB) | total, whitted / POV-Ray | trace, whitted / POV-Ray |");
-    println!("|---|---|---|---|---|---|---|---|---|---|---|---|");
+    println!(
+        "== scale: {THREADS} threads; median of {rounds} rounds, whitted and POV-Ray alternating"
+    );
+    println!("| scene | image | N | load (s) | set-up (s) | trace (s) | 8x8 render (s) | peak RSS (MiB) | POV-Ray parse + bounding (s) | POV-Ray trace (s) | POV-Ray peak RSS (MiB) | total, whitted / POV-Ray | trace, whitted / POV-Ray |");
+    println!("|---|---|---|---|---|---|---|---|---|---|---|---|---|");
     for r in rows {
         let w = &r.whitted;
         let (pov, ratios) = match &r.pov {
@@ -327,19 +426,37 @@ fn table(rows: &[Row], rounds: usize) {
             None => ("- | - | -".into(), "- | -".into()),
         };
         println!(
-            "| {} | {} | {:.3} | {:.3} | {:.3} | {:.3} | {:.0} | {pov} | {ratios} |",
-            r.label, r.n, w.load, w.setup, w.trace, w.tiny, w.rss_mib
+            "| {} | {} | {} | {:.3} | {:.3} | {:.3} | {:.3} | {:.0} | {pov} | {ratios} |",
+            r.label, r.image, r.n, w.load, w.setup, w.trace, w.tiny, w.rss_mib
         );
     }
 }
+
+/// A line of the chart: its legend, colour and points.
+type Series = (String, RGBColor, Vec<(f64, f64)>);
 
 fn chart(rows: &[Row], path: &Path) -> Result<(), Box<dyn std::error::Error>> {
     let root = SVGBackend::new(path, (900, 600)).into_drawing_area();
     root.fill(&WHITE)?;
     let ns = rows.iter().map(|r| r.n as f64);
     let (n_min, n_max) = ns.fold((f64::MAX, 0.0f64), |(a, b), n| (a.min(n), b.max(n)));
-    let mut series: Vec<(String, RGBColor, Vec<(f64, f64)>)> = Vec::new();
-    for label in ["spheres"] {
+    let mut series: Vec<Series> = Vec::new();
+    let shades = [
+        (
+            "spheres",
+            [
+                (40, 90, 200),
+                (120, 170, 240),
+                (200, 40, 60),
+                (240, 140, 150),
+            ],
+        ),
+        (
+            "mesh",
+            [(20, 120, 60), (110, 200, 130), (150, 80, 0), (230, 170, 70)],
+        ),
+    ];
+    for (label, [a, b, c, d]) in shades {
         let of = |f: &dyn Fn(&Row) -> Option<f64>| {
             rows.iter()
                 .filter(|r| r.label == label)
@@ -348,22 +465,22 @@ fn chart(rows: &[Row], path: &Path) -> Result<(), Box<dyn std::error::Error>> {
         };
         series.push((
             format!("whitted, {label}: load + set-up + trace"),
-            RGBColor(40, 90, 200),
+            RGBColor(a.0, a.1, a.2),
             of(&|r| Some(r.whitted.load + r.whitted.setup + r.whitted.trace)),
         ));
         series.push((
             format!("whitted, {label}: trace"),
-            RGBColor(120, 170, 240),
+            RGBColor(b.0, b.1, b.2),
             of(&|r| Some(r.whitted.trace)),
         ));
         series.push((
             format!("POV-Ray, {label}: parse + bounding + trace"),
-            RGBColor(200, 40, 60),
+            RGBColor(c.0, c.1, c.2),
             of(&|r| r.pov.map(|p| p.parse + p.bounding + p.trace)),
         ));
         series.push((
             format!("POV-Ray, {label}: trace"),
-            RGBColor(240, 140, 150),
+            RGBColor(d.0, d.1, d.2),
             of(&|r| r.pov.map(|p| p.trace)),
         ));
     }
@@ -371,7 +488,7 @@ fn chart(rows: &[Row], path: &Path) -> Result<(), Box<dyn std::error::Error>> {
     let (t_min, t_max) = values.fold((f64::MAX, 0.0f64), |(a, b), t| (a.min(t), b.max(t)));
     let mut chart = ChartBuilder::on(&root)
         .caption(
-            format!("time against N ({SIDE}x{SIDE}, 1 sample, {THREADS} threads)"),
+            format!("time against N: spheres 500x500 1 sample, mesh triangles 1000x1000 2x2; {THREADS} threads"),
             ("sans-serif", 20),
         )
         .margin(15)
@@ -383,7 +500,7 @@ fn chart(rows: &[Row], path: &Path) -> Result<(), Box<dyn std::error::Error>> {
         )?;
     chart
         .configure_mesh()
-        .x_desc("objects")
+        .x_desc("spheres or triangles")
         .y_desc("seconds")
         .label_style(("sans-serif", 14))
         .draw()?;
@@ -413,7 +530,12 @@ fn chart(rows: &[Row], path: &Path) -> Result<(), Box<dyn std::error::Error>> {
 
 fn main() {
     if let Some(scene) = std::env::var_os("WHITTED_SCALE_CHILD") {
-        child(Path::new(&scene));
+        let number = |var: &str| std::env::var(var).ok().and_then(|s| s.parse().ok());
+        child(
+            Path::new(&scene),
+            number("WHITTED_SCALE_SIDE").unwrap_or(500),
+            number("WHITTED_SCALE_SAMPLES").unwrap_or(1),
+        );
         return;
     }
     // `cargo bench` passes `--bench`; a filter argument selects nothing here.
@@ -433,12 +555,12 @@ fn main() {
     for work in workloads(&dir, max) {
         let (mut ours, mut theirs) = (Vec::new(), Vec::new());
         for _ in 0..rounds {
-            match run_whitted(&work.ron) {
+            match run_whitted(&work) {
                 Ok(w) => ours.push(w),
                 Err(why) => panic!("{} {}: {why}", work.label, work.n),
             }
             if pov_ok {
-                match run_povray(&work.pov) {
+                match run_povray(&work) {
                     Ok(p) => theirs.push(p),
                     Err(why) => {
                         println!("  POV-Ray: {why}");
@@ -463,6 +585,7 @@ fn main() {
         eprintln!("  {} {}: done", work.label, work.n);
         rows.push(Row {
             label: work.label,
+            image: format!("{0}x{0}, {1}x{1}", work.side, work.samples),
             n: work.n,
             whitted,
             pov,

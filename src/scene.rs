@@ -2,8 +2,9 @@
 //! settings of a render, and the hit record of a ray meeting one of its objects.
 
 mod file;
+pub mod obj;
 
-pub use file::{load_file, parse, SceneError, MAX_DEPTH_LIMIT, MAX_JULIA_ITERATIONS};
+pub use file::{load_file, parse, parse_in, SceneError, MAX_DEPTH_LIMIT, MAX_JULIA_ITERATIONS};
 
 /// The default scene's file, built into the binary.
 pub const DEFAULT_SCENE_RON: &str = include_str!("../assets/scenes/default.ron");
@@ -268,7 +269,7 @@ impl Scene {
         Hit {
             t,
             point,
-            normal: object.shape.normal(point),
+            normal: object.shape.normal_at(ray, t, point),
             object,
             index,
         }
@@ -295,7 +296,7 @@ impl Scene {
             object,
             index,
         });
-        hit.normal = object.shape.normal(point);
+        hit.normal = object.shape.normal_at(ray, t, point);
         hit
     }
 }

@@ -3,12 +3,14 @@
 //! This is the report's `scene_object_t` v-table (section 2) as a Rust trait: `intersect`,
 //! `normal`, and a colour lookup that a shape may override (the Julia plane does). Shapes are
 //! geometry only; [`crate::scene::Object`] joins a shape with its material. What only the
-//! acceleration and adaptive sampling ask of a shape is in its supertrait [`Hints`].
+//! acceleration and adaptive sampling ask of a shape is in its supertrait [`Hints`]. A triangle
+//! mesh ([`Mesh`]) is one shape holding its own hierarchy over its triangles.
 
 mod cone;
 mod cuboid;
 mod hints;
 mod julia;
+mod mesh;
 mod plane;
 mod sphere;
 
@@ -16,6 +18,7 @@ pub use cone::Cone;
 pub use cuboid::Cuboid;
 pub use hints::{Flat, Hints, Reentry};
 pub use julia::JuliaPlane;
+pub use mesh::{Mesh, MeshError};
 pub use plane::{Checker, Plane};
 pub use sphere::Sphere;
 
@@ -69,6 +72,14 @@ pub trait Shape: Hints + Send + Sync + Debug {
 
     /// The outward unit normal at `p`, a point on the surface.
     fn normal(&self, p: Vec3) -> Vec3;
+
+    /// The outward unit normal where `ray` hit the surface, at `t` and point `p`: what a hit
+    /// asks. [`Self::normal`] at `p` unless the point alone does not say which part was hit
+    /// (a mesh finds its triangle from the ray).
+    #[inline]
+    fn normal_at(&self, _ray: &Ray, _t: Real, p: Vec3) -> Vec3 {
+        self.normal(p)
+    }
 
     /// A box holding the whole surface (every shape here is bounded).
     fn bounds(&self) -> Aabb;

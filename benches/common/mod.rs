@@ -2,6 +2,7 @@
 
 /// The image side from environment variable `var` (a positive integer), 1000 otherwise: the
 /// benchmarks' switch for quick runs.
+#[allow(dead_code)] // Not every benchmark takes a size.
 pub fn side_from_env(var: &str) -> u32 {
     std::env::var(var)
         .ok()

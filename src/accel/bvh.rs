@@ -53,7 +53,7 @@ fn split(boxes: &[Aabb], items: &mut [u32], by_area: bool) -> usize {
     // (cost, axis, first bin of the right side)
     let mut best: Option<(Real, usize, usize)> = None;
     for axis in 0..3 {
-        if !by_area || !(extent[axis] > 0.0) {
+        if !by_area || extent[axis] <= 0.0 {
             continue;
         }
         let per_unit = BINS as Real / extent[axis];
@@ -153,6 +153,15 @@ impl Bvh {
         self.nodes[node].index = right_node as u32;
         self.nodes[node].count = 0;
         node
+    }
+
+    /// The same hierarchy over the objects renumbered in leaf order, and the renumbering:
+    /// object k of the result is object `order[k]` of the boxes it was built over. A caller
+    /// that stores its objects in this order keeps each leaf's objects side by side.
+    pub fn into_leaf_ordered(mut self) -> (Self, Vec<u32>) {
+        let identity = (0..self.order.len() as u32).collect();
+        let order = std::mem::replace(&mut self.order, identity);
+        (self, order)
     }
 
     /// The objects in the order of the leaves, neighbours in space mostly next to each other.

@@ -76,7 +76,7 @@ pub fn expected_candidates(position: Vec3, boxes: &[Aabb]) -> Real {
         let offset = centre - position;
         let distance = offset.length();
         // Within 45° of the light's view of the ball, treat it as seen everywhere.
-        if !(distance > radius * std::f64::consts::SQRT_2 as Real) {
+        if distance.is_nan() || distance <= radius * std::f64::consts::SQRT_2 as Real {
             everywhere += 1;
             continue;
         }

@@ -8,7 +8,7 @@ use super::{Fog, Object, Scene};
 use crate::camera::Camera;
 use crate::light::Light;
 use crate::material::Material;
-use crate::math::{Color, Real, Vec3};
+use crate::math::{Color, Real, Similarity, Vec3};
 use crate::shape::{Checker, Cone, Cuboid, JuliaPlane, Plane, Shape, Sphere};
 use serde::de::{self, Deserializer, MapAccess, Visitor};
 use serde::Deserialize;
@@ -154,6 +154,12 @@ enum ShapeDef {
         #[serde(default)]
         rotation_y_deg: Real,
     },
+    /// A triangle mesh from an OBJ file, its path relative to the scene file.
+    Mesh {
+        path: String,
+        #[serde(default)]
+        transform: TransformDef,
+    },
     Julia {
         #[serde(deserialize_with = "exactly")]
         corners: [Vec3; 4],
@@ -164,6 +170,33 @@ enum ShapeDef {
         #[serde(default = "julia_iterations")]
         max_iterations: u32,
     },
+}
+
+/// How a mesh is placed: scaled (uniformly) about its file's origin, then turned by `rotate`
+/// (an axis and degrees, counter-clockwise looking down the axis), then moved by `translate`.
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct TransformDef {
+    #[serde(default = "one")]
+    scale: Real,
+    #[serde(default)]
+    rotate: Option<(Vec3, Real)>,
+    #[serde(default)]
+    translate: Vec3,
+}
+
+impl Default for TransformDef {
+    fn default() -> Self {
+        Self {
+            scale: 1.0,
+            rotate: None,
+            translate: Vec3::ZERO,
+        }
+    }
+}
+
+fn one() -> Real {
+    1.0
 }
 
 #[derive(Debug, Deserialize)]
@@ -244,12 +277,19 @@ pub fn load_file(path: &Path) -> Result<Scene, SceneError> {
         file: file.clone(),
         source,
     })?;
-    parse(&text, &file)
+    parse_in(&text, &file, path.parent().unwrap_or(Path::new("")))
 }
 
-/// Parses and validates scene text; `file` names it in errors. (A scene moved or scaled as a
-/// whole is [`Scene::transformed`].)
+/// Parses and validates scene text; `file` names it in errors, and the files it refers to
+/// (meshes) are found from the working directory. (A scene moved or scaled as a whole is
+/// [`Scene::transformed`].)
 pub fn parse(text: &str, file: &str) -> Result<Scene, SceneError> {
+    parse_in(text, file, Path::new(""))
+}
+
+/// [`parse`], with the files the scene refers to found relative to `dir`: the directory of
+/// the scene file.
+pub fn parse_in(text: &str, file: &str, dir: &Path) -> Result<Scene, SceneError> {
     let parse_error = |e: ron::error::SpannedError, path: String| SceneError::Parse {
         file: file.to_owned(),
         line: e.span.start.line,
@@ -267,7 +307,7 @@ pub fn parse(text: &str, file: &str) -> Result<Scene, SceneError> {
     })?;
     de.end()
         .map_err(|e| parse_error(de.span_error(e), String::new()))?;
-    build(scene_file).map_err(|Invalid { path, message }| SceneError::Invalid {
+    build(scene_file, dir).map_err(|Invalid { path, message }| SceneError::Invalid {
         file: file.to_owned(),
         path: one_line(&path),
         message: one_line(&message),
@@ -401,7 +441,7 @@ fn color(path: &str, c: Color) -> Checked<Color> {
     Ok(c)
 }
 
-fn build(f: SceneFile) -> Checked<Scene> {
+fn build(f: SceneFile, dir: &Path) -> Checked<Scene> {
     let camera = check_camera(f.camera)?;
     let background = color("background", f.background)?;
     let ambient = color("ambient", f.ambient)?;
@@ -445,7 +485,7 @@ fn build(f: SceneFile) -> Checked<Scene> {
                 MaterialRef::Inline(m) => check_material(&format!("{path}.material"), *m)?,
             };
             Ok(Object::boxed(
-                check_shape(&format!("{path}.shape"), o.shape)?,
+                check_shape(&format!("{path}.shape"), o.shape, dir)?,
                 material,
             ))
         })
@@ -545,7 +585,21 @@ fn check_material(path: &str, m: Material) -> Checked<Material> {
     })
 }
 
-fn check_shape(path: &str, shape: ShapeDef) -> Checked<Box<dyn Shape>> {
+fn check_transform(path: &str, t: &TransformDef) -> Checked<Similarity> {
+    let scale = positive(&format!("{path}.scale"), t.scale)?;
+    let translate = finite_vec(&format!("{path}.translate"), t.translate)?;
+    let rotation = match t.rotate {
+        Some((axis, degrees)) => {
+            let axis = direction(&format!("{path}.rotate"), axis)?;
+            finite(&format!("{path}.rotate"), &[degrees])?;
+            Similarity::rotation(axis, degrees.to_radians())
+        }
+        None => Similarity::IDENTITY,
+    };
+    Ok(Similarity::translation(translate).after(&rotation.after(&Similarity::scaling(scale))))
+}
+
+fn check_shape(path: &str, shape: ShapeDef, dir: &Path) -> Checked<Box<dyn Shape>> {
     // Paths name the variant, as the parser's do: objects[2].shape.Sphere.radius.
     let kind = match &shape {
         ShapeDef::Sphere { .. } => "Sphere",
@@ -553,6 +607,7 @@ fn check_shape(path: &str, shape: ShapeDef) -> Checked<Box<dyn Shape>> {
         ShapeDef::Cone { .. } => "Cone",
         ShapeDef::Box { .. } => "Box",
         ShapeDef::Julia { .. } => "Julia",
+        ShapeDef::Mesh { .. } => "Mesh",
     };
     let field = |name: &str| format!("{path}.{kind}.{name}");
     Ok(match shape {
@@ -603,6 +658,12 @@ fn check_shape(path: &str, shape: ShapeDef) -> Checked<Box<dyn Shape>> {
                 0.5 * (max - min),
                 rotation_y_deg.to_radians(),
             ))
+        }
+        ShapeDef::Mesh { path, transform } => {
+            let by = check_transform(&field("transform"), &transform)?;
+            let mesh = super::obj::load(&dir.join(&path), &by, MAX_MAGNITUDE)
+                .map_err(|e| invalid(field("path"), e.to_string()))?;
+            Box::new(mesh)
         }
         ShapeDef::Julia {
             corners,
