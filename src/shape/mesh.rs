@@ -243,13 +243,11 @@ impl Shape for Mesh {
         face_normal(&self.triangles[nearest])
     }
 
-    /// The ray is traced again up to its hit, which finds the same triangle: the search is
-    /// deterministic, and no triangle is nearer.
+    /// The ray is searched again within a few ulps of its hit, which finds the triangle hit
+    /// there (or, through an edge, its neighbour, whose normal meets it along the edge).
     fn normal_at(&self, ray: &Ray, t: Real, p: Vec3) -> Vec3 {
-        let Some((_, i, weights)) = self.nearest(
-            ray,
-            0.0..t * (1.0 + 4.0 * Real::EPSILON) + Real::MIN_POSITIVE,
-        ) else {
+        let slack = 4.0 * Real::EPSILON * t.abs() + Real::MIN_POSITIVE;
+        let Some((_, i, weights)) = self.nearest(ray, (t - slack).max(0.0)..t + slack) else {
             return self.normal(p);
         };
         let flat = face_normal(&self.triangles[i]);
