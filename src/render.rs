@@ -252,17 +252,19 @@ impl<'a> Renderer<'a> {
             threads: workers.threads(),
             ..settings
         };
+        let eye = Eye::for_samples(
+            scene,
+            &plan,
+            camera,
+            (settings.width, settings.height),
+            // The most a render of these settings casts (adaptive sampling casts fewer).
+            settings.width as u64 * settings.height as u64 * (settings.samples as u64).pow(2),
+        );
         Self {
             scene,
             plan,
             workers,
-            eye: Eye::for_samples(
-                scene,
-                camera,
-                (settings.width, settings.height),
-                // The most a render of these settings casts (adaptive sampling casts fewer).
-                settings.width as u64 * settings.height as u64 * (settings.samples as u64).pow(2),
-            ),
+            eye,
             settings,
             adaptive: None,
             order: Order::Rows,

@@ -14,6 +14,7 @@ pub use primary::{FirstHit, Primaries, PrimarySample, ShadowBits, ShadowHint, PI
 pub use uniform::Uniform;
 
 use crate::accel::screen::ScreenTiles;
+use crate::accel::Plan;
 use crate::camera::{Camera, Projection};
 use crate::math::{Ray, Real};
 use crate::scene::Scene;
@@ -29,20 +30,30 @@ pub struct Eye {
 impl Eye {
     /// `camera` looking at `scene` for a `width`×`height` image.
     pub fn new(scene: &Scene, camera: &Camera, size: (u32, u32)) -> Self {
-        Self::for_samples(scene, camera, size, u64::MAX)
+        let projection = camera.projection(size.0, size.1);
+        let tiles = ScreenTiles::new(&scene.objects, &projection, size);
+        Self { projection, tiles }
     }
 
     /// [`Self::new`] for an image of about `samples` primary samples, which decides whether the
     /// screen tiles outline the objects ([`ScreenTiles::for_samples`]): a preview of a scene of
     /// thousands of objects does not pay for outlines its few rays cannot use.
+    /// `plan` is the scene's, which keeps the tiles of images that are not outlined.
     pub fn for_samples(
         scene: &Scene,
+        plan: &Plan,
         camera: &Camera,
         (width, height): (u32, u32),
         samples: u64,
     ) -> Self {
         let projection = camera.projection(width, height);
-        let tiles = ScreenTiles::for_samples(&scene.objects, &projection, (width, height), samples);
+        let tiles = ScreenTiles::for_samples(
+            &scene.objects,
+            &projection,
+            (width, height),
+            samples,
+            || plan.whole_scene_tiles(),
+        );
         Self { projection, tiles }
     }
 

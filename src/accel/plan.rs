@@ -14,7 +14,9 @@
 //! - A ray inside a solid is tested against the solid and the objects that reach into it,
 //!   usually none.
 
+use crate::accel::grid::CandidateGrid;
 use crate::accel::light_buffer::{expected_candidates, LightBuffer};
+use crate::accel::screen::whole_scene;
 use crate::accel::Bvh;
 use crate::light::LightSample;
 use crate::math::Aabb;
@@ -23,6 +25,7 @@ use crate::scene::{Hit, Scene};
 use crate::shape::Reentry;
 use crate::stats::RayCounts;
 use crate::visibility::{face_wins_before, Visibility};
+use std::sync::{Arc, OnceLock};
 
 /// Scenes with at most this many objects are searched object by object: when a few large boxes
 /// (a floor, a wall) span most rays, walking the hierarchy costs more than the few shape tests it
@@ -47,6 +50,9 @@ pub struct Plan {
     inside: Vec<Vec<u32>>,
     /// The largest coordinate of an eye the light buffers' margins allow for ([`Self::serves`]).
     eye_reach: Real,
+    /// The screen tiles of images that are not outlined: one list of every object, made when
+    /// first asked for and shared by every frame ([`Self::whole_scene_tiles`]).
+    whole_scene: OnceLock<Arc<CandidateGrid>>,
 }
 
 /// Per object that encloses a volume, the other objects that reach into it, judged by their
@@ -171,7 +177,16 @@ impl Plan {
             any_transmissive: scene.objects.iter().any(|o| o.material.transmits()),
             inside,
             eye_reach,
+            whole_scene: OnceLock::new(),
         }
+    }
+
+    /// The screen tiles of an image that does not outline the objects
+    /// ([`crate::accel::screen::whole_scene`]), the same for every frame of the scene.
+    pub fn whole_scene_tiles(&self) -> Arc<CandidateGrid> {
+        self.whole_scene
+            .get_or_init(|| Arc::new(whole_scene(self.reentry.len())))
+            .clone()
     }
 
     /// Whether this plan may render views from `eye`: a farther eye casts longer primary rays,

@@ -8,7 +8,7 @@ use super::grid::CandidateGrid;
 use crate::camera::Projection;
 use crate::math::Real;
 use crate::scene::Object;
-use std::sync::OnceLock;
+use std::sync::{Arc, OnceLock};
 
 /// Side of a tile, in pixels.
 const TILE: u32 = 8;
@@ -33,7 +33,8 @@ const MARGIN: Real = 1e-4;
 pub struct ScreenTiles {
     /// Half the image size: the grid is centred on the image.
     centre: (Real, Real),
-    grid: CandidateGrid,
+    /// Shared with every frame of the scene when not outlined ([`whole_scene`]).
+    grid: Arc<CandidateGrid>,
     /// Per tile, the objects whose outline's boundary passes through it: built when adaptive
     /// sampling first asks ([`Self::outline_crosses`]), since nothing else does.
     edges: OnceLock<CandidateGrid>,
@@ -47,34 +48,44 @@ pub struct ScreenTiles {
     outlined: bool,
 }
 
+/// One tile over any image listing all `objects` objects (lookups clamp to it): the tiles of
+/// a scene whose images are not outlined, the same for every camera and size, so that a plan
+/// builds it once for every frame ([`crate::accel::Plan::whole_scene_tiles`]).
+pub fn whole_scene(objects: usize) -> CandidateGrid {
+    let everywhere: Vec<(u32, Footprint, Real)> = (0..objects as u32)
+        .map(|i| (i, Footprint::Everywhere, MARGIN))
+        .collect();
+    CandidateGrid::new([0.0, 0.0], [1.0, 1.0], (1, 1), &everywhere)
+}
+
 impl ScreenTiles {
     /// The tiles of a `width`×`height` image seen through `projection`, every object outlined.
     pub fn new(objects: &[Object], projection: &Projection, size: (u32, u32)) -> Self {
-        Self::for_samples(objects, projection, size, u64::MAX)
+        Self::for_samples(objects, projection, size, u64::MAX, || {
+            Arc::new(whole_scene(objects.len()))
+        })
     }
 
     /// The tiles of a `width`×`height` image of about `samples` primary samples: outlined if
     /// the outlines pay for themselves ([`SAMPLES_PER_OUTLINE`]), else one list of every
     /// object, which leaves primary rays to the hierarchy and tells adaptive sampling that an
-    /// outline may cross anywhere. The hits are the same either way.
+    /// outline may cross anywhere. The hits are the same either way. `whole` gives that list
+    /// ([`whole_scene`]), kept per scene, not made per frame.
     pub fn for_samples(
         objects: &[Object],
         projection: &Projection,
         (width, height): (u32, u32),
         samples: u64,
+        whole: impl FnOnce() -> Arc<CandidateGrid>,
     ) -> Self {
         let centre = (0.5 * width as Real, 0.5 * height as Real);
         let origin = [-centre.0, -centre.1];
         let outlined = objects.len() <= ALWAYS_OUTLINED
             || (objects.len() as u64).saturating_mul(SAMPLES_PER_OUTLINE) <= samples;
         if !outlined {
-            let everywhere: Vec<(u32, Footprint, Real)> = (0..objects.len() as u32)
-                .map(|i| (i, Footprint::Everywhere, MARGIN))
-                .collect();
-            let whole = [width as Real, height as Real];
             return Self {
                 centre,
-                grid: CandidateGrid::new(origin, whole, (1, 1), &everywhere),
+                grid: whole(),
                 edges: OnceLock::new(),
                 dims: (1, 1),
                 outlines: Vec::new(),
@@ -97,7 +108,7 @@ impl ScreenTiles {
         let dims = (width.div_ceil(TILE), height.div_ceil(TILE));
         Self {
             centre,
-            grid: CandidateGrid::new(origin, cell, dims, &footprints),
+            grid: Arc::new(CandidateGrid::new(origin, cell, dims, &footprints)),
             edges: OnceLock::new(),
             dims,
             outlines: footprints
@@ -192,16 +203,24 @@ mod tests {
             })
             .collect();
         let projection = Camera::default().projection(64, 64);
-        let few = ScreenTiles::for_samples(&objects, &projection, (64, 64), 100 * 199);
-        let many = ScreenTiles::for_samples(&objects, &projection, (64, 64), 100 * 200);
+        let whole = || Arc::new(whole_scene(objects.len()));
+        let few = ScreenTiles::for_samples(&objects, &projection, (64, 64), 100 * 199, whole);
+        let many = ScreenTiles::for_samples(&objects, &projection, (64, 64), 100 * 200, whole);
         // Without outlines every position lists every object, and an outline may cross anywhere.
         assert_eq!(few.candidates_at(3.0, 60.0).len(), 100);
+        assert_eq!(
+            few.candidates_at(-1e6, 1e9).len(),
+            100,
+            "anywhere, even off the image"
+        );
         assert!(few.outline_crosses((0.0, 0.5), (0.0, 0.5)));
         // With them, a corner tile lists few, and no outline crosses the empty corner.
         assert!(many.candidates_at(0.5, 0.5).len() < 100);
         assert!(!many.outline_crosses((0.0, 0.5), (0.0, 0.5)));
         // Small scenes are always outlined.
-        let small = ScreenTiles::for_samples(&objects[..10], &projection, (64, 64), 1);
+        let small = ScreenTiles::for_samples(&objects[..10], &projection, (64, 64), 1, || {
+            unreachable!("a small scene is outlined")
+        });
         assert!(!small.outline_crosses((0.0, 0.5), (0.0, 0.5)));
     }
 }
