@@ -1,7 +1,7 @@
 //! A bounding-volume hierarchy over a scene's object boxes, so that a ray is tested only
 //! against the objects whose boxes it crosses.
 
-use crate::math::{Aabb, Ray, Real};
+use crate::math::{Aabb, Ray, Real, Vec3};
 
 /// One node of the hierarchy: a box and either two children or a run of objects.
 #[derive(Clone, Debug)]
@@ -42,12 +42,13 @@ const BINS: usize = 16;
 /// minimises area(left)·count(left) + area(right)·count(right), the expected cost of a ray that
 /// crosses the parent, is taken. Where every centre falls in one bin (boxes centred alike) the
 /// items are halved by their order along the widest axis instead, as they are without `by_area`.
-fn split(boxes: &[Aabb], items: &mut [u32], by_area: bool) -> usize {
-    let centre = |i: u32| boxes[i as usize].centroid();
-    let centres = Aabb::from_points(items.iter().map(|&i| centre(i)));
-    let extent = centres.max - centres.min;
+/// `centres` holds the boxes' centres, computed once for the whole build.
+fn split(boxes: &[Aabb], centres: &[Vec3], items: &mut [u32], by_area: bool) -> usize {
+    let centre = |i: u32| centres[i as usize];
+    let span = Aabb::from_points(items.iter().map(|&i| centre(i)));
+    let extent = span.max - span.min;
     let area = |b: &Aabb| {
-        let d = (b.max - b.min).max(crate::math::Vec3::ZERO);
+        let d = (b.max - b.min).max(Vec3::ZERO);
         d.x * d.y + d.y * d.z + d.z * d.x
     };
     // (cost, axis, first bin of the right side)
@@ -57,8 +58,7 @@ fn split(boxes: &[Aabb], items: &mut [u32], by_area: bool) -> usize {
             continue;
         }
         let per_unit = BINS as Real / extent[axis];
-        let bin =
-            |i: u32| (((centre(i)[axis] - centres.min[axis]) * per_unit) as usize).min(BINS - 1);
+        let bin = |i: u32| (((centre(i)[axis] - span.min[axis]) * per_unit) as usize).min(BINS - 1);
         let mut bins = [(Aabb::EMPTY, 0usize); BINS];
         for &i in items.iter() {
             let b = &mut bins[bin(i)];
@@ -90,15 +90,18 @@ fn split(boxes: &[Aabb], items: &mut [u32], by_area: bool) -> usize {
     match best {
         Some((_, axis, k)) => {
             let per_unit = BINS as Real / extent[axis];
-            let left = |i: &u32| {
-                ((((centre(*i)[axis] - centres.min[axis]) * per_unit) as usize).min(BINS - 1)) < k
+            let left = |i: u32| {
+                ((((centre(i)[axis] - span.min[axis]) * per_unit) as usize).min(BINS - 1)) < k
             };
-            // A stable partition keeps the input order within each side, so that the tree
-            // does not depend on how an unstable partition shuffles.
-            let (mut l, r): (Vec<u32>, Vec<u32>) = items.iter().partition(|i| left(i));
-            let mid = l.len();
-            l.extend(r);
-            items.copy_from_slice(&l);
+            // In place; the order within each side is whatever the swaps leave, the same on
+            // every run.
+            let mut mid = 0;
+            for k in 0..items.len() {
+                if left(items[k]) {
+                    items.swap(mid, k);
+                    mid += 1;
+                }
+            }
             mid
         }
         None => {
@@ -127,13 +130,21 @@ impl Bvh {
         };
         if !boxes.is_empty() {
             let mut order = std::mem::take(&mut bvh.order);
-            bvh.build(boxes, &mut order, 0, 0);
+            let centres: Vec<Vec3> = boxes.iter().map(Aabb::centroid).collect();
+            bvh.build(boxes, &centres, &mut order, 0, 0);
             bvh.order = order;
         }
         bvh
     }
 
-    fn build(&mut self, boxes: &[Aabb], items: &mut [u32], first: usize, depth: usize) -> usize {
+    fn build(
+        &mut self,
+        boxes: &[Aabb],
+        centres: &[Vec3],
+        items: &mut [u32],
+        first: usize,
+        depth: usize,
+    ) -> usize {
         let bounds = items
             .iter()
             .fold(Aabb::EMPTY, |b, &i| b.union(&boxes[i as usize]));
@@ -146,10 +157,10 @@ impl Bvh {
         if items.len() <= LEAF_SIZE {
             return node;
         }
-        let mid = split(boxes, items, depth < SAH_DEPTH);
+        let mid = split(boxes, centres, items, depth < SAH_DEPTH);
         let (left, right) = items.split_at_mut(mid);
-        self.build(boxes, left, first, depth + 1);
-        let right_node = self.build(boxes, right, first + mid, depth + 1);
+        self.build(boxes, centres, left, first, depth + 1);
+        let right_node = self.build(boxes, centres, right, first + mid, depth + 1);
         self.nodes[node].index = right_node as u32;
         self.nodes[node].count = 0;
         node
@@ -274,7 +285,6 @@ impl Bvh {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::math::Vec3;
 
     /// The depth of the deepest leaf.
     fn depth(bvh: &Bvh, node: usize) -> usize {

@@ -378,9 +378,9 @@ struct Invalid {
     message: String,
 }
 
-fn invalid(path: impl Into<String>, message: impl Into<String>) -> Invalid {
+fn invalid(path: impl ToString, message: impl Into<String>) -> Invalid {
     Invalid {
-        path: path.into(),
+        path: path.to_string(),
         message: message.into(),
     }
 }
@@ -388,7 +388,7 @@ fn invalid(path: impl Into<String>, message: impl Into<String>) -> Invalid {
 type Checked<T> = Result<T, Invalid>;
 
 /// Every value finite and at most [`MAX_MAGNITUDE`] in size.
-fn finite(path: &str, values: &[Real]) -> Checked<()> {
+fn finite(path: &dyn fmt::Display, values: &[Real]) -> Checked<()> {
     if let Some(v) = values.iter().find(|v| !v.is_finite()) {
         return Err(invalid(path, format!("must be a finite number, got {v}")));
     }
@@ -401,11 +401,11 @@ fn finite(path: &str, values: &[Real]) -> Checked<()> {
     }
 }
 
-fn finite_vec(path: &str, v: Vec3) -> Checked<Vec3> {
+fn finite_vec(path: &dyn fmt::Display, v: Vec3) -> Checked<Vec3> {
     finite(path, &v.to_array()).map(|()| v)
 }
 
-fn positive(path: &str, v: Real) -> Checked<Real> {
+fn positive(path: &dyn fmt::Display, v: Real) -> Checked<Real> {
     finite(path, &[v])?;
     if v > 0.0 {
         Ok(v)
@@ -414,7 +414,7 @@ fn positive(path: &str, v: Real) -> Checked<Real> {
     }
 }
 
-fn non_negative(path: &str, v: Real) -> Checked<Real> {
+fn non_negative(path: &dyn fmt::Display, v: Real) -> Checked<Real> {
     finite(path, &[v])?;
     if v >= 0.0 {
         Ok(v)
@@ -424,13 +424,13 @@ fn non_negative(path: &str, v: Real) -> Checked<Real> {
 }
 
 /// A direction: finite and not zero; returned normalised.
-fn direction(path: &str, v: Vec3) -> Checked<Vec3> {
+fn direction(path: &dyn fmt::Display, v: Vec3) -> Checked<Vec3> {
     finite_vec(path, v)?;
     v.try_normalize()
         .ok_or_else(|| invalid(path, "must not be a zero-length direction"))
 }
 
-fn color(path: &str, c: Color) -> Checked<Color> {
+fn color(path: &dyn fmt::Display, c: Color) -> Checked<Color> {
     finite_vec(path, c)?;
     if c.min_element() < 0.0 {
         return Err(invalid(
@@ -443,8 +443,8 @@ fn color(path: &str, c: Color) -> Checked<Color> {
 
 fn build(f: SceneFile, dir: &Path) -> Checked<Scene> {
     let camera = check_camera(f.camera)?;
-    let background = color("background", f.background)?;
-    let ambient = color("ambient", f.ambient)?;
+    let background = color(&"background", f.background)?;
+    let ambient = color(&"ambient", f.ambient)?;
     if f.max_depth > MAX_DEPTH_LIMIT {
         return Err(invalid(
             "max_depth",
@@ -482,10 +482,10 @@ fn build(f: SceneFile, dir: &Path) -> Checked<Scene> {
                         format!("unknown material \"{name}\" (defined: {})", list(&known)),
                     )
                 })?,
-                MaterialRef::Inline(m) => check_material(&format!("{path}.material"), *m)?,
+                MaterialRef::Inline(m) => check_material(&format_args!("{path}.material"), *m)?,
             };
             Ok(Object::boxed(
-                check_shape(&format!("{path}.shape"), o.shape, dir)?,
+                check_shape(&format_args!("{path}.shape"), o.shape, dir)?,
                 material,
             ))
         })
@@ -510,18 +510,18 @@ fn list(names: &[&str]) -> String {
 }
 
 fn check_camera(c: Camera) -> Checked<Camera> {
-    finite_vec("camera.eye", c.eye)?;
-    finite_vec("camera.look_at", c.look_at)?;
-    let view = direction("camera.look_at", c.look_at - c.eye)
+    finite_vec(&"camera.eye", c.eye)?;
+    finite_vec(&"camera.look_at", c.look_at)?;
+    let view = direction(&"camera.look_at", c.look_at - c.eye)
         .map_err(|_| invalid("camera.look_at", "must differ from camera.eye"))?;
-    let up = direction("camera.up", c.up)?;
+    let up = direction(&"camera.up", c.up)?;
     if view.cross(up).length() < 1e-9 {
         return Err(invalid(
             "camera.up",
             "must not be parallel to the view direction",
         ));
     }
-    finite("camera.fov_y_deg", &[c.fov_y_deg])?;
+    finite(&"camera.fov_y_deg", &[c.fov_y_deg])?;
     if !(c.fov_y_deg > 0.0 && c.fov_y_deg < 180.0) {
         return Err(invalid(
             "camera.fov_y_deg",
@@ -533,9 +533,9 @@ fn check_camera(c: Camera) -> Checked<Camera> {
 
 fn check_fog(fog: Fog) -> Checked<Fog> {
     Ok(Fog {
-        color: color("fog.color", fog.color)?,
-        end: positive("fog.end", fog.end)?,
-        vignette: non_negative("fog.vignette", fog.vignette)?,
+        color: color(&"fog.color", fog.color)?,
+        end: positive(&"fog.end", fog.end)?,
+        vignette: non_negative(&"fog.vignette", fog.vignette)?,
     })
 }
 
@@ -570,22 +570,22 @@ fn check_light(path: &str, light: LightDef) -> Checked<Light> {
     })
 }
 
-fn check_material(path: &str, m: Material) -> Checked<Material> {
-    let field = |name: &str| format!("{path}.{name}");
+fn check_material(path: &dyn fmt::Display, m: Material) -> Checked<Material> {
+    // The paths are formatted only for an error: validating a large file stays cheap.
     Ok(Material {
-        color: color(&field("color"), m.color)?,
-        ambient: non_negative(&field("ambient"), m.ambient)?,
-        diffuse: non_negative(&field("diffuse"), m.diffuse)?,
-        specular: non_negative(&field("specular"), m.specular)?,
-        shininess: non_negative(&field("shininess"), m.shininess)?,
-        reflectivity: non_negative(&field("reflectivity"), m.reflectivity)?,
-        transparency: non_negative(&field("transparency"), m.transparency)?,
-        refractivity: non_negative(&field("refractivity"), m.refractivity)?,
-        refractive_index: positive(&field("refractive_index"), m.refractive_index)?,
+        color: color(&format_args!("{path}.color"), m.color)?,
+        ambient: non_negative(&format_args!("{path}.ambient"), m.ambient)?,
+        diffuse: non_negative(&format_args!("{path}.diffuse"), m.diffuse)?,
+        specular: non_negative(&format_args!("{path}.specular"), m.specular)?,
+        shininess: non_negative(&format_args!("{path}.shininess"), m.shininess)?,
+        reflectivity: non_negative(&format_args!("{path}.reflectivity"), m.reflectivity)?,
+        transparency: non_negative(&format_args!("{path}.transparency"), m.transparency)?,
+        refractivity: non_negative(&format_args!("{path}.refractivity"), m.refractivity)?,
+        refractive_index: positive(&format_args!("{path}.refractive_index"), m.refractive_index)?,
     })
 }
 
-fn check_transform(path: &str, t: &TransformDef) -> Checked<Similarity> {
+fn check_transform(path: &dyn fmt::Display, t: &TransformDef) -> Checked<Similarity> {
     let scale = positive(&format!("{path}.scale"), t.scale)?;
     let translate = finite_vec(&format!("{path}.translate"), t.translate)?;
     let rotation = match t.rotate {
@@ -599,7 +599,7 @@ fn check_transform(path: &str, t: &TransformDef) -> Checked<Similarity> {
     Ok(Similarity::translation(translate).after(&rotation.after(&Similarity::scaling(scale))))
 }
 
-fn check_shape(path: &str, shape: ShapeDef, dir: &Path) -> Checked<Box<dyn Shape>> {
+fn check_shape(path: &dyn fmt::Display, shape: ShapeDef, dir: &Path) -> Checked<Box<dyn Shape>> {
     // Paths name the variant, as the parser's do: objects[2].shape.Sphere.radius.
     let kind = match &shape {
         ShapeDef::Sphere { .. } => "Sphere",
@@ -612,17 +612,23 @@ fn check_shape(path: &str, shape: ShapeDef, dir: &Path) -> Checked<Box<dyn Shape
     let field = |name: &str| format!("{path}.{kind}.{name}");
     Ok(match shape {
         ShapeDef::Sphere { center, radius } => Box::new(Sphere::new(
-            finite_vec(&field("center"), center)?,
-            positive(&field("radius"), radius)?,
+            finite_vec(&format_args!("{path}.{kind}.center"), center)?,
+            positive(&format_args!("{path}.{kind}.radius"), radius)?,
         )),
         ShapeDef::Plane { corners, checker } => {
-            let mut plane = check_quad(&field("corners"), corners)?;
+            let mut plane = check_quad(&format_args!("{path}.{kind}.corners"), corners)?;
             if let Some(checker) = checker {
                 plane = plane.with_checker(Checker {
-                    size: positive(&field("checker.size"), checker.size)?,
+                    size: positive(&format_args!("{path}.{kind}.checker.size"), checker.size)?,
                     colors: [
-                        color(&field("checker.colors[0]"), checker.colors[0])?,
-                        color(&field("checker.colors[1]"), checker.colors[1])?,
+                        color(
+                            &format_args!("{path}.{kind}.checker.colors[0]"),
+                            checker.colors[0],
+                        )?,
+                        color(
+                            &format_args!("{path}.{kind}.checker.colors[1]"),
+                            checker.colors[1],
+                        )?,
                     ],
                 });
             }
@@ -633,9 +639,9 @@ fn check_shape(path: &str, shape: ShapeDef, dir: &Path) -> Checked<Box<dyn Shape
             radius,
             height,
         } => Box::new(Cone::new(
-            finite_vec(&field("base"), base)?,
-            positive(&field("radius"), radius)?,
-            positive(&field("height"), height)?,
+            finite_vec(&format_args!("{path}.{kind}.base"), base)?,
+            positive(&format_args!("{path}.{kind}.radius"), radius)?,
+            positive(&format_args!("{path}.{kind}.height"), height)?,
         )),
         ShapeDef::Box {
             min,
@@ -643,10 +649,13 @@ fn check_shape(path: &str, shape: ShapeDef, dir: &Path) -> Checked<Box<dyn Shape
             rotation_y_deg,
         } => {
             let (min, max) = (
-                finite_vec(&field("min"), min)?,
-                finite_vec(&field("max"), max)?,
+                finite_vec(&format_args!("{path}.{kind}.min"), min)?,
+                finite_vec(&format_args!("{path}.{kind}.max"), max)?,
             );
-            finite(&field("rotation_y_deg"), &[rotation_y_deg])?;
+            finite(
+                &format_args!("{path}.{kind}.rotation_y_deg"),
+                &[rotation_y_deg],
+            )?;
             if !max.cmpgt(min).all() {
                 return Err(invalid(
                     field("max"),
@@ -660,7 +669,7 @@ fn check_shape(path: &str, shape: ShapeDef, dir: &Path) -> Checked<Box<dyn Shape
             ))
         }
         ShapeDef::Mesh { path, transform } => {
-            let by = check_transform(&field("transform"), &transform)?;
+            let by = check_transform(&format_args!("{path}.{kind}.transform"), &transform)?;
             let mesh = super::obj::load(&dir.join(&path), &by, MAX_MAGNITUDE)
                 .map_err(|e| invalid(field("path"), e.to_string()))?;
             Box::new(mesh)
@@ -671,7 +680,7 @@ fn check_shape(path: &str, shape: ShapeDef, dir: &Path) -> Checked<Box<dyn Shape
             r,
             max_iterations,
         } => {
-            finite(&field("c"), &[c.0, c.1])?;
+            finite(&format_args!("{path}.{kind}.c"), &[c.0, c.1])?;
             if !(1..=MAX_JULIA_ITERATIONS).contains(&max_iterations) {
                 return Err(invalid(
                     field("max_iterations"),
@@ -679,9 +688,9 @@ fn check_shape(path: &str, shape: ShapeDef, dir: &Path) -> Checked<Box<dyn Shape
                 ));
             }
             Box::new(JuliaPlane::with_parameters(
-                check_quad(&field("corners"), corners)?,
+                check_quad(&format_args!("{path}.{kind}.corners"), corners)?,
                 c,
-                positive(&field("r"), r)?,
+                positive(&format_args!("{path}.{kind}.r"), r)?,
                 max_iterations,
             ))
         }
@@ -690,7 +699,7 @@ fn check_shape(path: &str, shape: ShapeDef, dir: &Path) -> Checked<Box<dyn Shape
 
 /// Corners must be finite, coplanar (within 1e-6 of the quad's size), span a non-zero area and
 /// run around a convex outline, which is what the quad's inside test assumes.
-fn check_quad(path: &str, corners: [Vec3; 4]) -> Checked<Plane> {
+fn check_quad(path: &dyn fmt::Display, corners: [Vec3; 4]) -> Checked<Plane> {
     for (i, c) in corners.iter().enumerate() {
         finite_vec(&format!("{path}[{i}]"), *c)?;
     }
