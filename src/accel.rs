@@ -3,12 +3,11 @@
 //! objects whose boxes it crosses; and, for rays that share an origin (the eye, a light), grids
 //! of candidate objects over their directions.
 
-mod bvh;
 pub mod footprint;
 pub mod grid;
 pub mod light_buffer;
 mod plan;
 pub mod screen;
 
-pub use bvh::Bvh;
+pub use crate::bvh::Bvh;
 pub use plan::Plan;

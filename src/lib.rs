@@ -1,11 +1,12 @@
 //! whitted: a Whitted-style recursive raytracer, ported from a COSC363 ray tracer written in C
 //! (see the README for the report it follows).
 //!
-//! Modules, from the bottom up: [`math`] (vectors, rays, boxes, Snell), [`shape`] (geometry),
+//! Modules, from the bottom up: [`math`] (vectors, rays, boxes, Snell), [`bvh`] (a hierarchy
+//! over boxes: a scene's objects, a mesh's triangles), [`shape`] (geometry),
 //! [`material`] and [`light`] (appearance), [`camera`], [`scene`] (the world), [`stats`] (ray
 //! counters), [`visibility`] (the ray queries the tracer may ask, and the linear reference),
 //! [`trace`] (the recursive algorithm: Phong, shadows, reflection, refraction, fog),
-//! [`accel`] (the fast visibility: plan, light buffers, screen tiles, BVH), [`sample`] (where a
+//! [`accel`] (the fast visibility: plan, light buffers, screen tiles), [`sample`] (where a
 //! pixel's samples go: uniform N×N or adaptive), [`render`] (rows in parallel), [`image`],
 //! [`output`], [`progress`] and [`window`] (consumers of finished rows; the window with its
 //! camera controls, previews and schedule), [`fps_test`] (the window's previews as a
@@ -16,6 +17,7 @@
 #![warn(missing_docs)]
 
 pub mod accel;
+pub mod bvh;
 pub mod camera;
 pub mod cli;
 pub mod error_chain;

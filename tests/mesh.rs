@@ -201,7 +201,7 @@ fn a_closed_mesh_is_crossed_an_even_number_of_times_even_through_its_edges() {
         let from = target + (out + wobble - out * wobble.dot(out)).normalize() * 20.0;
         let ray = Ray::new(from, (target - from).normalize());
         let n = crossings(&knot, &ray);
-        assert!(n % 2 == 0, "ray {k} at {target} crossed {n} times");
+        assert!(n.is_multiple_of(2), "ray {k} at {target} crossed {n} times");
         hits += usize::from(n > 0);
         total += 1;
     }

@@ -2,6 +2,9 @@
 //! of `assets/meshes/torus-knot.obj` (`cargo run --example torus-knot`) and of the scale
 //! benchmark's mesh scenes. Plain `f64`, so that it needs nothing of the library.
 
+// Each includer uses part of it.
+#![allow(dead_code)]
+
 /// Vertex positions, their unit normals, and triangles (corner indices, counter-clockwise seen
 /// from outside).
 pub struct Tube {

@@ -3,7 +3,8 @@
 //!
 //! - A light buffer per light ([`crate::accel::light_buffer`]): a shadow ray is tested only
 //!   against the objects seen from the light in its direction, not farther from the light than
-//!   its origin, and never against the convex surface it leaves.
+//!   its origin, and never against the convex surface it leaves. A light whose cells would be
+//!   crowded (a crowd of thousands of objects) gets none: its shadow rays search the hierarchy.
 //! - Primary rays come with the candidates of their screen tile
 //!   ([`crate::accel::screen`]), built per view by the renderer.
 //! - A bounding-volume hierarchy over the objects of larger scenes, for the other rays and for

@@ -67,7 +67,7 @@ impl ScreenTiles {
     }
 
     /// The tiles of a `width`×`height` image of about `samples` primary samples: outlined if
-    /// the outlines pay for themselves ([`SAMPLES_PER_OUTLINE`]), else one list of every
+    /// the outlines pay for themselves (`SAMPLES_PER_OUTLINE` samples per object), else one list of every
     /// object, which leaves primary rays to the hierarchy and tells adaptive sampling that an
     /// outline may cross anywhere. The hits are the same either way. `whole` gives that list
     /// ([`whole_scene`]), kept per scene, not made per frame.

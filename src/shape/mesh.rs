@@ -9,7 +9,7 @@
 //! triangle's geometric side.
 
 use super::{Hints, Reentry, Shape};
-use crate::accel::Bvh;
+use crate::bvh::Bvh;
 use crate::math::{Aabb, Ray, Real, Similarity, Vec3};
 use std::collections::HashMap;
 use std::ops::Range;

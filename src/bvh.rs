@@ -1,5 +1,6 @@
-//! A bounding-volume hierarchy over a scene's object boxes, so that a ray is tested only
-//! against the objects whose boxes it crosses.
+//! A bounding-volume hierarchy over boxes, so that a ray is tested only against the items whose
+//! boxes it crosses: a scene's objects ([`crate::accel`]) or a mesh's triangles
+//! ([`crate::shape::Mesh`]). It knows only boxes and rays, so both can build on it.
 
 use crate::math::{Aabb, Ray, Real, Vec3};
 
@@ -14,8 +15,8 @@ struct Node {
     count: u32,
 }
 
-/// A bounding-volume hierarchy over object boxes, split by the surface area heuristic
-/// ([`split`]).
+/// A bounding-volume hierarchy over object boxes, split by the binned surface area heuristic
+/// (Wald 2007).
 #[derive(Clone, Debug)]
 pub struct Bvh {
     nodes: Vec<Node>,
