@@ -107,6 +107,17 @@ struct Figures {
     nearest: Vec<Option<(u32, Real)>>,
 }
 
+impl Figures {
+    fn new(build: f64, trace: f64, nearest: Vec<Option<(u32, Real)>>) -> Self {
+        Self {
+            build,
+            trace,
+            hits: nearest.iter().flatten().count(),
+            nearest,
+        }
+    }
+}
+
 fn ours<P: Primitive>(prims: &[P], boxes: &[Aabb], rays: &[Ray]) -> Figures {
     let start = Instant::now();
     let bvh = Bvh::new(boxes);
@@ -128,13 +139,7 @@ fn ours<P: Primitive>(prims: &[P], boxes: &[Aabb], rays: &[Ray]) -> Figures {
             best
         })
         .collect();
-    let trace = start.elapsed().as_secs_f64();
-    Figures {
-        build,
-        trace,
-        hits: nearest.iter().flatten().count(),
-        nearest,
-    }
+    Figures::new(build, start.elapsed().as_secs_f64(), nearest)
 }
 
 fn theirs<P: Primitive>(prims: &[P], boxes: &[Aabb], rays: &[Ray]) -> Figures {
@@ -171,13 +176,7 @@ fn theirs<P: Primitive>(prims: &[P], boxes: &[Aabb], rays: &[Ray]) -> Figures {
             best
         })
         .collect();
-    let trace = start.elapsed().as_secs_f64();
-    Figures {
-        build,
-        trace,
-        hits: nearest.iter().flatten().count(),
-        nearest,
-    }
+    Figures::new(build, start.elapsed().as_secs_f64(), nearest)
 }
 
 fn compare<P: Primitive>(label: &str, prims: &[P], rounds: usize) {

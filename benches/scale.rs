@@ -100,7 +100,8 @@ fn spheres(count: usize, seed: u64) -> Vec<Ball> {
 
 const LIGHTS: [([f64; 3], f64); 2] = [([-30.0, 40.0, -20.0], 0.7), ([40.0, 30.0, -60.0], 0.5)];
 
-fn sphere_ron(balls: &[Ball]) -> String {
+/// The camera and lights every scene of the benchmark shares, up to its objects.
+fn ron_header() -> String {
     let mut s = String::from(
         "(camera: (eye: (0, 0, 0), look_at: (0, 0, -40), up: (0, 1, 0), fov_y_deg: 60),\n lights: [",
     );
@@ -111,6 +112,27 @@ fn sphere_ron(balls: &[Ball]) -> String {
             p[0], p[1], p[2]
         );
     }
+    s
+}
+
+/// [`ron_header`] in POV-Ray's frame (see [`sphere_pov`]).
+fn pov_header() -> String {
+    let mut s = String::from(
+        "#version 3.7;\nglobal_settings { assumed_gamma 1 }\n\
+         camera { perspective location <0, 0, 0> look_at <0, 0, 40> angle 60 right x up y }\n",
+    );
+    for (p, c) in LIGHTS {
+        let _ = writeln!(
+            s,
+            "light_source {{ <{}, {}, {}> color rgb {c} }}",
+            p[0], p[1], -p[2]
+        );
+    }
+    s
+}
+
+fn sphere_ron(balls: &[Ball]) -> String {
+    let mut s = ron_header();
     s.push_str("],\n objects: [\n");
     for (c, r, k) in balls {
         let _ = writeln!(
@@ -126,17 +148,7 @@ fn sphere_ron(balls: &[Ball]) -> String {
 /// The same scene in POV-Ray's left-handed frame: z is negated, which keeps x to the right
 /// and y up, so the image is the same, not mirrored.
 fn sphere_pov(balls: &[Ball]) -> String {
-    let mut s = String::from(
-        "#version 3.7;\nglobal_settings { assumed_gamma 1 }\n\
-         camera { perspective location <0, 0, 0> look_at <0, 0, 40> angle 60 right x up y }\n",
-    );
-    for (p, c) in LIGHTS {
-        let _ = writeln!(
-            s,
-            "light_source {{ <{}, {}, {}> color rgb {c} }}",
-            p[0], p[1], -p[2]
-        );
-    }
+    let mut s = pov_header();
     s.push_str("#default { finish { ambient 0.2 diffuse 0.8 phong 0.5 phong_size 50 } }\n");
     for (c, r, k) in balls {
         let _ = writeln!(
@@ -330,16 +342,7 @@ const KNOT_AT: [f64; 3] = [0.0, 0.0, -60.0];
 const KNOT_COLOUR: [f64; 3] = [0.85, 0.45, 0.25];
 
 fn knot_ron(obj: &str) -> String {
-    let mut s = String::from(
-        "(camera: (eye: (0, 0, 0), look_at: (0, 0, -40), up: (0, 1, 0), fov_y_deg: 60),\n lights: [",
-    );
-    for (p, c) in LIGHTS {
-        let _ = write!(
-            s,
-            "Point(position: ({}, {}, {}), color: ({c}, {c}, {c})), ",
-            p[0], p[1], p[2]
-        );
-    }
+    let mut s = ron_header();
     let [x, y, z] = KNOT_AT;
     let [r, g, b] = KNOT_COLOUR;
     let _ = write!(
@@ -352,17 +355,7 @@ fn knot_ron(obj: &str) -> String {
 /// The knot as a `mesh2`, turned and moved as in [`knot_ron`] and then mirrored in z into
 /// POV-Ray's left-handed frame.
 fn knot_pov(tube: &knot::Tube) -> String {
-    let mut s = String::from(
-        "#version 3.7;\nglobal_settings { assumed_gamma 1 }\n\
-         camera { perspective location <0, 0, 0> look_at <0, 0, 40> angle 60 right x up y }\n",
-    );
-    for (p, c) in LIGHTS {
-        let _ = writeln!(
-            s,
-            "light_source {{ <{}, {}, {}> color rgb {c} }}",
-            p[0], p[1], -p[2]
-        );
-    }
+    let mut s = pov_header();
     let vectors = |name: &str, v: &[[f64; 3]]| {
         let mut s = format!("  {name} {{ {},\n", v.len());
         for p in v {
