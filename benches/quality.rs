@@ -491,28 +491,17 @@ fn chart(name: &str, rows: &[Row], path: &Path) -> Result<(), Box<dyn std::error
         .draw()?;
     let series: Vec<(String, Vec<&Row>, RGBColor)> = {
         let by_mode = |mode: &str| rows.iter().filter(|r| r.mode == mode).collect::<Vec<_>>();
-        let mut v = vec![
-            (
-                "uniform NxN, grid".to_string(),
-                by_mode("uniform"),
-                RGBColor(40, 90, 200),
-            ),
-            (
-                "uniform NxN, rotated".to_string(),
-                by_mode("rotated"),
-                RGBColor(110, 150, 230),
-            ),
-            (
-                "uniform NxN, jittered".to_string(),
-                by_mode("jittered"),
-                RGBColor(200, 40, 60),
-            ),
-            (
-                "uniform NxN, sobol".to_string(),
-                by_mode("sobol"),
-                RGBColor(0, 0, 0),
-            ),
+        // The grid's rows are the "uniform" mode, each other pattern's its own.
+        let uniform = [
+            ("grid", "uniform", RGBColor(40, 90, 200)),
+            ("rotated", "rotated", RGBColor(110, 150, 230)),
+            ("jittered", "jittered", RGBColor(200, 40, 60)),
+            ("sobol", "sobol", RGBColor(0, 0, 0)),
         ];
+        let mut v: Vec<_> = uniform
+            .into_iter()
+            .map(|(name, mode, color)| (format!("uniform NxN, {name}"), by_mode(mode), color))
+            .collect();
         let shades = [
             (
                 "adaptive-jittered",

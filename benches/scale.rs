@@ -45,6 +45,13 @@ struct Whitted {
     rss_mib: f64,
 }
 
+impl Whitted {
+    /// Load, set-up and trace: all the render waited for.
+    fn total(&self) -> f64 {
+        self.load + self.setup + self.trace
+    }
+}
+
 /// One measured run of POV-Ray.
 #[derive(Clone, Copy, Debug, Default)]
 struct Pov {
@@ -52,6 +59,13 @@ struct Pov {
     bounding: f64,
     trace: f64,
     rss_mib: f64,
+}
+
+impl Pov {
+    /// Parse, bounding and trace: all the render waited for.
+    fn total(&self) -> f64 {
+        self.parse + self.bounding + self.trace
+    }
 }
 
 /// A small deterministic generator (xorshift64*), so that every run renders the same scenes.
@@ -410,11 +424,7 @@ fn table(rows: &[Row], rounds: usize) {
                     p.trace,
                     p.rss_mib
                 ),
-                format!(
-                    "{:.2} | {:.2}",
-                    (w.load + w.setup + w.trace) / (p.parse + p.bounding + p.trace),
-                    w.trace / p.trace
-                ),
+                format!("{:.2} | {:.2}", w.total() / p.total(), w.trace / p.trace),
             ),
             None => ("- | - | -".into(), "- | -".into()),
         };
@@ -425,6 +435,9 @@ fn table(rows: &[Row], rounds: usize) {
     }
 }
 
+/// What a line of the chart plots for a row (`None` where POV-Ray did not run).
+type Figure = fn(&Row) -> Option<f64>;
+
 /// A line of the chart: its legend, colour and points.
 type Series = (String, RGBColor, Vec<(f64, f64)>);
 
@@ -433,7 +446,7 @@ fn chart(rows: &[Row], path: &Path) -> Result<(), Box<dyn std::error::Error>> {
     root.fill(&WHITE)?;
     let ns = rows.iter().map(|r| r.n as f64);
     let (n_min, n_max) = ns.fold((f64::MAX, 0.0f64), |(a, b), n| (a.min(n), b.max(n)));
-    let mut series: Vec<Series> = Vec::new();
+    // Per scene kind, a shade for each of the four lines below, in their order.
     let shades = [
         (
             "spheres",
@@ -449,33 +462,30 @@ fn chart(rows: &[Row], path: &Path) -> Result<(), Box<dyn std::error::Error>> {
             [(20, 120, 60), (110, 200, 130), (150, 80, 0), (230, 170, 70)],
         ),
     ];
-    for (label, [a, b, c, d]) in shades {
-        let of = |f: &dyn Fn(&Row) -> Option<f64>| {
-            rows.iter()
+    let lines: [(&str, Figure); 4] = [
+        ("whitted, {}: load + set-up + trace", |r| {
+            Some(r.whitted.total())
+        }),
+        ("whitted, {}: trace", |r| Some(r.whitted.trace)),
+        ("POV-Ray, {}: parse + bounding + trace", |r| {
+            r.pov.map(|p| p.total())
+        }),
+        ("POV-Ray, {}: trace", |r| r.pov.map(|p| p.trace)),
+    ];
+    let mut series: Vec<Series> = Vec::new();
+    for (label, colours) in shades {
+        for ((name, figure), (red, green, blue)) in lines.iter().zip(colours) {
+            let points = rows
+                .iter()
                 .filter(|r| r.label == label)
-                .filter_map(|r| Some((r.n as f64, f(r)?)))
-                .collect::<Vec<_>>()
-        };
-        series.push((
-            format!("whitted, {label}: load + set-up + trace"),
-            RGBColor(a.0, a.1, a.2),
-            of(&|r| Some(r.whitted.load + r.whitted.setup + r.whitted.trace)),
-        ));
-        series.push((
-            format!("whitted, {label}: trace"),
-            RGBColor(b.0, b.1, b.2),
-            of(&|r| Some(r.whitted.trace)),
-        ));
-        series.push((
-            format!("POV-Ray, {label}: parse + bounding + trace"),
-            RGBColor(c.0, c.1, c.2),
-            of(&|r| r.pov.map(|p| p.parse + p.bounding + p.trace)),
-        ));
-        series.push((
-            format!("POV-Ray, {label}: trace"),
-            RGBColor(d.0, d.1, d.2),
-            of(&|r| r.pov.map(|p| p.trace)),
-        ));
+                .filter_map(|r| Some((r.n as f64, figure(r)?)))
+                .collect();
+            series.push((
+                name.replace("{}", label),
+                RGBColor(red, green, blue),
+                points,
+            ));
+        }
     }
     let values = series.iter().flat_map(|s| s.2.iter().map(|p| p.1));
     let (t_min, t_max) = values.fold((f64::MAX, 0.0f64), |(a, b), t| (a.min(t), b.max(t)));

@@ -52,17 +52,20 @@ fn split(boxes: &[Aabb], centres: &[Vec3], items: &mut [u32], by_area: bool) -> 
         let d = (b.max - b.min).max(Vec3::ZERO);
         d.x * d.y + d.y * d.z + d.z * d.x
     };
+    // The bin of item `i` along `axis` (whose extent is positive).
+    let per_unit = Vec3::splat(BINS as Real) / extent;
+    let bin = |axis: usize, i: u32| {
+        (((centre(i)[axis] - span.min[axis]) * per_unit[axis]) as usize).min(BINS - 1)
+    };
     // (cost, axis, first bin of the right side)
     let mut best: Option<(Real, usize, usize)> = None;
     for axis in 0..3 {
         if !by_area || extent[axis] <= 0.0 {
             continue;
         }
-        let per_unit = BINS as Real / extent[axis];
-        let bin = |i: u32| (((centre(i)[axis] - span.min[axis]) * per_unit) as usize).min(BINS - 1);
         let mut bins = [(Aabb::EMPTY, 0usize); BINS];
         for &i in items.iter() {
-            let b = &mut bins[bin(i)];
+            let b = &mut bins[bin(axis, i)];
             b.0 = b.0.union(&boxes[i as usize]);
             b.1 += 1;
         }
@@ -89,16 +92,12 @@ fn split(boxes: &[Aabb], centres: &[Vec3], items: &mut [u32], by_area: bool) -> 
         }
     }
     match best {
-        Some((_, axis, k)) => {
-            let per_unit = BINS as Real / extent[axis];
-            let left = |i: u32| {
-                ((((centre(i)[axis] - span.min[axis]) * per_unit) as usize).min(BINS - 1)) < k
-            };
+        Some((_, axis, first_right)) => {
             // In place; the order within each side is whatever the swaps leave, the same on
             // every run.
             let mut mid = 0;
             for k in 0..items.len() {
-                if left(items[k]) {
+                if bin(axis, items[k]) < first_right {
                     items.swap(mid, k);
                     mid += 1;
                 }
@@ -185,11 +184,15 @@ impl Bvh {
     /// overlap; closed intervals on every axis): the candidates of a box against box search.
     pub fn overlapping(&self, query: &Aabb, mut visit: impl FnMut(usize)) {
         let meets = |b: &Aabb| b.min.cmple(query.max).all() && query.min.cmple(b.max).all();
-        let mut stack = Vec::with_capacity(STACK);
+        // On the stack, as in `traverse`: the plan asks once per solid.
+        let mut stack = [0u32; STACK];
+        let mut depth = 0;
         if self.nodes.first().is_some_and(|root| meets(&root.bounds)) {
-            stack.push(0usize);
+            depth = 1; // stack[0] is already 0, the root
         }
-        while let Some(node) = stack.pop() {
+        while depth > 0 {
+            depth -= 1;
+            let node = stack[depth] as usize;
             let n = &self.nodes[node];
             if n.count > 0 {
                 let first = n.index as usize;
@@ -200,7 +203,8 @@ impl Bvh {
             }
             for child in [node + 1, n.index as usize] {
                 if meets(&self.nodes[child].bounds) {
-                    stack.push(child);
+                    stack[depth] = child as u32;
+                    depth += 1;
                 }
             }
         }
@@ -297,19 +301,9 @@ mod tests {
         }
     }
 
-    fn random() -> impl FnMut() -> Real {
-        let mut state = 0x9e37_79b9_7f4a_7c15_u64;
-        move || {
-            state ^= state << 13;
-            state ^= state >> 7;
-            state ^= state << 17;
-            (state >> 11) as Real / (1u64 << 53) as Real
-        }
-    }
-
     #[test]
     fn the_area_split_tree_finds_every_crossed_box_and_each_once() {
-        let mut next = random();
+        let mut next = crate::math::test_numbers(0x9e37_79b9_7f4a_7c15);
         // Clusters of small boxes and a few large ones: where area splits differ from halving.
         let boxes: Vec<Aabb> = (0..3000)
             .map(|k| {

@@ -183,6 +183,19 @@ pub fn first_root(
         .find(|&t| range.contains(&t) && accept(t))
 }
 
+/// Numbers in [0, 1) from Marsaglia's xorshift64 (2003) started at `seed`: the unit tests'
+/// fixed "random" inputs.
+#[cfg(test)]
+pub(crate) fn test_numbers(seed: u64) -> impl FnMut() -> Real {
+    let mut state = seed;
+    move || {
+        state ^= state << 13;
+        state ^= state >> 7;
+        state ^= state << 17;
+        (state >> 11) as Real / (1u64 << 53) as Real
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

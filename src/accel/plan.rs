@@ -475,13 +475,7 @@ mod tests {
 
     #[test]
     fn the_hierarchy_finds_what_testing_every_pair_finds() {
-        let mut state = 0x2545_f491_4f6c_dd1d_u64;
-        let mut next = || {
-            state ^= state << 13;
-            state ^= state >> 7;
-            state ^= state << 17;
-            (state >> 11) as Real / (1u64 << 53) as Real
-        };
+        let mut next = crate::math::test_numbers(0x2545_f491_4f6c_dd1d);
         let mut scene = Scene::default();
         for k in 0..300 {
             let c = Vec3::new(next() * 40.0, next() * 10.0, next() * 10.0);

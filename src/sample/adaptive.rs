@@ -202,7 +202,7 @@ impl Refinement<'_> {
         let n = self.finest.max(1);
         let side = n as usize + 1;
         // A pattern that is the same in every pixel is placed once; a random one per pixel.
-        let random = matches!(self.pattern, Pattern::Jittered | Pattern::Sobol);
+        let random = self.pattern.is_random();
         if !random {
             PixelPattern::new(self.pattern, n, self.seed, (0, 0)).subpixels(&mut buffers.subpixels);
         }

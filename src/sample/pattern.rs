@@ -66,6 +66,12 @@ impl Pattern {
     pub fn stratified(self, n: u32) -> bool {
         self != Pattern::Sobol || n.is_power_of_two()
     }
+
+    /// Whether the places differ from pixel to pixel (drawn from a hash of the pixel and the
+    /// seed); the grid and the rotated grid are the same in every pixel.
+    pub fn is_random(self) -> bool {
+        matches!(self, Pattern::Jittered | Pattern::Sobol)
+    }
 }
 
 /// The largest [`Real`] below 1: where rounding would carry an offset onto the next pixel's
@@ -90,9 +96,10 @@ impl PixelPattern {
     /// `seed`: another seed gives an independent pattern.
     #[inline]
     pub fn new(pattern: Pattern, n: u32, seed: u32, (x, y): (u32, u32)) -> Self {
-        let key = match pattern {
-            Pattern::Grid | Pattern::Rotated => 0,
-            Pattern::Jittered | Pattern::Sobol => hash(&[seed, x, y]),
+        let key = if pattern.is_random() {
+            hash(&[seed, x, y])
+        } else {
+            0
         };
         let scramble = match pattern {
             Pattern::Sobol => [hash(&[key, 0]), hash(&[key, 1])],

@@ -174,14 +174,12 @@ enum ShapeDef {
 
 /// How a mesh is placed: scaled (uniformly) about its file's origin, then turned by `rotate`
 /// (an axis and degrees, counter-clockwise looking down the axis), then moved by `translate`.
+/// A field left out keeps its value of the identity ([`Default`]).
 #[derive(Debug, Deserialize)]
-#[serde(deny_unknown_fields)]
+#[serde(deny_unknown_fields, default)]
 struct TransformDef {
-    #[serde(default = "one")]
     scale: Real,
-    #[serde(default)]
     rotate: Option<(Vec3, Real)>,
-    #[serde(default)]
     translate: Vec3,
 }
 
@@ -193,10 +191,6 @@ impl Default for TransformDef {
             translate: Vec3::ZERO,
         }
     }
-}
-
-fn one() -> Real {
-    1.0
 }
 
 #[derive(Debug, Deserialize)]
@@ -586,12 +580,12 @@ fn check_material(path: &dyn fmt::Display, m: Material) -> Checked<Material> {
 }
 
 fn check_transform(path: &dyn fmt::Display, t: &TransformDef) -> Checked<Similarity> {
-    let scale = positive(&format!("{path}.scale"), t.scale)?;
-    let translate = finite_vec(&format!("{path}.translate"), t.translate)?;
+    let scale = positive(&format_args!("{path}.scale"), t.scale)?;
+    let translate = finite_vec(&format_args!("{path}.translate"), t.translate)?;
     let rotation = match t.rotate {
         Some((axis, degrees)) => {
-            let axis = direction(&format!("{path}.rotate"), axis)?;
-            finite(&format!("{path}.rotate"), &[degrees])?;
+            let axis = direction(&format_args!("{path}.rotate"), axis)?;
+            finite(&format_args!("{path}.rotate"), &[degrees])?;
             Similarity::rotation(axis, degrees.to_radians())
         }
         None => Similarity::IDENTITY,

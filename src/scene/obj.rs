@@ -114,6 +114,12 @@ fn describe(e: tobj::LoadError) -> &'static str {
     }
 }
 
+/// Vector `i` of tobj's flat x, y, z array.
+fn vertex(xyz: &[f64], i: u32) -> Vec3 {
+    let k = 3 * i as usize;
+    Vec3::new(xyz[k] as Real, xyz[k + 1] as Real, xyz[k + 2] as Real)
+}
+
 /// Loads the OBJ file at `path` as one mesh (every object and group in it), each point moved
 /// by `transform`; `max_magnitude` bounds every coordinate after the move.
 pub fn load(path: &Path, transform: &Similarity, max_magnitude: Real) -> Result<Mesh, ObjError> {
@@ -168,14 +174,7 @@ pub fn load(path: &Path, transform: &Similarity, max_magnitude: Real) -> Result<
     let mut smooth = true;
     for model in &models {
         let m = &model.mesh;
-        let point = |i: u32| {
-            let k = 3 * i as usize;
-            Vec3::new(
-                m.positions[k] as Real,
-                m.positions[k + 1] as Real,
-                m.positions[k + 2] as Real,
-            )
-        };
+        let point = |i: u32| vertex(&m.positions, i);
         let has_normals = m.normals.len() == m.positions.len();
         smooth &= has_normals;
         for corners in m.indices.chunks_exact(3) {
@@ -192,14 +191,7 @@ pub fn load(path: &Path, transform: &Similarity, max_magnitude: Real) -> Result<
             }
             triangles.push(t);
             if has_normals {
-                let normal = |i: u32| {
-                    let k = 3 * i as usize;
-                    transform.vector(Vec3::new(
-                        m.normals[k] as Real,
-                        m.normals[k + 1] as Real,
-                        m.normals[k + 2] as Real,
-                    ))
-                };
+                let normal = |i: u32| transform.vector(vertex(&m.normals, i));
                 normals.push([normal(corners[0]), normal(corners[1]), normal(corners[2])]);
             }
         }
