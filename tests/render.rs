@@ -110,7 +110,7 @@ fn every_pattern_is_the_same_on_any_thread_count() {
 
 #[test]
 fn every_feature_leaves_its_mark_on_the_default_render() {
-    // Not a golden test: checks the layout the README promises, so that an edit that moves
+    // Not a golden test: checks the layout docs/scene-format.md gives, so that an edit that moves
     // something out of view fails here with a reason.
     let image = render_image(&default_scene(), settings(200, 200, 1, 0)).unwrap();
     let px = |x: u32, y: u32| {
