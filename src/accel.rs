@@ -3,6 +3,7 @@
 //! objects whose boxes it crosses; and, for rays that share an origin (the eye, a light), grids
 //! of candidate objects over their directions.
 
+mod edges;
 pub mod footprint;
 pub mod grid;
 pub mod light_buffer;
@@ -10,4 +11,5 @@ mod plan;
 pub mod screen;
 
 pub use crate::bvh::Bvh;
+pub use edges::PlanEdges;
 pub use plan::Plan;

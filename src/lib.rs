@@ -20,6 +20,7 @@ pub mod accel;
 pub mod bvh;
 pub mod camera;
 pub mod cli;
+pub mod edges;
 pub mod error_chain;
 pub mod fps_test;
 pub mod image;

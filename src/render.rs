@@ -5,14 +5,17 @@
 //! The output is deterministic: every pixel is computed from its own fixed samples by a pure
 //! function of the scene, so any thread count and any run give the same bytes.
 
-use crate::accel::Plan;
+use crate::accel::{Plan, PlanEdges};
 use crate::camera::Camera;
+use crate::edges::{Anywhere, EdgeOracle};
 pub use crate::image::{Image, Line, Order, SampleMap};
 use crate::math::Real;
 use crate::sample::adaptive::{self, Refinement};
-use crate::sample::{Adaptive, Eye, Pattern, Primaries, Uniform};
+use crate::sample::{Adaptive, Eye, Pattern, Uniform};
 use crate::scene::Scene;
 use crate::stats::RayCounts;
+use crate::trace::Tracer;
+use crate::visibility::{Linear, Visibility};
 use std::sync::atomic::{AtomicBool, AtomicU32, Ordering};
 use std::sync::{Arc, Mutex};
 use std::time::Instant;
@@ -144,14 +147,15 @@ impl Stage {
     }
 
     /// A frame seen through `camera` with `settings` (whose `threads` are the stage's). A camera
-    /// farther out than the plan serves gets a new plan first, with room to move farther.
+    /// farther out than the plan serves gets a new plan first ([`Plan::reaching`]), kept for
+    /// the frames after it.
     pub fn renderer(
         &mut self,
         camera: &Camera,
         settings: RenderSettings,
     ) -> Result<Renderer<'_>, RenderError> {
         if !self.plan.serves(camera.eye) {
-            self.plan = Plan::seen_from(&self.scene, 2.0 * camera.eye);
+            self.plan = Plan::reaching(&self.scene, camera.eye);
         }
         Renderer::shared(&self.scene, &self.plan, &self.workers, camera, settings)
     }
@@ -218,7 +222,7 @@ impl<'a> Renderer<'a> {
     /// Prepares a frame of `scene` seen through `camera`, sharing a `plan` of the scene and the
     /// `workers` with other frames (the window's), so that it costs only its rays and the
     /// camera's screen tiles. `settings.threads` is the workers'. A camera the plan does not
-    /// serve ([`Plan::serves`]) gets a plan of its own.
+    /// serve ([`Plan::serves`]) gets a plan of its own ([`Plan::reaching`]).
     pub fn shared(
         scene: &'a Scene,
         plan: &'a Plan,
@@ -230,7 +234,7 @@ impl<'a> Renderer<'a> {
         let plan = if plan.serves(camera.eye) {
             Held::Lent(plan)
         } else {
-            Held::Own(Plan::seen_from(scene, camera.eye))
+            Held::Own(Plan::reaching(scene, camera.eye))
         };
         Ok(Self::build(
             scene,
@@ -332,65 +336,52 @@ impl<'a> Renderer<'a> {
         cancel: &AtomicBool,
         on_line: impl Fn(Line, &[u8], &[u32]) + Sync,
     ) -> Result<RenderStats, RenderError> {
+        let eye = self.eye.projection().eye();
+        let edges = PlanEdges::new(&self.plan, self.scene, eye, self.eye.tiles());
+        self.render_over(&*self.plan, &edges, cancel, on_line)
+    }
+
+    /// [`Self::render_with_sample_map`] through the reference: every ray answered by
+    /// [`Linear`], and adaptive sampling told that outlines and shadow edges may pass anywhere
+    /// ([`Anywhere`]). Slow; for tests that hold the plan to it.
+    pub fn render_reference(&self) -> Result<(Image, SampleMap, RenderStats), RenderError> {
+        self.collect(|on_line| {
+            let never = AtomicBool::new(false);
+            self.render_over(&Linear, &Anywhere, &never, on_line)
+        })
+    }
+
+    /// Renders every line on the workers, asking `visibility` what rays meet and `edges` where
+    /// adaptive sampling may take a square as flat.
+    fn render_over<V: Visibility, O: EdgeOracle>(
+        &self,
+        visibility: &V,
+        edges: &O,
+        cancel: &AtomicBool,
+        on_line: impl Fn(Line, &[u8], &[u32]) + Sync,
+    ) -> Result<RenderStats, RenderError> {
         let start = Instant::now();
         let next_line = AtomicU32::new(0);
         let totals = Mutex::new(RayCounts::default());
-        let (width, height) = (self.settings.width, self.settings.height);
-        let order = self.order;
-        let (lines, along) = order.lines((width, height));
-        let plan = &*self.plan;
-        let shadows_only_others = plan.shadows_only_others(self.scene, self.eye.projection().eye());
         let n = self.settings.samples;
         let refinement = self.adaptive.map(|adaptive| Refinement {
             adaptive,
-            finest: n,
+            n,
             eye: &self.eye,
-            plan,
-            shadows_only_others: &shadows_only_others,
-            size: (width, height),
+            edges,
+            size: (self.settings.width, self.settings.height),
             pattern: self.settings.pattern,
             seed: self.seed,
         });
         self.workers.pool.broadcast(|_| {
-            let mut primaries = Primaries::new(self.scene, plan);
-            if let Some(refinement) = &refinement {
-                // Bands of lines, claimed in order, so that corner lines are shared.
-                let mut buffers = adaptive::Buffers::new(along, n);
-                loop {
-                    let first = next_line.fetch_add(adaptive::BAND, Ordering::Relaxed);
-                    if first >= lines
-                        || !refinement.render_band(
-                            &mut primaries,
-                            (order, first),
-                            &mut buffers,
-                            cancel,
-                            &on_line,
-                        )
-                    {
-                        break;
-                    }
+            let mut tracer = Tracer::new(self.scene, visibility);
+            match &refinement {
+                Some(refinement) => {
+                    self.adaptive_lines(refinement, &mut tracer, &next_line, cancel, &on_line)
                 }
-            } else {
-                let uniform = Uniform {
-                    n,
-                    pattern: self.settings.pattern,
-                    seed: self.seed,
-                };
-                let mut bytes = vec![0u8; along as usize * 3];
-                let spent = vec![n * n; along as usize];
-                loop {
-                    let index = next_line.fetch_add(1, Ordering::Relaxed);
-                    if index >= lines {
-                        break;
-                    }
-                    let line = order.line(index);
-                    if !uniform.render_line(&self.eye, line, &mut bytes, &mut primaries, cancel) {
-                        break;
-                    }
-                    on_line(line, &bytes, &spent);
-                }
+                None => self.uniform_lines(&mut tracer, &next_line, cancel, &on_line),
             }
-            *totals.lock().unwrap_or_else(|e| e.into_inner()) += *primaries.counts();
+            *totals.lock().unwrap_or_else(|e| e.into_inner()) += tracer.counts;
         });
         if cancel.load(Ordering::Relaxed) {
             return Err(RenderError::Cancelled);
@@ -403,15 +394,67 @@ impl<'a> Renderer<'a> {
         })
     }
 
+    /// One worker's share of an adaptive render: bands of lines, claimed in order from
+    /// `next_line`, so that corner lines are shared.
+    fn adaptive_lines<V: Visibility, O: EdgeOracle>(
+        &self,
+        refinement: &Refinement<'_, O>,
+        tracer: &mut Tracer<'_, V>,
+        next_line: &AtomicU32,
+        cancel: &AtomicBool,
+        on_line: &(impl Fn(Line, &[u8], &[u32]) + Sync),
+    ) {
+        let (lines, along) = self.order.lines((self.settings.width, self.settings.height));
+        let mut buffers = adaptive::Buffers::new(along, self.settings.samples);
+        loop {
+            let first = next_line.fetch_add(adaptive::BAND, Ordering::Relaxed);
+            let band = (self.order, first);
+            if first >= lines || !refinement.render_band(tracer, band, &mut buffers, cancel, on_line)
+            {
+                return;
+            }
+        }
+    }
+
+    /// One worker's share of a uniform render: lines claimed in order from `next_line`.
+    fn uniform_lines<V: Visibility>(
+        &self,
+        tracer: &mut Tracer<'_, V>,
+        next_line: &AtomicU32,
+        cancel: &AtomicBool,
+        on_line: &(impl Fn(Line, &[u8], &[u32]) + Sync),
+    ) {
+        let n = self.settings.samples;
+        let uniform = Uniform {
+            n,
+            pattern: self.settings.pattern,
+            seed: self.seed,
+        };
+        let (lines, along) = self.order.lines((self.settings.width, self.settings.height));
+        let mut bytes = vec![0u8; along as usize * 3];
+        let spent = vec![n * n; along as usize];
+        loop {
+            let index = next_line.fetch_add(1, Ordering::Relaxed);
+            if index >= lines {
+                return;
+            }
+            let line = self.order.line(index);
+            if !uniform.render_line(&self.eye, line, &mut bytes, tracer, cancel) {
+                return;
+            }
+            on_line(line, &bytes, &spent);
+        }
+    }
+
     /// For each pixel in row order, whether its four corners lie on one object whose pattern has
     /// detail finer than the pixel (deep in a Julia set, far checkers): where a mean of corners
     /// cannot stand for the pixel, so every sampler must spend samples inside. Traced on the
     /// calling thread, for measurements such as the quality benchmark's.
     pub fn pattern_limited_pixels(&self) -> Vec<bool> {
-        let mut primaries = Primaries::new(self.scene, &*self.plan);
-        adaptive::pattern_limited(
+        let mut tracer = Tracer::new(self.scene, &*self.plan);
+        adaptive::texture_limited(
             &self.eye,
-            &mut primaries,
+            &mut tracer,
             (self.settings.width, self.settings.height),
         )
     }
@@ -422,7 +465,7 @@ impl<'a> Renderer<'a> {
         &self,
         on_line: impl Fn(Line) + Sync,
     ) -> Result<(Image, RenderStats), RenderError> {
-        let (image, _, stats) = self.render_collected(on_line, false)?;
+        let (image, _, stats) = self.render_with_sample_map(on_line)?;
         Ok((image, stats))
     }
 
@@ -431,49 +474,45 @@ impl<'a> Renderer<'a> {
         &self,
         on_line: impl Fn(Line) + Sync,
     ) -> Result<(Image, SampleMap, RenderStats), RenderError> {
-        let (image, samples, stats) = self.render_collected(on_line, true)?;
-        let map = SampleMap {
-            width: image.width,
-            height: image.height,
-            samples,
-        };
-        Ok((image, map, stats))
+        self.collect(|store| {
+            let never = AtomicBool::new(false);
+            self.render_streaming_counted(&never, |line, bytes, spent| {
+                store(line, bytes, spent);
+                on_line(line);
+            })
+        })
     }
 
-    /// The whole image, and the samples per pixel if `count` (empty otherwise).
-    fn render_collected(
+    /// The image and sample map that `render` fills through the line consumer it is handed.
+    fn collect(
         &self,
-        on_line: impl Fn(Line) + Sync,
-        count: bool,
-    ) -> Result<(Image, Vec<u32>, RenderStats), RenderError> {
+        render: impl FnOnce(&(dyn Fn(Line, &[u8], &[u32]) + Sync)) -> Result<RenderStats, RenderError>,
+    ) -> Result<(Image, SampleMap, RenderStats), RenderError> {
         let (width, height) = (self.settings.width, self.settings.height);
+        let pixels = width as usize * height as usize;
         let image = Mutex::new(Image {
             width,
             height,
-            pixels: vec![0u8; width as usize * height as usize * 3],
+            pixels: vec![0u8; pixels * 3],
         });
-        let counts = Mutex::new(if count {
-            vec![0u32; width as usize * height as usize]
-        } else {
-            Vec::new()
-        });
-        let never = AtomicBool::new(false);
-        let stats = self.render_streaming_counted(&never, |line, bytes, spent| {
+        let samples = Mutex::new(vec![0u32; pixels]);
+        let stats = render(&|line, bytes, spent| {
             image
                 .lock()
                 .unwrap_or_else(|e| e.into_inner())
                 .store_line(line, bytes);
-            if count {
-                let mut counts = counts.lock().unwrap_or_else(|e| e.into_inner());
-                for (k, &n) in line.indices(width, spent.len() as u32).zip(spent) {
-                    counts[k] = n;
-                }
+            let mut samples = samples.lock().unwrap_or_else(|e| e.into_inner());
+            for (k, &n) in line.indices(width, spent.len() as u32).zip(spent) {
+                samples[k] = n;
             }
-            on_line(line);
         })?;
         let image = image.into_inner().unwrap_or_else(|e| e.into_inner());
-        let counts = counts.into_inner().unwrap_or_else(|e| e.into_inner());
-        Ok((image, counts, stats))
+        let map = SampleMap {
+            width,
+            height,
+            samples: samples.into_inner().unwrap_or_else(|e| e.into_inner()),
+        };
+        Ok((image, map, stats))
     }
 }
 

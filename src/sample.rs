@@ -1,16 +1,15 @@
 //! Where the samples of a pixel go and how they become its colour: N×N samples in every pixel
 //! ([`uniform`]) or adaptive refinement ([`adaptive`]), their places inside the pixel set by a
 //! [`pattern`] (the report's regular grid, 3.6, by default), both drawing their rays from the
-//! [`Eye`] and tracing them as batches of [`primary`] samples.
+//! [`Eye`] and tracing them in runs that share a screen tile
+//! ([`crate::trace::Tracer::trace_primaries`]).
 
 pub mod adaptive;
 pub mod pattern;
-pub mod primary;
 pub mod uniform;
 
 pub use adaptive::Adaptive;
 pub use pattern::{Pattern, PixelPattern};
-pub use primary::{FirstHit, Primaries, PrimarySample, ShadowBits, ShadowHint, PIXEL_BATCH};
 pub use uniform::Uniform;
 
 use crate::accel::screen::ScreenTiles;
@@ -71,5 +70,65 @@ impl Eye {
     #[inline]
     pub fn ray(&self, x: Real, y: Real) -> Ray {
         self.projection.ray(x, y)
+    }
+}
+
+/// Whether two candidate lists are the same: by address first, since neighbouring samples
+/// mostly share a tile and so the very slice, and comparing contents costs a `memcmp` call.
+#[inline]
+fn same_list(a: &[u32], b: &[u32]) -> bool {
+    std::ptr::eq(a, b) || a == b
+}
+
+/// Calls `each(run, candidates)` for each run of consecutive `items` whose tiles (`tile_of`)
+/// list the same objects, at most `max` items a run, in order: the runs the tracer traces side
+/// by side. `each` should use up its run (what it leaves starts the next one) and returns
+/// whether to go on.
+fn for_each_tile_run<'t, I, F>(
+    items: I,
+    tile_of: F,
+    max: usize,
+    mut each: impl FnMut(TileRun<'_, 't, I, F>, &'t [u32]) -> bool,
+) where
+    I: Iterator,
+    F: Fn(&I::Item) -> &'t [u32],
+{
+    let mut items = items.peekable();
+    while let Some(item) = items.peek() {
+        let candidates = tile_of(item);
+        let run = TileRun {
+            items: &mut items,
+            tile_of: &tile_of,
+            candidates,
+            left: max,
+        };
+        if !each(run, candidates) {
+            return;
+        }
+    }
+}
+
+/// The items of one run of [`for_each_tile_run`].
+struct TileRun<'p, 't, I: Iterator, F> {
+    items: &'p mut std::iter::Peekable<I>,
+    tile_of: &'p F,
+    candidates: &'t [u32],
+    left: usize,
+}
+
+impl<'t, I: Iterator, F: Fn(&I::Item) -> &'t [u32]> Iterator for TileRun<'_, 't, I, F> {
+    type Item = I::Item;
+
+    #[inline]
+    fn next(&mut self) -> Option<I::Item> {
+        if self.left == 0 {
+            return None;
+        }
+        let (tile_of, candidates) = (self.tile_of, self.candidates);
+        let item = self
+            .items
+            .next_if(|item| same_list(tile_of(item), candidates))?;
+        self.left -= 1;
+        Some(item)
     }
 }

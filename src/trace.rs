@@ -5,13 +5,20 @@
 //! The algorithm asks the scene only two questions, through [`Visibility`]: what a ray hits
 //! first, and how much of a light reaches a point. How those are answered fast
 //! ([`crate::accel`]) and where primary rays come from ([`crate::sample`]) are not its concern.
+//! Primary rays are traced in batches ([`primary`]); [`Tracer::trace`] is a batch of one.
+
+mod primary;
+
+pub use primary::{
+    Detail, FirstHit, PrimarySample, ShadowBits, ShadowHint, PIXEL_BATCH,
+};
 
 use crate::light::LightSample;
 use crate::math::{reflect, refract, spawn_ray, Color, Ray, Real, Vec3};
 use crate::scene::{FogView, Hit, Scene};
 use crate::shape::Surface;
 use crate::stats::RayCounts;
-use crate::visibility::Visibility;
+use crate::visibility::{Candidates, InsideHit, ShadowRay, Visibility};
 
 /// `r_dot_v` to the power `shininess`, the Phong highlight. Shininess is nearly always a whole
 /// number, and then squaring (six products for 50) is several times cheaper than `powf`'s
@@ -87,16 +94,16 @@ impl Cutoff {
 /// What a primary sample knows of its shadow rays before casting them, and what it keeps of
 /// them: the hook through which adaptive sampling reuses the shadow answers of a square's
 /// corners and records a corner's own ([`crate::sample`]). Secondary rays use [`Unrecorded`].
-pub trait ShadowLog {
+trait ShadowLog {
     /// The filter of light `light` at the point, if it is known without casting its ray.
     fn known(&self, light: usize) -> Option<Color>;
     /// Light `light` faces the point and `filter` of it gets through.
     fn record(&mut self, light: usize, filter: Color);
 }
 
-/// Shadow rays cast and nothing kept: the plain path.
+/// Shadow rays cast and nothing kept: the secondary rays'.
 #[derive(Clone, Copy, Debug, Default)]
-pub struct Unrecorded;
+struct Unrecorded;
 
 impl ShadowLog for Unrecorded {
     #[inline(always)]
@@ -117,6 +124,8 @@ pub struct Tracer<'a, V: ?Sized> {
     /// The solids the ray being traced runs inside: set around the recursion into a solid and
     /// restored after it, so that a path's value stays small.
     media: Media,
+    /// The primary samples of the batch being traced.
+    scratch: primary::Scratch<'a>,
     /// Rays cast so far by this tracer.
     pub counts: RayCounts,
 }
@@ -130,6 +139,7 @@ impl<'a, V: Visibility + ?Sized> Tracer<'a, V> {
             cutoff: Cutoff::new(scene),
             fog: scene.fog.as_ref().map(|fog| fog.seen_by(&scene.camera)),
             media: Media::NONE,
+            scratch: primary::Scratch::default(),
             counts: RayCounts::default(),
         }
     }
@@ -145,49 +155,42 @@ impl<'a, V: Visibility + ?Sized> Tracer<'a, V> {
     }
 
     /// The colour seen along the primary ray `ray` from the eye, fog included (the report's
-    /// `trace(ray, 0)`).
+    /// `trace(ray, 0)`): a batch of one primary sample ([`Self::trace_primaries`]).
     pub fn trace(&mut self, ray: &Ray) -> Color {
-        self.counts.primary += 1;
-        self.trace_path(ray, Path::EYE)
-    }
-
-    /// The colour of a primary `ray` whose nearest hit, `hit`, is already known, with the
-    /// surface there if that is known too ([`crate::shape::Shape::surface`]): what
-    /// [`Self::trace`] returns for the ray, for callers that find the hits of many primary
-    /// rays together. `log` answers and records the shadow rays of the hit point.
-    #[inline]
-    pub fn shade_primary(
-        &mut self,
-        ray: &Ray,
-        hit: Option<&Hit<'a>>,
-        surface: Option<&Surface>,
-        log: &mut impl ShadowLog,
-    ) -> Color {
-        self.counts.primary += 1;
-        self.follow(ray, hit, Path::EYE, surface, log)
+        let mut color = Color::ZERO;
+        self.trace_primaries([*ray], Candidates::Any, None, Detail::Colour, |s| {
+            color = s.color
+        });
+        color
     }
 
     /// The colour along `ray`, the next segment of `path`.
     fn trace_path(&mut self, ray: &Ray, path: Path) -> Color {
         let hit = match self.media.innermost() {
             Some(medium) => {
-                let hit = self.visibility.nearest_hit_inside(
+                let inside = self.visibility.nearest_hit_inside(
                     self.scene,
                     ray,
                     medium.index as usize,
                     &mut self.counts,
                 );
-                if hit.is_none() {
-                    // Rounding let the ray slip out of the solid: it carries on outside.
-                    return self.within(self.media.left(medium.index), |t| t.trace_path(ray, path));
-                }
-                hit
+                return self.continue_inside(ray, inside.hit, medium.index, path);
             }
             None => self
                 .visibility
                 .nearest_hit(self.scene, ray, &mut self.counts),
         };
         self.follow(ray, hit.as_ref(), path, None, &mut Unrecorded)
+    }
+
+    /// The colour along `ray`, which runs inside the solid `solid` (the innermost of the media)
+    /// and meets `hit` first.
+    fn continue_inside(&mut self, ray: &Ray, hit: Option<Hit<'a>>, solid: u32, path: Path) -> Color {
+        match hit {
+            Some(hit) => self.follow(ray, Some(&hit), path, None, &mut Unrecorded),
+            // Rounding let the ray slip out of the solid: it carries on outside.
+            None => self.within(self.media.left(solid), |t| t.trace_path(ray, path)),
+        }
     }
 
     /// The colour along `ray`, which meets `hit` first: the background or fog for a miss.
@@ -329,12 +332,17 @@ impl<'a, V: Visibility + ?Sized> Tracer<'a, V> {
     #[inline]
     fn shadow(&mut self, light: usize, hit: &Hit<'_>, origin: Vec3, sample: &LightSample) -> Color {
         self.counts.shadow += 1;
-        let ray = Ray {
-            origin,
-            dir: sample.to_light,
+        let shadow = ShadowRay {
+            light,
+            ray: Ray {
+                origin,
+                dir: sample.to_light,
+            },
+            sample,
+            receiver: hit,
         };
         self.visibility
-            .transmittance(self.scene, light, hit, &ray, sample, &mut self.counts)
+            .transmittance(self.scene, &shadow, &mut self.counts)
     }
 
     /// The colour seen through the object hit, passing in with relative index `ior` (1 for plain
@@ -361,26 +369,44 @@ impl<'a, V: Visibility + ?Sized> Tracer<'a, V> {
         match refract(ray.dir, hit.normal, 1.0 / ior) {
             Some(dir) => {
                 let inside = hit.spawn_ray(dir.normalize());
-                if self.visibility.is_empty_inside(hit.index) {
-                    return self.cross_empty(hit, inside, ior, path);
+                let first =
+                    self.visibility
+                        .nearest_hit_inside(self.scene, &inside, hit.index, &mut self.counts);
+                if !first.others_inside {
+                    return self.cross_empty(hit, inside, first, ior, path);
                 }
                 let media = self.media.entered(Medium::new(hit.index, ior));
-                self.within(media, |t| t.trace_path(&inside, path))
+                self.within(media, |t| {
+                    t.continue_inside(&inside, first.hit, hit.index as u32, path)
+                })
             }
             None => Color::ZERO, // ior < 1 beyond the critical angle
         }
     }
 
     /// What [`Self::transmit`] gives for a solid that nothing reaches into, from `inside`, the
-    /// ray just refracted into it: the same as the general recursion (which would meet only the
-    /// solid's far side), in a loop that skips its bookkeeping.
-    fn cross_empty(&mut self, solid: &Hit<'a>, inside: Ray, ior: Real, path: Path) -> Color {
-        let (mut inside, mut path) = (inside, path);
+    /// ray just refracted into it, which meets `first`: the same as the general recursion
+    /// (which would meet only the solid's far side), in a loop that skips its bookkeeping.
+    fn cross_empty(
+        &mut self,
+        solid: &Hit<'a>,
+        inside: Ray,
+        first: InsideHit<'a>,
+        ior: Real,
+        path: Path,
+    ) -> Color {
+        let (mut inside, mut path, mut next) = (inside, path, Some(first));
         for _ in 0..MAX_INTERNAL_BOUNCES {
-            let visibility = self.visibility;
-            let Some(far) =
-                visibility.nearest_hit_inside(self.scene, &inside, solid.index, &mut self.counts)
-            else {
+            let found = match next.take() {
+                Some(found) => found,
+                None => self.visibility.nearest_hit_inside(
+                    self.scene,
+                    &inside,
+                    solid.index,
+                    &mut self.counts,
+                ),
+            };
+            let Some(far) = found.hit else {
                 // Rounding let the ray slip out through the entry point: it carries on.
                 return self.trace_path(&inside, path);
             };

@@ -12,6 +12,44 @@ use crate::math::{spawn_offset, Color, Ray, Real};
 use crate::scene::{Hit, Scene};
 use crate::stats::RayCounts;
 
+/// Which objects a batch of primary rays can hit: any, or only those listed (object indices in
+/// order, e.g. a screen tile's list). A list is a promise an implementation may rely on, never
+/// one it must.
+#[derive(Clone, Copy, Debug)]
+pub enum Candidates<'a> {
+    /// No promise: the rays may hit any object.
+    Any,
+    /// The rays can hit only these objects.
+    Among(&'a [u32]),
+}
+
+/// The nearest hit of a ray that starts inside a solid ([`Visibility::nearest_hit_inside`]).
+#[derive(Clone, Copy, Debug)]
+pub struct InsideHit<'s> {
+    /// What the ray meets first: the solid's own far side, or something inside it or cutting
+    /// into it. `None` means the ray met nothing it was asked about (rounding let it slip out
+    /// of the solid), and the caller traces it as an ordinary ray.
+    pub hit: Option<Hit<'s>>,
+    /// Whether anything but the solid itself may be met inside it. `false` is a promise that
+    /// lets the tracer follow the ray from face to face without keeping track of the solid;
+    /// `true` claims nothing.
+    pub others_inside: bool,
+}
+
+/// A shadow ray: light `light`, seen through `sample`, from the point where `receiver` was hit,
+/// along `ray`, which stops just short of the light.
+#[derive(Clone, Copy, Debug)]
+pub struct ShadowRay<'a> {
+    /// The light's index in [`Scene::lights`].
+    pub light: usize,
+    /// From just off the receiver towards the light.
+    pub ray: Ray,
+    /// The light as the receiver's point sees it.
+    pub sample: &'a LightSample,
+    /// The hit the ray leaves.
+    pub receiver: &'a Hit<'a>,
+}
+
 /// Ray queries over one scene. Each call counts the ray–shape tests it makes in `counts`.
 pub trait Visibility: Sync {
     /// The nearest object `ray` hits.
@@ -22,59 +60,47 @@ pub trait Visibility: Sync {
         counts: &mut RayCounts,
     ) -> Option<Hit<'s>>;
 
-    /// [`Self::nearest_hit`] of each of `rays`, appended to `hits` in order, for rays that can
-    /// only hit objects among `candidates` (object indices in order, e.g. a screen tile's list):
-    /// an implementation may test only those, and may test the whole batch against one
-    /// candidate at a time. The default asks [`Self::nearest_hit`] ray by ray.
-    fn nearest_hits<'s>(
-        &self,
-        scene: &'s Scene,
-        rays: &[Ray],
-        candidates: &[u32],
-        counts: &mut RayCounts,
-        hits: &mut Vec<Option<Hit<'s>>>,
-    ) {
-        let _ = candidates;
-        hits.extend(rays.iter().map(|ray| self.nearest_hit(scene, ray, counts)));
-    }
-
-    /// Whether no object but the solid object `solid` itself can be met inside it, so that a ray
-    /// inside it meets only its far side. The default claims nothing.
-    fn is_empty_inside(&self, solid: usize) -> bool {
-        let _ = solid;
-        false
-    }
-
     /// [`Self::nearest_hit`] of a ray that starts inside the solid object `solid` (a ray
     /// refracted into glass): the solid's own far side, or anything inside the solid or cutting
     /// into it, which is met first; where another surface lies within rounding of the solid's
-    /// face, the face. The default asks [`Self::nearest_hit`]; an implementation that knows what
-    /// reaches into the solid may test only the solid and those. `None` means the ray met
-    /// nothing it was asked about, and the caller traces it as an ordinary ray.
+    /// face, the face. The default asks [`Self::nearest_hit`] and claims nothing about what
+    /// lies inside.
     fn nearest_hit_inside<'s>(
         &self,
         scene: &'s Scene,
         ray: &Ray,
         solid: usize,
         counts: &mut RayCounts,
-    ) -> Option<Hit<'s>> {
-        let nearest = self.nearest_hit(scene, ray, counts)?;
-        Some(own_face_first(scene, ray, solid, nearest, counts))
+    ) -> InsideHit<'s> {
+        let hit = self
+            .nearest_hit(scene, ray, counts)
+            .map(|nearest| own_face_first(scene, ray, solid, nearest, counts));
+        InsideHit {
+            hit,
+            others_inside: true,
+        }
     }
 
-    /// How much of light `light` gets through along the shadow `ray`, which leaves `receiver`
-    /// towards the light that `sample` describes: zero when an opaque object is in the way, the
-    /// product of the filters of the transmitting objects crossed (each once, however often the
-    /// ray crosses it), white when nothing is. The ray stops just short of the light.
-    fn transmittance(
+    /// How much of its light gets through along `shadow`: zero when an opaque object is in the
+    /// way, the product of the filters of the transmitting objects crossed (each once, however
+    /// often the ray crosses it), white when nothing is.
+    fn transmittance(&self, scene: &Scene, shadow: &ShadowRay<'_>, counts: &mut RayCounts)
+        -> Color;
+
+    /// [`Self::nearest_hit`] of each of `rays`, appended to `hits` in order. The default asks
+    /// ray by ray; an implementation may use the `candidates` and test the whole batch against
+    /// one candidate at a time.
+    fn nearest_hits<'s>(
         &self,
-        scene: &Scene,
-        light: usize,
-        receiver: &Hit<'_>,
-        ray: &Ray,
-        sample: &LightSample,
+        scene: &'s Scene,
+        rays: &[Ray],
+        candidates: Candidates<'_>,
         counts: &mut RayCounts,
-    ) -> Color;
+        hits: &mut Vec<Option<Hit<'s>>>,
+    ) {
+        let _ = candidates;
+        hits.extend(rays.iter().map(|ray| self.nearest_hit(scene, ray, counts)));
+    }
 }
 
 /// `nearest`, the nearest hit of `ray` from inside the solid `solid`, unless the solid's own face
@@ -133,13 +159,11 @@ impl Visibility for Linear {
     fn transmittance(
         &self,
         scene: &Scene,
-        _light: usize,
-        _receiver: &Hit<'_>,
-        ray: &Ray,
-        sample: &LightSample,
+        shadow: &ShadowRay<'_>,
         counts: &mut RayCounts,
     ) -> Color {
-        let t_max = ray.short_of(sample.distance);
+        let ray = &shadow.ray;
+        let t_max = ray.short_of(shadow.sample.distance);
         let mut filter = Color::ONE;
         for object in &scene.objects {
             counts.intersection_tests += 1;

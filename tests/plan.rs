@@ -11,7 +11,7 @@ use whitted::light::{Light, LightSample};
 use whitted::math::{Ray, Real, Vec3};
 use whitted::scene::{default_scene, load_file, Hit, Scene};
 use whitted::stats::RayCounts;
-use whitted::visibility::{Linear, Visibility};
+use whitted::visibility::{Candidates, Linear, ShadowRay, Visibility};
 
 /// The shadow ray from `hit` towards light `l` of `scene`, and the light's sample there.
 fn shadow_query(scene: &Scene, hit: &Hit<'_>, l: usize) -> (Ray, LightSample) {
@@ -25,6 +25,20 @@ fn shadow_query(scene: &Scene, hit: &Hit<'_>, l: usize) -> (Ray, LightSample) {
         from_light: -offset,
     };
     (hit.spawn_ray(dir), sample)
+}
+
+fn shadow_ray<'a>(
+    light: usize,
+    receiver: &'a Hit<'a>,
+    ray: Ray,
+    sample: &'a LightSample,
+) -> ShadowRay<'a> {
+    ShadowRay {
+        light,
+        ray,
+        sample,
+        receiver,
+    }
 }
 
 fn rays(scene: &Scene, count: usize) -> Vec<Ray> {
@@ -74,8 +88,8 @@ fn check(scene: &Scene, expect_bvh_gain: bool) {
                 for l in 0..scene.lights.len() {
                     let (shadow, sample) = shadow_query(scene, &a, l);
                     let mut ignored = RayCounts::default();
-                    let f_ref = Linear.transmittance(scene, l, &a, &shadow, &sample, &mut ignored);
-                    let f_plan = plan.transmittance(scene, l, &b, &shadow, &sample, &mut counts);
+                    let f_ref = Linear.transmittance(scene, &shadow_ray(l, &a, shadow, &sample), &mut ignored);
+                    let f_plan = plan.transmittance(scene, &shadow_ray(l, &b, shadow, &sample), &mut counts);
                     assert_eq!(f_ref, f_plan);
                 }
             }
@@ -212,6 +226,7 @@ fn screen_tiles_hold_every_object_a_primary_ray_hits() {
                     .nearest_hit(&scene, &ray, &mut counts)
                     .map(|h| (h.t, h.index));
                 hits.clear();
+                let candidates = Candidates::Among(candidates);
                 plan.nearest_hits(&scene, &[ray], candidates, &mut counts, &mut hits);
                 let planned = hits[0].map(|h| (h.t, h.index));
                 assert_eq!(reference, planned, "{name}: sample ({x}, {y})");
@@ -238,9 +253,9 @@ fn light_buffers_hold_every_occluder() {
             };
             for l in 0..scene.lights.len() {
                 let (shadow, sample) = shadow_query(&scene, &hit, l);
-                let reference =
-                    Linear.transmittance(&scene, l, &hit, &shadow, &sample, &mut counts);
-                let planned = plan.transmittance(&scene, l, &hit, &shadow, &sample, &mut counts);
+                let query = shadow_ray(l, &hit, shadow, &sample);
+                let reference = Linear.transmittance(&scene, &query, &mut counts);
+                let planned = plan.transmittance(&scene, &query, &mut counts);
                 assert_eq!(
                     reference, planned,
                     "{name}: light {l}, hit at {}",

@@ -251,27 +251,27 @@ fn adaptive_sampling_is_exact_on_a_flat_image_and_refines_where_needed() {
     );
 }
 
-/// Batched primary samples ([`Primaries`]: hits first, then the surfaces of the samples on one
-/// object together, the Julia orbits side by side) through the plan give exactly the colours of
-/// tracing each sample alone through the reference visibility (`Linear`), for pixels of 1×1 to
-/// 9×9 samples (more than one batch), on every example scene; judged samples also bring the
-/// reference's first hit, hit point and pattern.
+/// Batched primary samples ([`Tracer::trace_primaries`]: hits first, then the surfaces of the
+/// samples on one object together, the Julia orbits side by side) through the plan give exactly
+/// the colours of tracing each sample alone through the reference visibility (`Linear`), for
+/// pixels of 1×1 to 9×9 samples (more than one batch), on every example scene; samples also
+/// bring the reference's first hit, hit point and texture cell, and its cell radius if asked.
 #[test]
 fn batched_primary_samples_equal_the_reference_one_by_one() {
     use whitted::accel::Plan;
-    use whitted::sample::{Eye, Primaries};
+    use whitted::sample::Eye;
     use whitted::stats::RayCounts;
-    use whitted::trace::Tracer;
-    use whitted::visibility::{Linear, Visibility};
+    use whitted::trace::{Detail, Tracer};
+    use whitted::visibility::{Candidates, Linear, Visibility};
     let (width, height) = (64, 48);
     for (name, scene) in common::example_scenes() {
         let eye = Eye::new(&scene, &scene.camera, (width, height));
         let plan = Plan::new(&scene);
-        let mut batched = Primaries::new(&scene, &plan);
+        let mut batched = Tracer::new(&scene, &plan);
         let mut alone = Tracer::new(&scene, &Linear);
         for y in 0..height {
             for x in 0..width {
-                let candidates = eye.tiles().pixel_candidates(x, y);
+                let candidates = Candidates::Among(eye.tiles().pixel_candidates(x, y));
                 // n×n samples, 1 to 81: one batch, or more than one for n = 9.
                 let n = 1 + (x + 3 * y) % 9;
                 let rays: Vec<_> = (0..n * n)
@@ -282,23 +282,28 @@ fn batched_primary_samples_equal_the_reference_one_by_one() {
                     })
                     .collect();
                 let mut sum = Color::ZERO;
-                batched.pixels(
-                    rays.iter().copied(),
-                    candidates,
-                    usize::MAX,
-                    std::slice::from_mut(&mut sum),
-                    None,
-                );
+                let mut plain = Vec::new();
+                batched.trace_primaries(rays.iter().copied(), candidates, None, Detail::Colour, |s| {
+                    sum += s.clamped().color;
+                    plain.push(s);
+                });
                 let mut expected = Color::ZERO;
                 for ray in &rays {
                     expected += alone.trace(ray).clamp(Color::ZERO, Color::ONE);
                 }
                 assert_eq!(sum, expected, "{name}: pixel ({x}, {y}), {n}x{n} samples");
                 let mut judged = Vec::new();
-                batched.judged(rays.iter().copied(), candidates, None, |s| judged.push(s));
-                for (ray, got) in rays.iter().zip(&judged) {
+                let detail = Detail::CellRadius;
+                batched.trace_primaries(rays.iter().copied(), candidates, None, detail, |s| {
+                    judged.push(s)
+                });
+                for ((ray, got), colour_only) in rays.iter().zip(&judged).zip(&plain) {
                     let at = format!("{name}: pixel ({x}, {y})");
                     assert_eq!(got.color, alone.trace(ray), "{at}");
+                    // Asking for the cell radius changes nothing else.
+                    assert_eq!(got.first, colour_only.first, "{at}");
+                    assert_eq!(got.shadows, colour_only.shadows, "{at}");
+                    assert!(colour_only.cell_radius.is_nan(), "{at}");
                     let hit = Linear.nearest_hit(&scene, ray, &mut RayCounts::default());
                     assert_eq!(
                         got.first.object,
@@ -311,18 +316,18 @@ fn batched_primary_samples_equal_the_reference_one_by_one() {
                             let cell = shape.surface(h.point, h.object.material.color).cell;
                             let radius = shape.pattern_radius(h.point);
                             assert_eq!(got.point, h.point, "{at}");
-                            assert_eq!(got.first.pattern, cell, "{at}");
+                            assert_eq!(got.first.cell, cell, "{at}");
                             // The Julia plane's radius comes from the orbit of a batch of four
                             // or one: the same bits either way.
-                            assert_eq!(got.pattern_radius.to_bits(), radius.to_bits(), "{at}");
+                            assert_eq!(got.cell_radius.to_bits(), radius.to_bits(), "{at}");
                         }
-                        None => assert!(got.point.is_nan() && got.pattern_radius.is_infinite()),
+                        None => assert!(got.point.is_nan() && got.cell_radius.is_infinite()),
                     }
                 }
             }
         }
         // Both traced every sample twice (plain and judged), casting the same rays.
-        let (b, a) = (batched.counts(), alone.counts);
+        let (b, a) = (batched.counts, alone.counts);
         assert_eq!(b.primary, a.primary, "{name}: primaries");
         assert_eq!(b.shadow, a.shadow, "{name}: shadow rays");
     }
@@ -528,5 +533,53 @@ fn the_report_figures_are_the_built_in_scene_as_rendered_now() {
             &render_image(&scene, settings(200, 200, n, 0)).unwrap(),
             &panel,
         );
+    }
+}
+
+/// Adaptive sampling over the reference (`Linear`, and the oracle that lets outlines and
+/// shadow edges pass anywhere) refines at least where the plan's oracle lets it: no pixel takes
+/// fewer samples, and a pixel that takes as many was refined the same way through samples the
+/// plan's hints are held to, so it has the very same bytes. On every example scene, with the
+/// grid and a random pattern.
+#[test]
+fn adaptive_over_the_reference_refines_at_least_where_the_plan_does() {
+    use whitted::render::Renderer;
+    use whitted::sample::Pattern;
+    for (name, scene) in common::example_scenes() {
+        for (n, pattern) in [(4, Pattern::Grid), (2, Pattern::Sobol), (8, Pattern::Jittered)] {
+            let settings = RenderSettings {
+                pattern,
+                ..settings(48, 36, n, 2)
+            };
+            let renderer = Renderer::new(&scene, settings).unwrap().adaptive(0.05);
+            let (planned, planned_map, planned_stats) =
+                renderer.render_with_sample_map(|_| {}).unwrap();
+            let (reference, reference_map, reference_stats) = renderer.render_reference().unwrap();
+            let (mut same, mut more) = (0, 0);
+            for (k, (&p, &r)) in planned_map.samples.iter().zip(&reference_map.samples).enumerate() {
+                let at = format!("{name}, {n}x{n} {pattern:?}: pixel {k}");
+                assert!(r >= p, "{at}: reference {r} samples, plan {p}");
+                if r == p {
+                    same += 1;
+                    assert_eq!(
+                        planned.pixels[3 * k..3 * k + 3],
+                        reference.pixels[3 * k..3 * k + 3],
+                        "{at}"
+                    );
+                } else {
+                    more += 1;
+                }
+            }
+            assert!(same > 0, "{name}: every pixel refined further");
+            // The reference claims no shadow answer carries over.
+            assert_eq!(reference_stats.rays.shadow_rays_reused, 0, "{name}");
+            assert!(
+                reference_stats.rays.primary >= planned_stats.rays.primary,
+                "{name}"
+            );
+            println!(
+                "{name}, {n}x{n} {pattern:?}: {same} pixels as the plan's, {more} refined further"
+            );
+        }
     }
 }

@@ -19,13 +19,12 @@ use crate::accel::grid::CandidateGrid;
 use crate::accel::light_buffer::{expected_candidates, LightBuffer};
 use crate::accel::screen::whole_scene;
 use crate::accel::Bvh;
-use crate::light::LightSample;
 use crate::math::Aabb;
 use crate::math::{spawn_offset, Color, Ray, Real, Vec3};
 use crate::scene::{Hit, Scene};
 use crate::shape::Reentry;
 use crate::stats::RayCounts;
-use crate::visibility::{face_wins_before, Visibility};
+use crate::visibility::{face_wins_before, Candidates, InsideHit, ShadowRay, Visibility};
 use std::sync::{Arc, OnceLock};
 
 /// Scenes with at most this many objects are searched object by object: when a few large boxes
@@ -180,6 +179,13 @@ impl Plan {
             eye_reach,
             whole_scene: OnceLock::new(),
         }
+    }
+
+    /// A plan for a camera at `eye` that the current plan does not serve ([`Self::serves`]),
+    /// with room for it to move on: twice as far out, so that a camera pulling back re-plans
+    /// once per doubling of its distance, not once per frame. The one policy for re-planning.
+    pub fn reaching(scene: &Scene, eye: Vec3) -> Self {
+        Self::seen_from(scene, 2.0 * eye)
     }
 
     /// The screen tiles of an image that does not outline the objects
@@ -341,36 +347,41 @@ impl Visibility for Plan {
         nearest.map(|(t, i)| scene.hit(ray, t, i))
     }
 
-    fn is_empty_inside(&self, solid: usize) -> bool {
-        self.inside[solid].is_empty()
-    }
-
     fn nearest_hit_inside<'s>(
         &self,
         scene: &'s Scene,
         ray: &Ray,
         solid: usize,
         counts: &mut RayCounts,
-    ) -> Option<Hit<'s>> {
+    ) -> InsideHit<'s> {
         // Before the ray leaves the solid it is inside the solid's volume, where only the objects
         // that reach into it can be: the solid and those are all it needs to be tested against.
         // No exit means the ray slipped out through rounding, and the caller traces it on.
         let object = &scene.objects[solid];
+        let others = &self.inside[solid];
         counts.intersection_tests += 1;
-        let exit = object.shape.intersect(ray, 0.0..Real::INFINITY)?;
+        let Some(exit) = object.shape.intersect(ray, 0.0..Real::INFINITY) else {
+            return InsideHit {
+                hit: None,
+                others_inside: !others.is_empty(),
+            };
+        };
         let mut nearest = (exit, solid);
-        for &j in &self.inside[solid] {
+        for &j in others {
             let j = j as usize;
             counts.intersection_tests += 1;
             if let Some(t) = scene.objects[j].shape.intersect(ray, 0.0..nearest.0) {
                 nearest = (t, j);
             }
         }
-        let hit = scene.hit(ray, nearest.0, nearest.1);
+        let mut hit = scene.hit(ray, nearest.0, nearest.1);
         if hit.index != solid && exit < face_wins_before(scene, solid, &hit) {
-            return Some(scene.hit(ray, exit, solid));
+            hit = scene.hit(ray, exit, solid);
         }
-        Some(hit)
+        InsideHit {
+            hit: Some(hit),
+            others_inside: !others.is_empty(),
+        }
     }
 
     /// Where the candidates are few enough to search linearly, the batch is tested candidate
@@ -383,14 +394,19 @@ impl Visibility for Plan {
         &self,
         scene: &'s Scene,
         rays: &[Ray],
-        candidates: &[u32],
+        candidates: Candidates<'_>,
         counts: &mut RayCounts,
         hits: &mut Vec<Option<Hit<'s>>>,
     ) {
-        if candidates.len() > LINEAR_SEARCH_MAX && self.bvh.is_some() {
-            hits.extend(rays.iter().map(|ray| self.nearest_hit(scene, ray, counts)));
-            return;
-        }
+        let candidates = match candidates {
+            Candidates::Among(list) if list.len() <= LINEAR_SEARCH_MAX || self.bvh.is_none() => {
+                list
+            }
+            _ => {
+                hits.extend(rays.iter().map(|ray| self.nearest_hit(scene, ray, counts)));
+                return;
+            }
+        };
         for rays in rays.chunks(HIT_BATCH) {
             let mut t_max = [Real::INFINITY; HIT_BATCH];
             let mut nearest = [u32::MAX; HIT_BATCH];
@@ -421,12 +437,15 @@ impl Visibility for Plan {
     fn transmittance(
         &self,
         scene: &Scene,
-        light: usize,
-        receiver: &Hit<'_>,
-        ray: &Ray,
-        sample: &LightSample,
+        shadow: &ShadowRay<'_>,
         counts: &mut RayCounts,
     ) -> Color {
+        let ShadowRay {
+            light,
+            ref ray,
+            sample,
+            receiver,
+        } = *shadow;
         let distance = sample.distance;
         let Some(buffer) = &self.light_buffers[light] else {
             return self.transmittance_along(scene, ray, distance, counts);

@@ -9,16 +9,19 @@
 //! different cells of a pattern (checker squares, Julia escape counts), or whose hit points see
 //! different lights, mark an edge even where the colours happen to match. And a square is never
 //! taken as flat where a feature could hide between its corners:
-//! - where the outline of some object seen from the eye passes through it (the screen tiles
-//!   keep each object's projected outline, [`crate::accel::screen`]), since a thin part of an
-//!   object, or a sliver between two, need touch no corner;
-//! - where, seen from a light, some object's outline passes between the corners' hit points
-//!   (the light buffers keep those outlines), since a thin shadow need touch no corner either.
+//! - where the outline of some object seen from the eye may pass through it, since a thin part
+//!   of an object, or a sliver between two, need touch no corner;
+//! - where, seen from a light, some object's outline may pass between the corners' hit points,
+//!   since a thin shadow need touch no corner either.
+//!
+//! Where outlines may pass is the [`EdgeOracle`]'s to say: the plan's screen tiles and light
+//! buffers know ([`crate::accel::PlanEdges`]); [`crate::edges::Anywhere`] claims they may pass
+//! everywhere, which refines every square the colours do not settle.
 //!
 //! Such squares are split down to the finest cells along the outline, so any part of an object
 //! wider than a finest cell meets a sample: a feature is skipped only if it is thinner than the
 //! finest grid, or if it lies inside one object's outline without being a silhouette, a shadow
-//! or a pattern cell (detail seen in a mirror or through glass, fractal detail inside a Julia
+//! or a texture cell (detail seen in a mirror or through glass, fractal detail inside a Julia
 //! cell).
 //!
 //! The same outlines let a split square hand its corners' shadow answers on to the samples
@@ -33,12 +36,12 @@
 //! count; lines (rows, or columns for [`Order::Columns`]) are rendered in bands of [`BAND`] so
 //! that the corner lines are shared, and handed on line by line.
 
-use super::{
-    Eye, FirstHit, Pattern, PixelPattern, Primaries, PrimarySample, ShadowBits, ShadowHint,
-};
-use crate::accel::Plan;
+use super::{for_each_tile_run, Eye, Pattern, PixelPattern};
+use crate::edges::EdgeOracle;
 use crate::image::{to_bytes, Line, Order};
-use crate::math::{Color, Ray, Real, Vec3};
+use crate::math::{Color, Real};
+use crate::trace::{Detail, PrimarySample, ShadowBits, ShadowHint, Tracer};
+use crate::visibility::{Candidates, Visibility};
 use std::sync::atomic::{AtomicBool, Ordering};
 
 /// Lines rendered together, sharing their corner lines.
@@ -52,47 +55,44 @@ pub struct Adaptive {
     pub threshold: Real,
 }
 
-/// One evaluated sample.
-#[derive(Clone, Copy, Debug, Default)]
-struct Sample {
-    color: Color,
-    first: FirstHit,
-    /// The primary hit point (NaN for a miss).
-    point: Vec3,
-    /// How far from it the pattern cell stays the same ([`crate::shape::Hints::pattern_radius`]).
-    radius: Real,
-    /// What its shadow rays found.
-    shadows: ShadowBits,
-}
-
-impl From<PrimarySample> for Sample {
-    /// The sample kept of a judged primary sample ([`Primaries::judged`]), its colour clamped.
-    fn from(s: PrimarySample) -> Self {
-        Self {
-            color: s.color.clamp(Color::ZERO, Color::ONE),
-            first: s.first,
-            point: s.point,
-            radius: s.pattern_radius,
-            shadows: s.shadows,
-        }
-    }
-}
+/// One evaluated sample, its colour clamped ([`PrimarySample::clamped`]), with its cell radius.
+type Sample = PrimarySample;
 
 /// The sample at image position (`x`, `y`), taking `hint`'s shadow answers. Every sample kept
-/// is a corner of a square that is judged flat or not, so it comes with its pattern radius
+/// is a corner of a square that is judged flat or not, so it comes with its cell radius
 /// (from the same orbit as the colour, on a Julia plane); cell centres are never kept
 /// ([`PixelSampler::centres`]).
-fn sample(
+fn sample<V: Visibility + ?Sized>(
     eye: &Eye,
-    primaries: &mut Primaries<'_, Plan>,
+    tracer: &mut Tracer<'_, V>,
     hint: Option<ShadowHint>,
     x: Real,
     y: Real,
 ) -> Sample {
     let mut seen = Sample::default();
-    let candidates = eye.tiles().candidates_at(x, y);
-    primaries.judged([eye.ray(x, y)], candidates, hint, |s| seen = s.into());
+    trace_points(eye, tracer, [(x, y)], hint, Detail::CellRadius, |s| {
+        seen = s.clamped()
+    });
     seen
+}
+
+/// Traces the primary samples at the image positions `points` in order, in runs that lie in
+/// tiles with the same candidates, and calls `each` with each one.
+fn trace_points<V: Visibility + ?Sized>(
+    eye: &Eye,
+    tracer: &mut Tracer<'_, V>,
+    points: impl IntoIterator<Item = (Real, Real)>,
+    hint: Option<ShadowHint>,
+    detail: Detail,
+    mut each: impl FnMut(PrimarySample),
+) {
+    let tiles = eye.tiles();
+    let tile_of = |&(x, y): &(Real, Real)| tiles.candidates_at(x, y);
+    for_each_tile_run(points.into_iter(), tile_of, usize::MAX, |run, candidates| {
+        let rays = run.map(|(x, y)| eye.ray(x, y));
+        tracer.trace_primaries(rays, Candidates::Among(candidates), hint, detail, &mut each);
+        true
+    });
 }
 
 impl Adaptive {
@@ -138,20 +138,16 @@ impl Buffers {
     }
 }
 
-/// One adaptive render: the settings, the finest grid, and what judging a square needs besides
-/// its samples.
-pub(crate) struct Refinement<'a> {
+/// One adaptive render: the settings, N, and what judging a square needs besides its samples.
+pub(crate) struct Refinement<'a, O: ?Sized> {
     /// The settings.
     pub adaptive: Adaptive,
     /// N: the finest grid a pixel may reach is N×N cells, (N+1)² lattice samples.
-    pub finest: u32,
-    /// Where primary rays come from, with the screen tiles' outlines.
+    pub n: u32,
+    /// Where primary rays come from.
     pub eye: &'a Eye,
-    /// The light buffers' outlines.
-    pub plan: &'a Plan,
-    /// Per object, whether it cannot shadow itself where the eye sees it
-    /// ([`Plan::shadows_only_others`]): its own outline from a light marks no shadow edge.
-    pub shadows_only_others: &'a [bool],
+    /// Where outlines and shadow edges may pass.
+    pub edges: &'a O,
     /// The image size.
     pub size: (u32, u32),
     /// Where in its finest cell each cell's sample lies.
@@ -160,16 +156,16 @@ pub(crate) struct Refinement<'a> {
     pub seed: u32,
 }
 
-impl Refinement<'_> {
+impl<O: EdgeOracle + ?Sized> Refinement<'_, O> {
     /// Renders the band of lines (rows or columns, as `order` says) from `line0` (at most
     /// [`BAND`], fewer at the bottom or right edge), calling `on_line(line, bytes, samples)` for
     /// each in order, where `samples[i]` counts the primary samples pixel i of the line took:
     /// one for its share of the corners that neighbours share, plus every sample its refinement
     /// traced. Returns `false` if `cancel` was raised. A pixel's value depends on its own
     /// corners and refinement only, so it is the same in either order.
-    pub(crate) fn render_band(
+    pub(crate) fn render_band<V: Visibility + ?Sized>(
         &self,
-        primaries: &mut Primaries<'_, Plan>,
+        tracer: &mut Tracer<'_, V>,
         (order, line0): (Order, u32),
         buffers: &mut Buffers,
         cancel: &AtomicBool,
@@ -177,35 +173,15 @@ impl Refinement<'_> {
     ) -> bool {
         let (count, along) = order.lines(self.size);
         let lines = BAND.min(count - line0);
-        let stride = along as usize + 1;
-        // Lattice point p of lattice line l: (x, y) = (p, l) for rows, (l, p) for columns.
-        let point = |l: u32, p: u32| match order {
-            Order::Rows => (p as Real, l as Real),
-            Order::Columns => (l as Real, p as Real),
-        };
-        // The corner lattice of the band: lines line0..=line0+lines, points 0..=along.
-        for r in 0..=lines {
-            if cancel.load(Ordering::Relaxed) {
-                return false;
-            }
-            let lattice_line = &mut buffers.corners[r as usize * stride..(r as usize + 1) * stride];
-            let mut out = lattice_line.iter_mut();
-            let corners = (0..=along).map(|p| point(line0 + r, p));
-            for_each_tile_run(self.eye, corners, |rays, candidates| {
-                primaries.judged(rays, candidates, None, |sample| {
-                    if let Some(s) = out.next() {
-                        *s = sample.into();
-                    }
-                });
-            });
+        if !self.corner_lines(tracer, (order, line0), lines, buffers, cancel) {
+            return false;
         }
-        let n = self.finest.max(1);
-        let side = n as usize + 1;
+        let n = self.n.max(1);
         // A pattern that is the same in every pixel is placed once; a random one per pixel.
-        let random = self.pattern.is_random();
-        if !random {
+        if !self.pattern.is_random() {
             PixelPattern::new(self.pattern, n, self.seed, (0, 0)).subpixels(&mut buffers.subpixels);
         }
+        let stride = along as usize + 1;
         for r in 0..lines {
             let line = order.line(line0 + r);
             for p in 0..along {
@@ -220,57 +196,101 @@ impl Refinement<'_> {
                     Order::Rows => [at(0, 0), at(0, 1), at(1, 0), at(1, 1)],
                     Order::Columns => [at(0, 0), at(1, 0), at(0, 1), at(1, 1)],
                 };
-                let (x, y) = line.pixel(p);
-                let pixel = Square {
-                    x: x as Real,
-                    y: y as Real,
-                    side: 1.0,
-                };
-                let before = primaries.counts().primary;
-                let value = if n == 1 || self.flat(&corners, pixel) {
-                    mean(&corners)
-                } else {
-                    // Refine on the pixel's lattice, reusing its corners.
-                    if random {
-                        PixelPattern::new(self.pattern, n, self.seed, (x, y))
-                            .subpixels(&mut buffers.subpixels);
-                    }
-                    let lattice = &mut buffers.lattice;
-                    lattice.fill(None);
-                    lattice[0] = Some(corners[0]);
-                    lattice[n as usize] = Some(corners[1]);
-                    lattice[n as usize * side] = Some(corners[2]);
-                    lattice[n as usize * side + n as usize] = Some(corners[3]);
-                    let mut sampler = PixelSampler {
-                        eye: self.eye,
-                        primaries: &mut *primaries,
-                        lattice,
-                        side,
-                        grid: PixelGrid {
-                            x: pixel.x,
-                            y: pixel.y,
-                            n,
-                        },
-                        subpixels: &buffers.subpixels,
-                        hint: None,
-                    };
-                    with_shadow_hint(&corners, self, &mut sampler, |sampler| {
-                        if n.is_power_of_two() {
-                            split(self, sampler, &corners, (0, 0), n)
-                        } else {
-                            // Grids that do not halve evenly are sampled whole, as uniform N×N
-                            // does.
-                            sampler.centres(0, 0, n)
-                        }
-                    })
-                };
-                buffers.spent[p as usize] = 1 + (primaries.counts().primary - before) as u32;
+                let before = tracer.counts.primary;
+                let value = self.pixel(tracer, line.pixel(p), &corners, buffers);
+                buffers.spent[p as usize] = 1 + (tracer.counts.primary - before) as u32;
                 let px = &mut buffers.row[p as usize * 3..p as usize * 3 + 3];
                 px.copy_from_slice(&to_bytes(value));
             }
             on_line(line, &buffers.row, &buffers.spent);
         }
         true
+    }
+
+    /// Samples the corner lattice of the band of `lines` lines from `line0`: lattice lines
+    /// `line0..=line0 + lines`, points `0..=along`, into `buffers.corners`. Returns `false` if
+    /// `cancel` was raised.
+    fn corner_lines<V: Visibility + ?Sized>(
+        &self,
+        tracer: &mut Tracer<'_, V>,
+        (order, line0): (Order, u32),
+        lines: u32,
+        buffers: &mut Buffers,
+        cancel: &AtomicBool,
+    ) -> bool {
+        let along = order.lines(self.size).1;
+        let stride = along as usize + 1;
+        // Lattice point p of lattice line l: (x, y) = (p, l) for rows, (l, p) for columns.
+        let point = |l: u32, p: u32| match order {
+            Order::Rows => (p as Real, l as Real),
+            Order::Columns => (l as Real, p as Real),
+        };
+        for r in 0..=lines {
+            if cancel.load(Ordering::Relaxed) {
+                return false;
+            }
+            let lattice_line = &mut buffers.corners[r as usize * stride..(r as usize + 1) * stride];
+            let mut out = lattice_line.iter_mut();
+            let corners = (0..=along).map(|p| point(line0 + r, p));
+            trace_points(self.eye, tracer, corners, None, Detail::CellRadius, |sample| {
+                if let Some(s) = out.next() {
+                    *s = sample.clamped();
+                }
+            });
+        }
+        true
+    }
+
+    /// The value of pixel (`x`, `y`), whose lattice corners are `corners`: their mean where the
+    /// pixel is flat, else its refinement on the pixel's lattice.
+    fn pixel<V: Visibility + ?Sized>(
+        &self,
+        tracer: &mut Tracer<'_, V>,
+        (x, y): (u32, u32),
+        corners: &[Sample; 4],
+        buffers: &mut Buffers,
+    ) -> Color {
+        let n = self.n.max(1);
+        let pixel = Square {
+            x: x as Real,
+            y: y as Real,
+            side: 1.0,
+        };
+        if n == 1 || self.flat(corners, pixel) {
+            return mean(corners);
+        }
+        // Refine on the pixel's lattice, reusing its corners.
+        if self.pattern.is_random() {
+            PixelPattern::new(self.pattern, n, self.seed, (x, y)).subpixels(&mut buffers.subpixels);
+        }
+        let side = n as usize + 1;
+        let lattice = &mut buffers.lattice;
+        lattice.fill(None);
+        lattice[0] = Some(corners[0]);
+        lattice[n as usize] = Some(corners[1]);
+        lattice[n as usize * side] = Some(corners[2]);
+        lattice[n as usize * side + n as usize] = Some(corners[3]);
+        let mut sampler = PixelSampler {
+            eye: self.eye,
+            tracer,
+            lattice,
+            side,
+            grid: PixelGrid {
+                x: pixel.x,
+                y: pixel.y,
+                n,
+            },
+            subpixels: &buffers.subpixels,
+            hint: None,
+        };
+        with_shadow_hint(corners, self, &mut sampler, |sampler| {
+            if n.is_power_of_two() {
+                split(self, sampler, corners, (0, 0), n)
+            } else {
+                // Grids that do not halve evenly are sampled whole, as uniform N×N does.
+                sampler.centres(0, 0, n)
+            }
+        })
     }
 }
 
@@ -311,10 +331,11 @@ fn mean(corners: &[Sample; 4]) -> Color {
     (corners[0].color + corners[1].color + corners[2].color + corners[3].color) / 4.0
 }
 
-impl Refinement<'_> {
+impl<O: EdgeOracle + ?Sized> Refinement<'_, O> {
     /// Whether a square whose corners are `corners` can be taken as their mean: they agree,
-    /// and no object's outline passes through it (where a thin part of an object, or a sliver
-    /// between two, could hide between the corners).
+    /// and no object's outline may pass through it (where a thin part of an object, or a
+    /// sliver between two, could hide between the corners), nor a shadow edge between their
+    /// hit points.
     fn flat(&self, corners: &[Sample; 4], square: Square) -> bool {
         // The square's size on the surface: its longer diagonal between hit points.
         let spread = || {
@@ -322,28 +343,26 @@ impl Refinement<'_> {
                 .length()
                 .max((corners[1].point - corners[2].point).length())
         };
-        // Past `differ`, the corners met one object, or all missed: then there is no pattern
+        // Past `differ`, the corners met one object, or all missed: then there is no texture
         // (and no hit points to measure a spread between: theirs are NaN).
+        let object = corners[0].first.object;
         !self.adaptive.differ(corners)
-            && (corners[0].first.object == 0 || corners.iter().all(|c| c.radius >= spread()))
-            && !self.eye.tiles().outline_crosses(
+            && (object == 0 || corners.iter().all(|c| c.cell_radius >= spread()))
+            && !self.edges.outline_may_cross(
                 (square.x, square.x + square.side),
                 (square.y, square.y + square.side),
             )
-            && (corners[0].first.object == 0 || {
-                let index = corners[0].first.object - 1;
-                let own = self.shadows_only_others[index as usize].then_some(index);
-                !self
-                    .plan
-                    .shadow_edge_between(&corners.map(|c: Sample| c.point), own)
-            })
+            && (object == 0
+                || !self
+                    .edges
+                    .shadow_edge_may_pass(object as usize - 1, &corners.map(|c| c.point)))
     }
 }
 
 /// The samples of one pixel being refined, on its (N+1)² lattice.
-struct PixelSampler<'s, 't, 'a> {
+struct PixelSampler<'s, 't, 'a, V: ?Sized> {
     eye: &'s Eye,
-    primaries: &'t mut Primaries<'a, Plan>,
+    tracer: &'t mut Tracer<'a, V>,
     /// `None` where not sampled yet; lattice points are kept for the squares that share them.
     lattice: &'s mut [Option<Sample>],
     side: usize,
@@ -355,7 +374,7 @@ struct PixelSampler<'s, 't, 'a> {
     hint: Option<ShadowHint>,
 }
 
-impl PixelSampler<'_, '_, '_> {
+impl<V: Visibility + ?Sized> PixelSampler<'_, '_, '_, V> {
     /// The lattice point at the top-left corner of cell (`i`, `j`), sampled once.
     fn corner(&mut self, i: u32, j: u32) -> Sample {
         let k = j as usize * self.side + i as usize;
@@ -363,16 +382,16 @@ impl PixelSampler<'_, '_, '_> {
             return s;
         }
         let (sx, sy) = self.grid.at(i as Real, j as Real);
-        let s = sample(self.eye, self.primaries, self.hint, sx, sy);
+        let s = sample(self.eye, self.tracer, self.hint, sx, sy);
         self.lattice[k] = Some(s);
         s
     }
 
-    /// Samples those of the lattice points `points` that are not sampled yet, in batches of
-    /// those that lie in one screen tile ([`for_each_tile_run`]), for [`Self::corner`] to find.
-    /// Every sample is what it would be alone, so the image does not change.
+    /// Samples those of the lattice points `points` that are not sampled yet, in runs that lie
+    /// in one screen tile, for [`Self::corner`] to find. Every sample is what it would be
+    /// alone, so the image does not change.
     fn corners_ahead(&mut self, points: [(u32, u32); 5]) {
-        let (eye, grid, side, hint) = (self.eye, self.grid, self.side, self.hint);
+        let (grid, side) = (self.grid, self.side);
         let mut todo = [(0, 0); 5];
         let mut count = 0;
         for p in points {
@@ -383,80 +402,30 @@ impl PixelSampler<'_, '_, '_> {
         }
         let todo = &todo[..count];
         let positions = todo.iter().map(|&(i, j)| grid.at(i as Real, j as Real));
-        let (lattice, primaries, mut out) = (&mut *self.lattice, &mut *self.primaries, todo.iter());
-        for_each_tile_run(eye, positions, |rays, candidates| {
-            primaries.judged(rays, candidates, hint, |sample| {
-                if let Some(&(i, j)) = out.next() {
-                    lattice[j as usize * side + i as usize] = Some(sample.into());
-                }
-            });
+        let (lattice, mut out) = (&mut *self.lattice, todo.iter());
+        let detail = Detail::CellRadius;
+        trace_points(self.eye, self.tracer, positions, self.hint, detail, |sample| {
+            if let Some(&(i, j)) = out.next() {
+                lattice[j as usize * side + i as usize] = Some(sample.clamped());
+            }
         });
     }
 
     /// The mean of the samples of the `size`×`size` cells from cell (`i`, `j`) (their centres
-    /// for [`Pattern::Grid`]), in row order, in batches of those that lie in one screen tile
-    /// ([`Primaries::pixels`]). These samples are never judged, so they need no pattern
-    /// radius, and each is sampled once.
+    /// for [`Pattern::Grid`]), in row order, in runs that lie in one screen tile. These
+    /// samples are never judged, so they need no cell radius, and each is sampled once.
     fn centres(&mut self, i: u32, j: u32, size: u32) -> Color {
-        let (eye, grid, hint, subpixels) = (self.eye, self.grid, self.hint, self.subpixels);
-        let primaries = &mut *self.primaries;
+        let (grid, subpixels) = (self.grid, self.subpixels);
         let positions = (0..size * size).map(|k| {
             let (ci, cj) = (i + k % size, j + k / size);
             let (ox, oy) = subpixels[(cj * grid.n + ci) as usize];
             (grid.x + ox, grid.y + oy)
         });
         let mut sum = Color::ZERO;
-        for_each_tile_run(eye, positions, |rays, candidates| {
-            primaries.pixels(
-                rays,
-                candidates,
-                usize::MAX,
-                std::slice::from_mut(&mut sum),
-                hint,
-            )
+        trace_points(self.eye, self.tracer, positions, self.hint, Detail::Colour, |s| {
+            sum += s.clamped().color
         });
         sum / (size * size) as Real
-    }
-}
-
-/// Calls `each(rays, candidates)` for each run of consecutive image positions among `points`
-/// that lie in one screen tile, in order, with the primary rays through them and the tile's
-/// candidates: the batches [`Tracer::primary_pixel`] and [`Tracer::primary_judged_batch`]
-/// trace side by side. `each` must use up its rays.
-fn for_each_tile_run<P: Iterator<Item = (Real, Real)>>(
-    eye: &Eye,
-    points: P,
-    mut each: impl FnMut(TileRun<'_, '_, P>, &[u32]),
-) {
-    let mut points = points.peekable();
-    while let Some(&(x, y)) = points.peek() {
-        let candidates = eye.tiles().candidates_at(x, y);
-        let run = TileRun {
-            eye,
-            candidates,
-            points: &mut points,
-        };
-        each(run, candidates);
-    }
-}
-
-/// The primary rays of one run of [`for_each_tile_run`].
-struct TileRun<'t, 'p, P: Iterator<Item = (Real, Real)>> {
-    eye: &'t Eye,
-    candidates: &'t [u32],
-    points: &'p mut std::iter::Peekable<P>,
-}
-
-impl<P: Iterator<Item = (Real, Real)>> Iterator for TileRun<'_, '_, P> {
-    type Item = Ray;
-
-    fn next(&mut self) -> Option<Self::Item> {
-        // Tile lists are shared slices: the same address is the same tile.
-        let (eye, candidates) = (self.eye, self.candidates);
-        let (x, y) = self
-            .points
-            .next_if(|&(x, y)| std::ptr::eq(eye.tiles().candidates_at(x, y), candidates))?;
-        Some(eye.ray(x, y))
     }
 }
 
@@ -469,9 +438,9 @@ impl<P: Iterator<Item = (Real, Real)>> Iterator for TileRun<'_, '_, P> {
 /// mean of a fully split pixel is the trapezoidal rule, which weighs the pixel's border half and
 /// so filters each edge a quarter cell wider than a pixel is; centres give exactly uniform N×N's
 /// box filter where a pixel is split all the way (docs/adaptive-sampling.md).
-fn subdivide(
-    refinement: &Refinement<'_>,
-    sampler: &mut PixelSampler<'_, '_, '_>,
+fn subdivide<O: EdgeOracle + ?Sized, V: Visibility + ?Sized>(
+    refinement: &Refinement<'_, O>,
+    sampler: &mut PixelSampler<'_, '_, '_, V>,
     i: u32,
     j: u32,
     size: u32,
@@ -494,32 +463,27 @@ fn subdivide(
 
 /// Runs `f` with the shadow answers that the square with `corners` hands on to the samples
 /// inside it ([`ShadowHint`]) set in the sampler, unless a larger square's are set already.
-fn with_shadow_hint<R>(
+fn with_shadow_hint<O: EdgeOracle + ?Sized, V: Visibility + ?Sized, R>(
     corners: &[Sample; 4],
-    refinement: &Refinement<'_>,
-    sampler: &mut PixelSampler<'_, '_, '_>,
-    f: impl FnOnce(&mut PixelSampler<'_, '_, '_>) -> R,
+    refinement: &Refinement<'_, O>,
+    sampler: &mut PixelSampler<'_, '_, '_, V>,
+    f: impl FnOnce(&mut PixelSampler<'_, '_, '_, V>) -> R,
 ) -> R {
     if sampler.hint.is_some() {
         return f(sampler);
     }
-    sampler.hint = shadow_hint(corners, refinement.plan);
+    sampler.hint = shadow_hint(corners, refinement.edges);
     let value = f(sampler);
     sampler.hint = None;
     value
 }
 
 /// The shadow answers a square's corners give every sample inside it that hits their object:
-/// the lights for which all four agree (the way clear, or stopped) and no object's outline,
-/// seen from the light, passes between their hit points. Only for a flat sheet, where the
-/// samples inside hit the quad of the corners' hit points and so lie between them seen from
-/// the light too (a curved surface can bulge beyond them), and which cannot shadow itself.
-fn shadow_hint(corners: &[Sample; 4], plan: &Plan) -> Option<ShadowHint> {
+/// those of the lights for which all four agree (the way clear, or stopped) and whose answers
+/// carry over between their hit points ([`EdgeOracle::answers_carry_over`]).
+fn shadow_hint<O: EdgeOracle + ?Sized>(corners: &[Sample; 4], edges: &O) -> Option<ShadowHint> {
     let object = corners[0].first.object;
-    if object == 0
-        || corners.iter().any(|c| c.first.object != object)
-        || !plan.is_sheet(object as usize - 1)
-    {
+    if object == 0 || corners.iter().any(|c| c.first.object != object) {
         return None;
     }
     let (mut clear, mut blocked) = (u32::MAX, u32::MAX);
@@ -527,22 +491,13 @@ fn shadow_hint(corners: &[Sample; 4], plan: &Plan) -> Option<ShadowHint> {
         clear &= c.shadows.clear;
         blocked &= c.shadows.blocked;
     }
-    let points = corners.map(|c| c.point);
-    let own = Some(object - 1);
     // The lights all four corners agree about (only bits of the scene's lights are ever set).
-    let mut agreed = clear | blocked;
-    while agreed != 0 {
-        let i = agreed.trailing_zeros();
-        agreed &= agreed - 1;
-        // Without a light buffer, an outline may pass anywhere.
-        if plan
-            .light_buffer(i as usize)
-            .is_none_or(|b| b.outline_between(&points, own))
-        {
-            clear &= !(1 << i);
-            blocked &= !(1 << i);
-        }
+    let agreed = clear | blocked;
+    if agreed == 0 {
+        return None;
     }
+    let carried = edges.answers_carry_over(object as usize - 1, &corners.map(|c| c.point), agreed);
+    let (clear, blocked) = (clear & carried, blocked & carried);
     (clear | blocked != 0).then_some(ShadowHint {
         object,
         bits: ShadowBits { clear, blocked },
@@ -550,18 +505,18 @@ fn shadow_hint(corners: &[Sample; 4], plan: &Plan) -> Option<ShadowHint> {
 }
 
 /// [`subdivide`] for a square already judged not flat: a refined pixel, or a square inside one.
-fn split(
-    refinement: &Refinement<'_>,
-    sampler: &mut PixelSampler<'_, '_, '_>,
+fn split<O: EdgeOracle + ?Sized, V: Visibility + ?Sized>(
+    refinement: &Refinement<'_, O>,
+    sampler: &mut PixelSampler<'_, '_, '_, V>,
     corners: &[Sample; 4],
     (i, j): (u32, u32),
     size: u32,
 ) -> Color {
-    // Pattern detail finer than a finest cell at some corner (deep in a fractal): splitting
+    // Texture detail finer than a finest cell at some corner (deep in a fractal): splitting
     // step by step would only add corners, so take every cell centre at once. A square of
     // 2×2 cells is valued by its four centres either way, in the order four quarters would
     // take them.
-    if size == 2 || finer_pattern(corners, size as Real) {
+    if size == 2 || finer_texture(corners, size as Real) {
         return sampler.centres(i, j, size);
     }
     let half = size / 2;
@@ -580,26 +535,26 @@ fn split(
         / 4.0
 }
 
-/// Whether, at some corner of a square whose first corner hit an object, the pattern cell
+/// Whether, at some corner of a square whose first corner hit an object, the texture cell
 /// ends within 1/`cells` of the square's diagonal: detail finer than `cells` cells a side,
 /// which corners alone cannot resolve.
-fn finer_pattern(corners: &[Sample; 4], cells: Real) -> bool {
+fn finer_texture(corners: &[Sample; 4], cells: Real) -> bool {
     let spread = (corners[0].point - corners[3].point).length();
-    corners[0].first.object != 0 && corners.iter().any(|c| c.radius * cells < spread)
+    corners[0].first.object != 0 && corners.iter().any(|c| c.cell_radius * cells < spread)
 }
 
 /// For each pixel of a `width`×`height` image in row order, whether its four corners lie on
-/// one object whose pattern has detail finer than the pixel ([`finer_pattern`]): pixels whose
+/// one object whose texture has detail finer than the pixel ([`finer_texture`]): pixels whose
 /// value no mean of corners can give, where any sampler must spend samples inside. The quality
 /// benchmark measures how much of the error lies there.
-pub(crate) fn pattern_limited(
+pub(crate) fn texture_limited<V: Visibility + ?Sized>(
     eye: &Eye,
-    primaries: &mut Primaries<'_, Plan>,
+    tracer: &mut Tracer<'_, V>,
     (width, height): (u32, u32),
 ) -> Vec<bool> {
     let mut corner_row = |y: u32| -> Vec<Sample> {
         (0..=width)
-            .map(|x| sample(eye, primaries, None, x as Real, y as Real))
+            .map(|x| sample(eye, tracer, None, x as Real, y as Real))
             .collect()
     };
     let mut mask = Vec::with_capacity(width as usize * height as usize);
@@ -611,7 +566,7 @@ pub(crate) fn pattern_limited(
             let one_object = corners
                 .iter()
                 .all(|c| c.first.object == corners[0].first.object);
-            mask.push(one_object && finer_pattern(&corners, 1.0));
+            mask.push(one_object && finer_texture(&corners, 1.0));
         }
         top = bottom;
     }
@@ -621,6 +576,7 @@ pub(crate) fn pattern_limited(
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::accel::{Plan, PlanEdges};
     use crate::scene::load_file;
     use std::path::Path;
 
@@ -634,16 +590,17 @@ mod tests {
         let scene = load_file(&path).expect("example scene loads");
         let plan = Plan::new(&scene);
         let eye = Eye::new(&scene, &scene.camera, (size, size));
-        let mut judge = Primaries::new(&scene, &plan);
-        let mut plain = Primaries::new(&scene, &plan);
-        let mut hinted = Primaries::new(&scene, &plan);
+        let edges = PlanEdges::new(&plan, &scene, scene.camera.eye, eye.tiles());
+        let mut judge = Tracer::new(&scene, &plan);
+        let mut plain = Tracer::new(&scene, &plan);
+        let mut hinted = Tracer::new(&scene, &plan);
         let mut squares = 0;
         for y in (0..size).step_by(side as usize) {
             for x in (0..size).step_by(side as usize) {
                 let (x0, y0, s) = (x as Real, y as Real, side as Real);
                 let corners = [(0.0, 0.0), (s, 0.0), (0.0, s), (s, s)]
                     .map(|(dx, dy)| sample(&eye, &mut judge, None, x0 + dx, y0 + dy));
-                let Some(hint) = shadow_hint(&corners, &plan) else {
+                let Some(hint) = shadow_hint(&corners, &edges) else {
                     continue;
                 };
                 squares += 1;
@@ -652,10 +609,12 @@ mod tests {
                         x0 + (k % 4) as Real * s / 3.0,
                         y0 + (k / 4) as Real * s / 3.0,
                     );
-                    let trace = |primaries: &mut Primaries<'_, Plan>, hint| {
+                    let trace = |tracer: &mut Tracer<'_, Plan>, hint| {
                         let mut seen = None;
-                        let candidates = eye.tiles().candidates_at(sx, sy);
-                        primaries.judged([eye.ray(sx, sy)], candidates, hint, |s| seen = Some(s));
+                        let points = [(sx, sy)];
+                        trace_points(&eye, tracer, points, hint, Detail::CellRadius, |s| {
+                            seen = Some(s)
+                        });
                         seen.expect("one sample")
                     };
                     let want = trace(&mut plain, None);
@@ -668,8 +627,8 @@ mod tests {
                 }
             }
         }
-        let saved = hinted.counts().shadow_rays_reused;
-        assert_eq!(plain.counts().shadow, hinted.counts().shadow + saved);
+        let saved = hinted.counts.shadow_rays_reused;
+        assert_eq!(plain.counts.shadow, hinted.counts.shadow + saved);
         (squares, saved)
     }
 
@@ -677,7 +636,7 @@ mod tests {
     fn samples_inside_a_hinted_square_see_what_their_own_shadow_rays_would() {
         // Squares of 3 and 7 pixels at 120x120 span shadow edges, thin shadows and the
         // spotlight's cone; samples on their borders (k % 4 == 0 or 3) lie between corners too.
-        for scene in ["default.ron", "thin.ron", "spotlight.ron", "julia.ron"] {
+        for scene in ["mesh.ron", "default.ron", "thin.ron", "spotlight.ron", "julia.ron"] {
             for side in [3, 7] {
                 let (squares, saved) = sweep(scene, 120, side);
                 assert!(

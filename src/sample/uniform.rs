@@ -2,10 +2,11 @@
 //! centres of its N×N subpixels (the [`Pattern`] places them), each sample clamped to [0, 1]
 //! first so that an over-bright highlight cannot bleed into its neighbours.
 
-use super::{Eye, Pattern, PixelPattern, Primaries, PIXEL_BATCH};
+use super::{for_each_tile_run, Eye, Pattern, PixelPattern};
 use crate::image::{to_bytes, Line};
 use crate::math::{Color, Real};
-use crate::visibility::Visibility;
+use crate::trace::{Detail, Tracer, PIXEL_BATCH};
+use crate::visibility::{Candidates, Visibility};
 use std::sync::atomic::{AtomicBool, Ordering};
 
 /// N×N samples in every pixel.
@@ -19,13 +20,6 @@ pub struct Uniform {
     pub seed: u32,
 }
 
-/// Whether two candidate lists are the same: by address first, since neighbouring pixels
-/// mostly share a tile and so the very slice, and comparing contents costs a `memcmp` call.
-#[inline]
-fn same_list(a: &[u32], b: &[u32]) -> bool {
-    std::ptr::eq(a, b) || a == b
-}
-
 impl Uniform {
     /// Renders `line` of the image `eye` sees into `out` (3 bytes a pixel: the width for a row,
     /// the height for a column). Returns `false`, leaving the line partly written, if `cancel`
@@ -37,36 +31,32 @@ impl Uniform {
         eye: &Eye,
         line: Line,
         out: &mut [u8],
-        primaries: &mut Primaries<'_, V>,
+        tracer: &mut Tracer<'_, V>,
         cancel: &AtomicBool,
     ) -> bool {
         let n = self.n as usize;
         let per_batch = (PIXEL_BATCH / (n * n)).max(1);
         let len = (out.len() / 3) as u32;
         let tiles = eye.tiles();
-        let candidates_at = |i: u32| {
+        let tile_of = |&i: &u32| {
             let (x, y) = line.pixel(i);
             tiles.pixel_candidates(x, y)
         };
-        let mut i = 0;
-        while i < len {
+        let mut done = true;
+        for_each_tile_run(0..len, tile_of, per_batch, |mut run, candidates| {
             if cancel.load(Ordering::Relaxed) {
+                done = false;
                 return false;
             }
-            // The run of pixels from i on whose tiles list the same objects.
-            let candidates = candidates_at(i);
-            let mut end = i + 1;
-            while end < len
-                && ((end - i) as usize) < per_batch
-                && same_list(candidates_at(end), candidates)
-            {
-                end += 1;
-            }
-            let run = &mut out[3 * i as usize..3 * end as usize];
-            self.pixels(eye, line, i, candidates, primaries, run);
-            i = end;
-        }
-        true
+            let Some(first) = run.next() else {
+                return true;
+            };
+            let end = run.last().unwrap_or(first) + 1;
+            let pixels = &mut out[3 * first as usize..3 * end as usize];
+            self.pixels(eye, line, first, candidates, tracer, pixels);
+            true
+        });
+        done
     }
 
     /// The pixels of `line` from its pixel `first` on that `out` (3 bytes a pixel) has room
@@ -79,7 +69,7 @@ impl Uniform {
         line: Line,
         first: u32,
         candidates: &[u32],
-        primaries: &mut Primaries<'_, V>,
+        tracer: &mut Tracer<'_, V>,
         out: &mut [u8],
     ) {
         let (n, pattern, seed) = (self.n, self.pattern, self.seed);
@@ -99,7 +89,12 @@ impl Uniform {
             eye.ray(x as Real + ox, y as Real + oy)
         });
         let mut sums = [Color::ZERO; PIXEL_BATCH];
-        primaries.pixels(rays, candidates, per_pixel, &mut sums[..count], None);
+        let mut k = 0;
+        let candidates = Candidates::Among(candidates);
+        tracer.trace_primaries(rays, candidates, None, Detail::Colour, |sample| {
+            sums[k / per_pixel] += sample.clamped().color;
+            k += 1;
+        });
         for (px, sum) in out.chunks_exact_mut(3).zip(&sums) {
             px.copy_from_slice(&to_bytes(*sum / per_pixel as Real));
         }

@@ -1,0 +1,312 @@
+//! Primary rays: the first step of the report's `trace`, taken for a batch of rays from the eye
+//! at once. [`Tracer::trace`] is a batch of one; the samplers ([`crate::sample`]) hand in runs of
+//! neighbouring samples and get each back as a [`PrimarySample`].
+//!
+//! A batch finds its hits first ([`Visibility::nearest_hits`]: one candidate against all the
+//! rays of a screen tile), then the surfaces of the samples on each object together
+//! ([`crate::shape::Shape::surfaces`]: side by side Julia orbits), then shades each sample in
+//! order, as a lone ray would be shaded: every sample is what [`Tracer::trace`] gives for its ray
+//! alone.
+
+use super::{Path, ShadowLog, Tracer};
+use crate::math::{Color, Ray, Real, Vec3};
+use crate::scene::Hit;
+use crate::shape::{Surface, SurfaceDetail};
+use crate::visibility::{Candidates, Visibility};
+
+/// Most primary samples traced as one batch: a whole pixel up to 8×8, or a run of neighbouring
+/// pixels (16 at 2×2).
+pub const PIXEL_BATCH: usize = 64;
+
+/// What a primary ray met first: adaptive sampling compares these between samples to find edges
+/// that colour alone can miss.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct FirstHit {
+    /// 1 + the index of the object hit, 0 for a miss.
+    pub object: u32,
+    /// Bit i set: light i reached the hit point (lights beyond the 32nd share bit 31).
+    pub lit: u32,
+    /// The texture cell at the hit point ([`crate::shape::Surface::cell`]: a checker square, a
+    /// Julia escape count).
+    pub cell: u32,
+}
+
+/// What the shadow rays of a primary sample found, for lights 0 to 31 (later lights are never
+/// handed on).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct ShadowBits {
+    /// Bit i set: light i's shadow ray met nothing on its way (its filter was exactly one).
+    pub clear: u32,
+    /// Bit i set: light i's shadow ray was stopped (its filter was zero).
+    pub blocked: u32,
+}
+
+impl ShadowBits {
+    /// Light `i`'s bit; none for lights past 31.
+    #[inline]
+    fn bit(i: usize) -> u32 {
+        if i < 32 {
+            1 << i
+        } else {
+            0
+        }
+    }
+
+    /// The filter of light `i` if known: one if clear, zero if blocked.
+    #[inline]
+    pub fn known(&self, i: usize) -> Option<Color> {
+        let bit = Self::bit(i);
+        if self.clear & bit != 0 {
+            Some(Color::ONE)
+        } else if self.blocked & bit != 0 {
+            Some(Color::ZERO)
+        } else {
+            None
+        }
+    }
+
+    /// Notes light `i`'s filter, if it is one or zero.
+    #[inline]
+    pub fn record(&mut self, i: usize, filter: Color) {
+        let bit = Self::bit(i);
+        if filter == Color::ONE {
+            self.clear |= bit;
+        } else if filter == Color::ZERO {
+            self.blocked |= bit;
+        }
+    }
+}
+
+/// Shadow answers known in advance for primary samples that hit one object: adaptive sampling
+/// sets it inside a square whose corners lie on one flat sheet and agree about a light, with
+/// no object's outline from that light between them (Haines and Greenberg's shadow cache,
+/// 1986, at the scale of a square). A sample inside hits the sheet within the quad of the
+/// corners' hit points, whose outline seen from the light is the convex hull of theirs, which
+/// no occluder's outline crosses: its shadow ray meets what theirs met.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct ShadowHint {
+    /// 1 + the index of the object; samples that hit another object cast their rays.
+    pub object: u32,
+    /// The lights whose answer is known.
+    pub bits: ShadowBits,
+}
+
+/// What a batch of primary samples must find out besides their colours, first hits, points and
+/// shadow answers, which every sample brings back.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Detail {
+    /// Nothing more: samples that are only summed into pixels.
+    Colour,
+    /// Also each sample's cell radius, which adaptive sampling judges a square by
+    /// ([`crate::shape::Hints::pattern_radius`]).
+    CellRadius,
+}
+
+/// One traced primary sample.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct PrimarySample {
+    /// The colour seen, not clamped.
+    pub color: Color,
+    /// What the ray met first.
+    pub first: FirstHit,
+    /// Where it met it (NaN for a miss, so that no stale point can leak into a decision).
+    pub point: Vec3,
+    /// How far from the point the texture cell stays the same
+    /// ([`crate::shape::Hints::pattern_radius`]): infinite for a miss, NaN unless the batch was
+    /// asked for [`Detail::CellRadius`].
+    pub cell_radius: Real,
+    /// What its shadow rays found.
+    pub shadows: ShadowBits,
+}
+
+impl PrimarySample {
+    /// The sample with its colour clamped to [0, 1], as it counts in a pixel: an over-bright
+    /// highlight cannot bleed into its neighbours.
+    #[inline]
+    pub fn clamped(self) -> Self {
+        Self {
+            color: self.color.clamp(Color::ZERO, Color::ONE),
+            ..self
+        }
+    }
+}
+
+/// The shadow rays of one primary sample: takes the answers it is handed, and keeps what every
+/// light that faces the point gave.
+#[derive(Default)]
+struct PrimaryShadows {
+    hint: ShadowBits,
+    lit: u32,
+    found: ShadowBits,
+}
+
+impl ShadowLog for PrimaryShadows {
+    #[inline]
+    fn known(&self, light: usize) -> Option<Color> {
+        self.hint.known(light)
+    }
+    #[inline]
+    fn record(&mut self, light: usize, filter: Color) {
+        self.found.record(light, filter);
+        if filter != Color::ZERO {
+            self.lit |= 1 << light.min(31);
+        }
+    }
+}
+
+/// The samples of one batch between finding their hits and shading them, kept by the tracer so
+/// that a batch allocates nothing.
+#[derive(Default)]
+pub(super) struct Scratch<'a> {
+    rays: Vec<Ray>,
+    hits: Vec<Option<Hit<'a>>>,
+    surfaces: Vec<Option<Surface>>,
+    radii: Vec<Real>,
+    /// The samples of the batch on the object being looked up, and their points.
+    members: Vec<usize>,
+    points: Vec<Vec3>,
+    found: Vec<Surface>,
+    found_detail: Vec<SurfaceDetail>,
+}
+
+impl<'a, V: Visibility + ?Sized> Tracer<'a, V> {
+    /// Traces the primary `rays` in order, [`PIXEL_BATCH`] at a time, and calls `each` with
+    /// each one's [`PrimarySample`]. The rays can hit only the `candidates`; samples that hit
+    /// `hint`'s object take its shadow answers; `detail` says what else they find out.
+    pub fn trace_primaries(
+        &mut self,
+        rays: impl IntoIterator<Item = Ray>,
+        candidates: Candidates<'_>,
+        hint: Option<ShadowHint>,
+        detail: Detail,
+        mut each: impl FnMut(PrimarySample),
+    ) {
+        let mut scratch = std::mem::take(&mut self.scratch);
+        let mut rays = rays.into_iter().peekable();
+        while rays.peek().is_some() {
+            scratch.rays.clear();
+            scratch.rays.extend(rays.by_ref().take(PIXEL_BATCH));
+            self.find_hits(&mut scratch, candidates);
+            look_up_surfaces(&mut scratch, detail);
+            for k in 0..scratch.rays.len() {
+                each(self.shade_sample(&scratch, k, hint));
+            }
+        }
+        self.scratch = scratch;
+    }
+
+    /// The nearest hits of the rays in `scratch`.
+    #[inline]
+    fn find_hits(&mut self, scratch: &mut Scratch<'a>, candidates: Candidates<'_>) {
+        scratch.hits.clear();
+        self.visibility.nearest_hits(
+            self.scene,
+            &scratch.rays,
+            candidates,
+            &mut self.counts,
+            &mut scratch.hits,
+        );
+    }
+
+    /// Sample `k` of the batch, its hit and surface known: the report's `trace` from the hit on.
+    #[inline]
+    fn shade_sample(
+        &mut self,
+        scratch: &Scratch<'a>,
+        k: usize,
+        hint: Option<ShadowHint>,
+    ) -> PrimarySample {
+        // Read in place: copies of the ray and hit to the stack would be read back across the
+        // seams of the 16-byte stores that made them, which store forwarding cannot serve.
+        let (ray, hit) = (&scratch.rays[k], scratch.hits[k].as_ref());
+        let surface = scratch.surfaces[k].as_ref();
+        // The hint's answers hold only for samples on its object.
+        let hint = hint
+            .filter(|h| hit.is_some_and(|hit| h.object == hit.index as u32 + 1))
+            .map_or(ShadowBits::default(), |h| h.bits);
+        let mut shadows = PrimaryShadows {
+            hint,
+            ..PrimaryShadows::default()
+        };
+        self.counts.primary += 1;
+        let color = self.follow(ray, hit, Path::EYE, surface, &mut shadows);
+        PrimarySample {
+            color,
+            first: FirstHit {
+                object: hit.map_or(0, |h| h.index as u32 + 1),
+                lit: shadows.lit,
+                cell: surface.map_or(0, |s| s.cell),
+            },
+            point: hit.map_or(Vec3::NAN, |h| h.point),
+            cell_radius: scratch.radii[k],
+            shadows: shadows.found,
+        }
+    }
+}
+
+/// The surfaces (and cell radii if `detail` asks) of the samples in `scratch` that hit
+/// something, those on one object looked up together.
+fn look_up_surfaces(scratch: &mut Scratch<'_>, detail: Detail) {
+    let count = scratch.rays.len();
+    scratch.surfaces.clear();
+    scratch.surfaces.resize(count, None);
+    // Misses have no texture: nothing can hide between them.
+    let unasked = match detail {
+        Detail::Colour => Real::NAN,
+        Detail::CellRadius => Real::INFINITY,
+    };
+    scratch.radii.clear();
+    scratch.radii.resize(count, unasked);
+    for first in 0..count {
+        let Some(hit) = &scratch.hits[first] else {
+            continue;
+        };
+        if scratch.surfaces[first].is_some() {
+            continue;
+        }
+        // Every sample from here on that hit the same object.
+        scratch.members.clear();
+        scratch.points.clear();
+        for (k, other) in scratch.hits.iter().enumerate().skip(first) {
+            if let Some(o) = other.as_ref().filter(|o| o.index == hit.index) {
+                scratch.members.push(k);
+                scratch.points.push(o.point);
+            }
+        }
+        let (shape, base) = (&hit.object.shape, hit.object.material.color);
+        let points = &scratch.points;
+        match detail {
+            Detail::Colour => {
+                let found = &mut scratch.found;
+                found.clear();
+                found.resize(points.len(), Surface::default());
+                shape.surfaces(points, base, found);
+                for (&k, &surface) in scratch.members.iter().zip(found.iter()) {
+                    scratch.surfaces[k] = Some(surface);
+                }
+            }
+            Detail::CellRadius => {
+                let details = &mut scratch.found_detail;
+                details.clear();
+                details.resize(points.len(), SurfaceDetail::default());
+                if !shape.surface_details(points, details) {
+                    let found = &mut scratch.found;
+                    found.clear();
+                    found.resize(points.len(), Surface::default());
+                    shape.surfaces(points, base, found);
+                    for ((detail, &surface), &p) in details.iter_mut().zip(found.iter()).zip(points)
+                    {
+                        *detail = SurfaceDetail {
+                            surface,
+                            pattern_radius: shape.pattern_radius(p),
+                        };
+                    }
+                }
+                for (&k, d) in scratch.members.iter().zip(details.iter()) {
+                    scratch.surfaces[k] = Some(d.surface);
+                    scratch.radii[k] = d.pattern_radius;
+                }
+            }
+        }
+    }
+}
