@@ -1,7 +1,8 @@
 //! The quality benchmark, run time against image error: `cargo bench --bench quality`.
 //!
 //! For the default scene and two scenes with thin features and hard shadows (`thin.ron`,
-//! `spotlight.ron`), at 1000×1000 (`WHITTED_QUALITY_SIZE=300` for a quick run):
+//! `spotlight.ron`), at 1000×1000 (`WHITTED_QUALITY_SIZE=300 WHITTED_QUALITY_ROUNDS=1` for a
+//! quick run):
 //! - a converged truth that favours no sample pattern: the mean of two independent 16×16
 //!   renders (256 samples per pixel), one jittered and one Sobol', with seeds no measured
 //!   render uses; their mutual RMSE bounds the reference's own error and is printed (for two
@@ -14,16 +15,19 @@
 //!   patterns (`adaptive-jittered`, `adaptive-sobol`), each timed as the median of 3 rounds
 //!   (`WHITTED_QUALITY_ROUNDS`; one render of every configuration per round, so that a slow
 //!   spell of the machine falls on all of them alike) and compared with the reference;
-//! - a table on stdout, `target/quality/<scene>.csv`, and `target/quality/<scene>.svg`: error
-//!   against time on log–log axes, one line per mode, the Pareto front marked (SVG, so that the
-//!   viewer draws the text and no font ships with the benchmark);
 //! - for each uniform point from N = 2 up, whether an adaptive point beats it in both time and
-//!   RMSE (the issue's dominance target), and if not, the best adaptive point within its time;
+//!   RMSE, and if not, the best adaptive point within its time;
 //! - how much of uniform N×N's error lies in pixels with pattern detail finer than the pixel,
 //!   and the floor that puts on the samples of any grid-like sampler at uniform 4×4's RMSE;
-//! - the sample patterns' targets (issue 21): each pattern against the grid at 16 samples per
-//!   pixel, the fastest configuration that reaches uniform 4×4's RMSE and worst pixel, and how
-//!   far each pattern falls behind the grid at equal samples, against the reference's error.
+//! - each pattern against the grid at 16 samples per pixel, the fastest configuration that
+//!   reaches uniform 4×4's RMSE and worst pixel, and how far each pattern falls behind the grid
+//!   at equal samples, against the reference's error.
+//!
+//! It prints a summary, and writes under `target/quality/` for each scene `<scene>.md` (every
+//! table: all configurations, the patterns by N, each pattern's RMSE against the grid's, and the
+//! comparisons above), `<scene>.csv` and `<scene>.svg` (error against time on log–log axes, one
+//! line per mode, the Pareto front marked; SVG, so that the viewer draws the text and no font
+//! ships with the benchmark). The last line names the directory.
 
 mod common;
 
@@ -62,8 +66,8 @@ struct Config {
 }
 
 impl Config {
-    /// The `mode` column: `uniform` and `adaptive` for the report's grid (as before there were
-    /// patterns), the pattern's name otherwise.
+    /// The `mode` column: `uniform` and `adaptive` for the report's grid, the pattern's name
+    /// otherwise (`rotated`, `adaptive-sobol`, ...).
     fn mode(&self) -> &'static str {
         match (self.pattern, self.adaptive.is_some()) {
             (Pattern::Grid, false) => "uniform",
@@ -270,27 +274,36 @@ fn error_floor(share: f64, splits: &[(u32, ErrorSplit)]) -> Vec<String> {
     lines
 }
 
-/// The sample patterns' targets (issue 21), from the rows of one scene: each pattern against
-/// the grid at 16 samples per pixel (target: the best pattern's RMSE at most 0.75 of the
-/// grid's, its worst pixel and 99.9th percentile no worse); the fastest configuration whose
-/// RMSE and worst pixel are uniform 4×4's or better (target: at most 35% of its time); and the
-/// most any pattern's RMSE exceeds the grid's at equal N (target: within the reference's own
-/// error, of which `mutual`, the RMSE between the reference's two halves, is a bound).
-fn targets(rows: &[Row], mutual: &ImageError) -> Vec<String> {
-    let mut lines = Vec::new();
-    let uniform = |mode: &str, n: u32| rows.iter().find(|r| r.mode == mode && r.n == n);
-    let Some(grid) = uniform("uniform", 4) else {
-        return lines;
+/// The uniform row of `mode` at `n`, if it was measured.
+fn uniform_row<'a>(rows: &'a [Row], mode: &str, n: u32) -> Option<&'a Row> {
+    rows.iter().find(|r| r.mode == mode && r.n == n)
+}
+
+/// How the sample patterns and samplers compare on one scene: each pattern against the grid at
+/// 16 samples per pixel, the fastest configuration at uniform 4×4's RMSE and worst pixel, and
+/// the most any pattern's RMSE exceeds the grid's at equal N, beside the reference's own error
+/// (of which `mutual`, the RMSE between the reference's two halves, is a bound).
+fn comparisons(rows: &[Row], mutual: &ImageError) -> Vec<String> {
+    let Some(grid) = uniform_row(rows, "uniform", 4) else {
+        return Vec::new();
     };
+    let mut lines = patterns_at_16(rows, grid);
+    lines.extend(fastest_at_uniform_4x4(rows, grid));
+    lines.extend(worst_pattern_excess(rows, mutual));
+    lines
+}
+
+/// Each pattern's uniform 4×4 against the grid's (`grid`).
+fn patterns_at_16(rows: &[Row], grid: &Row) -> Vec<String> {
     let g = &grid.error;
-    let yes = |met: bool| if met { "met" } else { "not met" };
-    lines.push(format!(
+    let mut lines = vec![format!(
         "at 4x4 = 16 samples per pixel: grid RMSE {:.6}, worst pixel {:.4}, 99.9th percentile {:.4}",
         g.rmse, g.max_err, g.p999_err
-    ));
-    let mut best: Option<&Row> = None;
+    )];
     for mode in ["rotated", "jittered", "sobol"] {
-        let Some(r) = uniform(mode, 4) else { continue };
+        let Some(r) = uniform_row(rows, mode, 4) else {
+            continue;
+        };
         let e = &r.error;
         lines.push(format!(
             "  {mode}: RMSE {:.6} ({:.3} of the grid's), worst pixel {:.4}, 99.9th percentile {:.4}",
@@ -299,22 +312,14 @@ fn targets(rows: &[Row], mutual: &ImageError) -> Vec<String> {
             e.max_err,
             e.p999_err
         ));
-        if best.is_none_or(|b| e.rmse < b.error.rmse) {
-            best = Some(r);
-        }
     }
-    if let Some(b) = best {
-        let e = &b.error;
-        let met = e.rmse <= 0.75 * g.rmse && e.max_err <= g.max_err && e.p999_err <= g.p999_err;
-        lines.push(format!(
-            "  target (best pattern RMSE <= 0.75 x grid's, worst pixel and 99.9th percentile no worse): {}, {} at {:.3}, worst pixel {}, 99.9th percentile {}",
-            yes(met),
-            b.mode,
-            e.rmse / g.rmse,
-            if e.max_err <= g.max_err { "no worse" } else { "worse" },
-            if e.p999_err <= g.p999_err { "no worse" } else { "worse" },
-        ));
-    }
+    lines
+}
+
+/// The fastest configuration at uniform 4×4's RMSE and worst pixel or better, and the fastest
+/// at its RMSE alone, as shares of uniform 4×4's time (`grid`).
+fn fastest_at_uniform_4x4(rows: &[Row], grid: &Row) -> Vec<String> {
+    let g = &grid.error;
     let describe = |r: &Row| {
         let param = if r.param.is_empty() {
             String::new()
@@ -333,51 +338,39 @@ fn targets(rows: &[Row], mutual: &ImageError) -> Vec<String> {
             r.error.max_err
         )
     };
-    let others = || rows.iter().filter(|r| !std::ptr::eq(*r, grid));
-    let reaching = others()
-        .filter(|r| r.error.rmse <= g.rmse && r.error.max_err <= g.max_err)
-        .min_by(|a, b| a.seconds.total_cmp(&b.seconds));
-    match reaching {
-        Some(r) => lines.push(format!(
-            "fastest at uniform 4x4's RMSE and worst pixel or better: {} (target <= 35%: {})",
-            describe(r),
-            yes(r.seconds <= 0.35 * grid.seconds)
-        )),
-        None => lines.push(
-            "fastest at uniform 4x4's RMSE and worst pixel or better: none (target not met)".into(),
+    let fastest = |good: &dyn Fn(&Row) -> bool| {
+        rows.iter()
+            .filter(|r| !std::ptr::eq(*r, grid) && good(r))
+            .min_by(|a, b| a.seconds.total_cmp(&b.seconds))
+            .map_or_else(|| "none".to_owned(), describe)
+    };
+    vec![
+        format!(
+            "fastest at uniform 4x4's RMSE and worst pixel or better: {}",
+            fastest(&|r| r.error.rmse <= g.rmse && r.error.max_err <= g.max_err)
         ),
-    }
-    if let Some(r) = others()
-        .filter(|r| r.error.rmse <= g.rmse)
-        .min_by(|a, b| a.seconds.total_cmp(&b.seconds))
-    {
-        lines.push(format!("fastest at its RMSE alone: {}", describe(r)));
-    }
-    let mut worst: Option<(f64, &Row)> = None;
-    for r in rows
+        format!(
+            "fastest at its RMSE alone: {}",
+            fastest(&|r| r.error.rmse <= g.rmse)
+        ),
+    ]
+}
+
+/// The most a pattern's uniform RMSE exceeds the grid's at the same N, beside the reference's
+/// own error: about half of `mutual`, at most `mutual`.
+fn worst_pattern_excess(rows: &[Row], mutual: &ImageError) -> Option<String> {
+    let (excess, r) = rows
         .iter()
         .filter(|r| r.param.is_empty() && r.mode != "uniform")
-    {
-        let Some(g) = uniform("uniform", r.n) else {
-            continue;
-        };
-        let excess = r.error.rmse - g.error.rmse;
-        if worst.is_none_or(|(w, _)| excess > w) {
-            worst = Some((excess, r));
-        }
-    }
-    if let Some((excess, r)) = worst {
-        lines.push(format!(
-            "most a pattern's RMSE exceeds the grid's at equal N: {excess:+.6} ({0} {1}x{1}); the reference's own error is about {2:.6}, at most {3:.6} (target, no more than that: {4} against the estimate, {5} against the bound)",
-            r.mode,
-            r.n,
-            mutual.rmse / 2.0,
-            mutual.rmse,
-            yes(excess <= mutual.rmse / 2.0),
-            yes(excess <= mutual.rmse)
-        ));
-    }
-    lines
+        .filter_map(|r| Some((r.error.rmse - uniform_row(rows, "uniform", r.n)?.error.rmse, r)))
+        .max_by(|a, b| a.0.total_cmp(&b.0))?;
+    Some(format!(
+        "most a pattern's RMSE exceeds the grid's at equal N: {excess:+.6} ({0} {1}x{1}); the reference's own error is about {2:.6}, at most {3:.6}",
+        r.mode,
+        r.n,
+        mutual.rmse / 2.0,
+        mutual.rmse,
+    ))
 }
 
 /// Rows no other row beats in both time and RMSE.
@@ -581,90 +574,212 @@ fn chart(name: &str, rows: &[Row], path: &Path) -> Result<(), Box<dyn std::error
     Ok(())
 }
 
-fn main() {
-    let dir = out_dir();
-    for (name, text) in SCENES {
-        let scene = parse(text, name).expect("example scenes are valid");
-        println!("== {name}, {0}x{0}", side());
-        let reference = reference(name, text, &scene);
-        let (reference, mutual) = reference;
-        let mut configs = Vec::new();
-        for pattern in Pattern::ALL {
-            configs.extend(UNIFORM.iter().map(|&n| Config {
-                n,
-                pattern,
-                adaptive: None,
-            }));
-        }
-        for finest in ADAPTIVE_FINEST {
-            configs.extend(ADAPTIVE_THRESHOLDS.iter().map(|&t| Config {
+/// Every configuration the benchmark measures on each scene.
+fn configs() -> Vec<Config> {
+    let mut configs = Vec::new();
+    for pattern in Pattern::ALL {
+        configs.extend(UNIFORM.iter().map(|&n| Config {
+            n,
+            pattern,
+            adaptive: None,
+        }));
+    }
+    for finest in ADAPTIVE_FINEST {
+        configs.extend(ADAPTIVE_THRESHOLDS.iter().map(|&t| Config {
+            n: finest,
+            pattern: Pattern::Grid,
+            adaptive: Some(t),
+        }));
+    }
+    for pattern in [Pattern::Jittered, Pattern::Sobol] {
+        for finest in PATTERN_ADAPTIVE_FINEST {
+            configs.extend(PATTERN_ADAPTIVE_THRESHOLDS.iter().map(|&t| Config {
                 n: finest,
-                pattern: Pattern::Grid,
+                pattern,
                 adaptive: Some(t),
             }));
         }
-        for pattern in [Pattern::Jittered, Pattern::Sobol] {
-            for finest in PATTERN_ADAPTIVE_FINEST {
-                configs.extend(PATTERN_ADAPTIVE_THRESHOLDS.iter().map(|&t| Config {
-                    n: finest,
-                    pattern,
-                    adaptive: Some(t),
-                }));
-            }
-        }
-        let mask = Renderer::new(&scene, settings(16, Pattern::Grid))
-            .expect("settings")
-            .pattern_limited_pixels();
-        let share = mask.iter().filter(|&&m| m).count() as f64 / mask.len().max(1) as f64;
-        let mut splits = Vec::new();
-        let rows = measure(name, &scene, &reference, &configs, |row, image| {
-            if row.mode == "uniform" && row.n >= 2 {
-                splits.push((
-                    row.n,
-                    split_error(image, &reference, &mask).expect("same size"),
-                ));
-            }
-        });
-        let front = pareto(&rows);
-        println!(
-            "  {:<17} {:>6} {:>3} {:>8} {:>7} {:>7} {:>9} {:>7} {:>7} {:>7} {:>8} front",
-            "mode",
-            "param",
-            "n",
-            "seconds",
-            "spp",
-            "rays/px",
-            "rmse",
-            "psnr",
-            "max",
-            "p99.9",
-            ">4/255"
-        );
-        for (r, f) in rows.iter().zip(&front) {
-            let e = &r.error;
-            println!(
-                "  {:<17} {:>6} {:>3} {:>8.3} {:>7.2} {:>7.2} {:>9.6} {:>7.2} {:>7.4} {:>7.4} {:>8.5} {}",
-                r.mode, r.param, r.n, r.seconds, r.samples_per_pixel, r.rays_per_pixel, e.rmse, e.psnr_db,
-                e.max_err, e.p999_err, e.frac_over_4, if *f { "*" } else { "" }
-            );
-        }
-        for line in dominance(&rows) {
-            println!("  {line}");
-        }
-        for line in error_floor(share, &splits) {
-            println!("  {line}");
-        }
-        for line in targets(&rows, &mutual) {
-            println!("  {line}");
-        }
-        let csv_path = dir.join(format!("{name}.csv"));
-        std::fs::write(&csv_path, csv(&rows)).expect("write csv");
-        let svg_path = dir.join(format!("{name}.svg"));
-        if let Err(e) = chart(name, &rows, &svg_path) {
-            println!("  chart failed: {e}");
-        }
-        println!("  wrote {} and {}", csv_path.display(), svg_path.display());
     }
+    configs
+}
+
+/// The uniform modes, one per pattern, in table order.
+const UNIFORM_MODES: [&str; 4] = ["uniform", "rotated", "jittered", "sobol"];
+
+/// The table of every configuration as Markdown, `*` marking the Pareto front.
+fn rows_table(rows: &[Row], front: &[bool]) -> String {
+    let mut s = String::from(
+        "| mode | TAU | N | seconds | samples/px | rays/px | RMSE | PSNR (dB) | worst pixel | 99.9th pct | > 4/255 | front |\n|---|---|---|---|---|---|---|---|---|---|---|---|\n",
+    );
+    for (r, f) in rows.iter().zip(front) {
+        let e = &r.error;
+        let _ = writeln!(
+            s,
+            "| {} | {} | {} | {:.3} | {:.2} | {:.2} | {:.6} | {:.2} | {:.4} | {:.4} | {:.5} | {} |",
+            r.mode,
+            r.param,
+            r.n,
+            r.seconds,
+            r.samples_per_pixel,
+            r.rays_per_pixel,
+            e.rmse,
+            e.psnr_db,
+            e.max_err,
+            e.p999_err,
+            e.frac_over_4,
+            if *f { "*" } else { "" }
+        );
+    }
+    s
+}
+
+/// Uniform N×N in each pattern: RMSE (worst pixel, 99.9th percentile), median time.
+fn patterns_table(rows: &[Row]) -> String {
+    let mut s = String::from("| N×N | grid | rotated | jittered | sobol |\n|---|---|---|---|---|\n");
+    for n in UNIFORM {
+        let _ = write!(s, "| {n}×{n} |");
+        for mode in UNIFORM_MODES {
+            match uniform_row(rows, mode, n) {
+                Some(r) => {
+                    let e = &r.error;
+                    let _ = write!(
+                        s,
+                        " {:.6} ({:.4}, {:.4}), {:.2} s |",
+                        e.rmse, e.max_err, e.p999_err, r.seconds
+                    );
+                }
+                None => s.push_str(" |"),
+            }
+        }
+        s.push('\n');
+    }
+    s
+}
+
+/// Each pattern's RMSE minus the grid's at equal N: ¹ above the estimate of the reference's own
+/// error (half of `mutual`), ² above its bound (`mutual`).
+fn excess_table(rows: &[Row], mutual: &ImageError) -> String {
+    let mut s = String::from("| N×N | grid RMSE | rotated | jittered | sobol |\n|---|---|---|---|---|\n");
+    for n in UNIFORM {
+        let Some(grid) = uniform_row(rows, "uniform", n) else {
+            continue;
+        };
+        let _ = write!(s, "| {n}×{n} | {:.6} |", grid.error.rmse);
+        for mode in &UNIFORM_MODES[1..] {
+            let Some(r) = uniform_row(rows, mode, n) else {
+                s.push_str(" |");
+                continue;
+            };
+            let excess = r.error.rmse - grid.error.rmse;
+            let mark = if excess > mutual.rmse {
+                "²"
+            } else if excess > mutual.rmse / 2.0 {
+                "¹"
+            } else {
+                ""
+            };
+            let _ = write!(s, " {excess:+.6}{mark} |");
+        }
+        s.push('\n');
+    }
+    s
+}
+
+/// Everything measured on one scene, as a Markdown page.
+fn markdown(name: &str, rows: &[Row], mutual: &ImageError, findings: &[String]) -> String {
+    let mut s = format!(
+        "# Quality: {name}, {0}x{0}\n\nRMSE against the converged truth (the mean of two independent {1}x{1} renders, whose mutual RMSE {2:.6}, worst pixel {3:.4}, 99.9th percentile {4:.4}, bounds its own error); times are medians of {5} rounds.\n\n## Every configuration\n\n",
+        side(),
+        REFERENCE_N,
+        mutual.rmse,
+        mutual.max_err,
+        mutual.p999_err,
+        rounds()
+    );
+    s.push_str(&rows_table(rows, &pareto(rows)));
+    s.push_str("\n## Uniform N×N by pattern: RMSE (worst pixel, 99.9th percentile), time\n\n");
+    s.push_str(&patterns_table(rows));
+    let _ = write!(
+        s,
+        "\n## RMSE minus the grid's at equal N\n\n¹ above the estimate of the reference's own error ({:.6}), ² above its bound ({:.6}).\n\n",
+        mutual.rmse / 2.0,
+        mutual.rmse
+    );
+    s.push_str(&excess_table(rows, mutual));
+    s.push_str("\n## Adaptive against uniform, where the error lies, the patterns compared\n\n");
+    for line in findings {
+        let _ = writeln!(s, "- {}", line.trim_start());
+    }
+    s
+}
+
+/// Prints every configuration of one scene, `*` marking the Pareto front.
+fn print_rows(rows: &[Row]) {
+    println!(
+        "  {:<17} {:>6} {:>3} {:>8} {:>7} {:>7} {:>9} {:>7} {:>7} {:>7} {:>8} front",
+        "mode", "param", "n", "seconds", "spp", "rays/px", "rmse", "psnr", "max", "p99.9", ">4/255"
+    );
+    for (r, f) in rows.iter().zip(pareto(rows)) {
+        let e = &r.error;
+        println!(
+            "  {:<17} {:>6} {:>3} {:>8.3} {:>7.2} {:>7.2} {:>9.6} {:>7.2} {:>7.4} {:>7.4} {:>8.5} {}",
+            r.mode, r.param, r.n, r.seconds, r.samples_per_pixel, r.rays_per_pixel, e.rmse, e.psnr_db,
+            e.max_err, e.p999_err, e.frac_over_4, if f { "*" } else { "" }
+        );
+    }
+}
+
+/// Measures one scene, prints its rows and findings, and writes its Markdown, CSV and chart
+/// into `dir`.
+fn run_scene(dir: &Path, name: &str, text: &str) {
+    let scene = parse(text, name).expect("example scenes are valid");
+    println!("== {name}, {0}x{0}", side());
+    let (reference, mutual) = reference(name, text, &scene);
+    let mask = Renderer::new(&scene, settings(16, Pattern::Grid))
+        .expect("settings")
+        .pattern_limited_pixels();
+    let share = mask.iter().filter(|&&m| m).count() as f64 / mask.len().max(1) as f64;
+    let mut splits = Vec::new();
+    let rows = measure(name, &scene, &reference, &configs(), |row, image| {
+        if row.mode == "uniform" && row.n >= 2 {
+            splits.push((
+                row.n,
+                split_error(image, &reference, &mask).expect("same size"),
+            ));
+        }
+    });
+    print_rows(&rows);
+    let mut findings = dominance(&rows);
+    findings.extend(error_floor(share, &splits));
+    findings.extend(comparisons(&rows, &mutual));
+    for line in &findings {
+        println!("  {line}");
+    }
+    let md_path = dir.join(format!("{name}.md"));
+    std::fs::write(&md_path, markdown(name, &rows, &mutual, &findings)).expect("write markdown");
+    let csv_path = dir.join(format!("{name}.csv"));
+    std::fs::write(&csv_path, csv(&rows)).expect("write csv");
+    let svg_path = dir.join(format!("{name}.svg"));
+    if let Err(e) = chart(name, &rows, &svg_path) {
+        println!("  chart failed: {e}");
+    }
+    println!(
+        "  wrote {}, {} and {}",
+        md_path.display(),
+        csv_path.display(),
+        svg_path.display()
+    );
+}
+
+fn main() {
+    let dir = out_dir();
+    for (name, text) in SCENES {
+        run_scene(&dir, name, text);
+    }
+    println!(
+        "full tables: {} (<scene>.md, .csv, .svg)",
+        dir.display()
+    );
 }
 
 /// A log axis's label at `v`, or none: only 1, 2 and 5 times a power of ten are labelled (a
