@@ -55,9 +55,8 @@ fn peak_memory_mib() -> Option<f64> {
 const ROUNDS: usize = 5;
 
 /// Whole frames on 1 and 2 threads and POV-Ray's two variants, in rounds of one run each, so
-/// that a slow spell of a shared machine falls on every contender alike: the machine's speed
-/// was seen to change by 20–30% within minutes. Speed-up and POV-Ray ratios are the medians
-/// of the per-round ratios.
+/// that a slow spell of a shared machine, which can last minutes, falls on every contender
+/// alike. Speed-up and POV-Ray ratios are the medians of the per-round ratios.
 fn whole_frames_and_povray() {
     let scene = default_scene();
     let n = side();

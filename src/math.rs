@@ -73,9 +73,9 @@ impl Ray {
 }
 
 /// Relative size of the offset that lifts a spawned ray off its surface: about 4,500 ulps of
-/// the largest number a hit point comes from, above the rounding error of any hit point the
-/// shapes compute (at most 171 ulps of that scale for the cone, 2.3 for the sphere:
-/// tests/stress.rs), and far below any feature of a scene.
+/// the largest number a hit point comes from, above the rounding error tests/stress.rs allows
+/// any shape's hit point (1024 ulps of that scale for the cone, 16 for the others), and far
+/// below any feature of a scene.
 #[cfg(not(feature = "f32"))]
 const SPAWN_OFFSET: Real = 1e-12;
 /// In `f32` the same role needs about 800 ulps.
@@ -92,9 +92,9 @@ const SPAWN_OFFSET: Real = 1e-4;
 /// Origins", bounds it per coordinate; we take one conservative bound). The origin is within
 /// `t` of the point and the shape within its size, so the larger of |p| and `reach` bounds them
 /// all. Each scales with the scene, so the offset does too, with no absolute floor: a floor
-/// (once 10⁻⁹ units) is the whole offset of a scene smaller than a unit, and stops it being
-/// scale-invariant; and with a small multiple of the rounding error rather than a large one, a
-/// small scene far from the origin keeps its contacts and edges.
+/// would be the whole offset of a scene smaller than a unit, and stop it being scale-invariant;
+/// and with a small multiple of the rounding error rather than a large one, a small scene far
+/// from the origin keeps its contacts and edges.
 #[inline]
 pub fn spawn_offset(p: Vec3, reach: Real) -> Real {
     // A plain comparison rather than `max_element`, whose NaN-ignoring max costs a compare and
@@ -154,7 +154,7 @@ pub fn refract(incident: Vec3, n: Vec3, eta: Real) -> Option<Vec3> {
 /// linear equation's root −c/b, and t₀ = q/a to ±∞ (exactly ∞ for a = 0), the root that went to
 /// infinity. A test such as |a| < ε·(|b| + |c|) would compare a dimensionless coefficient with a
 /// length and an area, and so depend on the scene's scale: scaled up, every ray's equation
-/// became "linear" and lost its far root.
+/// would become "linear" and lose its far root.
 #[inline]
 pub fn solve_quadratic(a: Real, b: Real, c: Real) -> Option<(Real, Real)> {
     let disc = b * b - 4.0 * a * c;
@@ -203,7 +203,7 @@ mod tests {
     #[test]
     fn quadratic_roots_scale_with_the_equation() {
         // a is dimensionless, b a length, c an area: scaling lengths by k scales the roots by
-        // k. A degeneracy threshold on |a| against |b| + |c| broke this from k ≈ 1e5 on.
+        // k. A degeneracy threshold on |a| against |b| + |c| would break this for large k.
         let (a, b, c) = (0.01, -3.0, 2.0);
         let (r0, r1) = solve_quadratic(a, b, c).unwrap();
         for k in [1e-9, 1e-6, 1e-3, 1.0, 1e3, 1e6, 1e9, 1e12] {

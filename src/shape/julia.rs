@@ -19,7 +19,7 @@ pub struct JuliaPlane {
     /// Iteration cap.
     pub max_iterations: u32,
     /// The colour for each escape count 0..=max_iterations, computed once: the palette's three
-    /// cosines per hit were a tenth of the default scene's render time.
+    /// cosines depend on the count alone, so a hit need not pay for them.
     colors: Vec<Color>,
 }
 
