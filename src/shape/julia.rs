@@ -276,9 +276,8 @@ impl Hints for JuliaPlane {
     /// ρ·|dz_k/dz₀| (dz_{k+1} = 2 z_k dz_k) around z_k, so the escape count cannot change while
     /// that stays inside the gap between |z_k| and the escape radius, for every k up to the
     /// escape. Converted from the complex plane to world units by the larger of the quad's two
-    /// scales. Second-order terms are ignored: on the default scene halving or doubling the
-    /// radius leaves the adaptive error where it is (docs/adaptive-sampling.md), so the first
-    /// order is the scale that matters.
+    /// scales. Second-order terms are ignored: the first order sets the radius's scale, and the
+    /// adaptive error is insensitive to a constant factor on it.
     fn pattern_radius(&self, p: Vec3) -> Real {
         self.surface_with_radius(p).pattern_radius
     }
