@@ -205,8 +205,9 @@ fn reference(name: &str, text: &str, scene: &Scene) -> (Image, ImageError) {
     (mean, mutual)
 }
 
-/// Renders every configuration in [`rounds`] rounds of one render each, so that a slow spell of a shared machine falls on all of them alike, and
-/// compares each with the reference; the time is the median over the rounds.
+/// Renders every configuration in [`rounds`] rounds of one render each, so that a slow spell
+/// of a shared machine falls on all of them alike, and compares each with the reference; the
+/// time is the median over the rounds.
 fn measure(
     name: &str,
     scene: &Scene,
@@ -362,7 +363,12 @@ fn worst_pattern_excess(rows: &[Row], mutual: &ImageError) -> Option<String> {
     let (excess, r) = rows
         .iter()
         .filter(|r| r.param.is_empty() && r.mode != "uniform")
-        .filter_map(|r| Some((r.error.rmse - uniform_row(rows, "uniform", r.n)?.error.rmse, r)))
+        .filter_map(|r| {
+            Some((
+                r.error.rmse - uniform_row(rows, "uniform", r.n)?.error.rmse,
+                r,
+            ))
+        })
         .max_by(|a, b| a.0.total_cmp(&b.0))?;
     Some(format!(
         "most a pattern's RMSE exceeds the grid's at equal N: {excess:+.6} ({0} {1}x{1}); the reference's own error is about {2:.6}, at most {3:.6}",
@@ -635,7 +641,8 @@ fn rows_table(rows: &[Row], front: &[bool]) -> String {
 
 /// Uniform N×N in each pattern: RMSE (worst pixel, 99.9th percentile), median time.
 fn patterns_table(rows: &[Row]) -> String {
-    let mut s = String::from("| N×N | grid | rotated | jittered | sobol |\n|---|---|---|---|---|\n");
+    let mut s =
+        String::from("| N×N | grid | rotated | jittered | sobol |\n|---|---|---|---|---|\n");
     for n in UNIFORM {
         let _ = write!(s, "| {n}×{n} |");
         for mode in UNIFORM_MODES {
@@ -659,7 +666,8 @@ fn patterns_table(rows: &[Row]) -> String {
 /// Each pattern's RMSE minus the grid's at equal N: ¹ above the estimate of the reference's own
 /// error (half of `mutual`), ² above its bound (`mutual`).
 fn excess_table(rows: &[Row], mutual: &ImageError) -> String {
-    let mut s = String::from("| N×N | grid RMSE | rotated | jittered | sobol |\n|---|---|---|---|---|\n");
+    let mut s =
+        String::from("| N×N | grid RMSE | rotated | jittered | sobol |\n|---|---|---|---|---|\n");
     for n in UNIFORM {
         let Some(grid) = uniform_row(rows, "uniform", n) else {
             continue;
@@ -776,10 +784,7 @@ fn main() {
     for (name, text) in SCENES {
         run_scene(&dir, name, text);
     }
-    println!(
-        "full tables: {} (<scene>.md, .csv, .svg)",
-        dir.display()
-    );
+    println!("full tables: {} (<scene>.md, .csv, .svg)", dir.display());
 }
 
 /// A log axis's label at `v`, or none: only 1, 2 and 5 times a power of ten are labelled (a
