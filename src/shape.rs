@@ -26,25 +26,25 @@ use crate::math::{Aabb, Color, Ray, Real, Similarity, Vec3};
 use std::fmt::Debug;
 use std::ops::Range;
 
-/// The colour of a surface point and the cell of the pattern it lies in (a checker square, a
+/// The colour of a surface point and the cell of the texture it lies in (a checker square, a
 /// Julia escape count; 0 for a plain surface).
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct Surface {
     /// The colour there.
     pub color: Color,
-    /// The pattern cell: adaptive sampling refines between samples in different cells,
+    /// The texture cell: adaptive sampling refines between samples in different cells,
     /// whatever their colours.
     pub cell: u32,
 }
 
-/// A surface point's [`Surface`] and how far around it the pattern cell stays the same
-/// ([`Hints::pattern_radius`]).
+/// A surface point's [`Surface`] and how far around it the texture cell stays the same
+/// ([`Hints::cell_radius`]).
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct SurfaceDetail {
     /// The colour and cell.
     pub surface: Surface,
-    /// The pattern radius, in world units.
-    pub pattern_radius: Real,
+    /// The cell radius, in world units.
+    pub cell_radius: Real,
 }
 
 /// A surface a ray can hit.
@@ -84,7 +84,7 @@ pub trait Shape: Hints + Send + Sync + Debug {
     /// A box holding the whole surface (every shape here is bounded).
     fn bounds(&self) -> Aabb;
 
-    /// The surface colour and pattern cell at `p`; `base` is the material's colour. Patterns
+    /// The surface colour and texture cell at `p`; `base` is the material's colour. Textures
     /// override this.
     fn surface(&self, _p: Vec3, base: Color) -> Surface {
         Surface {
@@ -94,7 +94,7 @@ pub trait Shape: Hints + Send + Sync + Debug {
     }
 
     /// [`Self::surface`] at each of `points`, written to `out` (as long as `points`): the same
-    /// answers as one call each. A pattern that costs a loop per point (the Julia plane's
+    /// answers as one call each. A texture that costs a loop per point (the Julia plane's
     /// escape time) overrides this to run several points' loops side by side.
     fn surfaces(&self, points: &[Vec3], base: Color, out: &mut [Surface]) {
         for (p, o) in points.iter().zip(out) {
@@ -108,7 +108,7 @@ pub trait Shape: Hints + Send + Sync + Debug {
         true
     }
 
-    /// The same surface moved by `by`, its pattern with it (a checker's squares scale with the
+    /// The same surface moved by `by`, its texture with it (a checker's squares scale with the
     /// quad): what [`crate::scene::Scene::transformed`] builds a moved scene from.
     fn transformed(&self, by: &Similarity) -> Box<dyn Shape>;
 

@@ -21,7 +21,7 @@ pub struct RayCounts {
     /// the pixel.
     pub rays_cut: u64,
     /// Shadow rays of primary samples not cast because adaptive sampling knew their answer
-    /// from the corners of the square the sample lies in ([`crate::sample::ShadowHint`]).
+    /// from the corners of the square the sample lies in ([`crate::trace::ShadowHint`]).
     pub shadow_rays_reused: u64,
 }
 

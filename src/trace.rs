@@ -5,7 +5,8 @@
 //! The algorithm asks the scene only two questions, through [`Visibility`]: what a ray hits
 //! first, and how much of a light reaches a point. How those are answered fast
 //! ([`crate::accel`]) and where primary rays come from ([`crate::sample`]) are not its concern.
-//! Primary rays are traced in batches ([`primary`]); [`Tracer::trace`] is a batch of one.
+//! Primary rays are traced in batches ([`Tracer::trace_primaries`]); [`Tracer::trace`] is a
+//! batch of one.
 
 mod primary;
 

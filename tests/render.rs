@@ -314,7 +314,7 @@ fn batched_primary_samples_equal_the_reference_one_by_one() {
                         Some(h) => {
                             let shape = &h.object.shape;
                             let cell = shape.surface(h.point, h.object.material.color).cell;
-                            let radius = shape.pattern_radius(h.point);
+                            let radius = shape.cell_radius(h.point);
                             assert_eq!(got.point, h.point, "{at}");
                             assert_eq!(got.first.cell, cell, "{at}");
                             // The Julia plane's radius comes from the orbit of a batch of four

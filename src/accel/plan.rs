@@ -42,7 +42,7 @@ pub struct Plan {
     /// One per light, in the scene's order; `None` for a light whose buffer's cells would be
     /// crowded ([`expected_candidates`]): its shadow rays search the hierarchy.
     light_buffers: Vec<Option<LightBuffer>>,
-    /// Per object, when a ray leaving it can meet it again ([`crate::shape::Shape::reentry`]),
+    /// Per object, when a ray leaving it can meet it again ([`crate::shape::Hints::reentry`]),
     /// asked once per render instead of once per shadow ray.
     reentry: Vec<Reentry>,
     /// Per solid, the other objects that reach into it: all a ray inside it can meet before

@@ -1,6 +1,6 @@
 //! What the acceleration and adaptive sampling may ask of a shape beyond its geometry: where it
 //! can appear seen from a point, whether it is a flat sheet, whether a ray leaving it can meet it
-//! again, and how fine its pattern is. Every answer has a conservative default, so a new shape
+//! again, and how fine its texture is. Every answer has a conservative default, so a new shape
 //! needs none of them to render correctly, only to render fast.
 
 use super::SurfaceDetail;
@@ -55,17 +55,17 @@ pub trait Hints {
     }
 
     /// The largest square (its diagonal, in world units) around `p` that cannot hide a cell of
-    /// the pattern of [`super::Shape::surface`] from corners that all lie in one cell: adaptive
+    /// the texture of [`super::Shape::surface`] from corners that all lie in one cell: adaptive
     /// sampling does not take a square as flat if it is larger than this at a corner. Infinite
     /// for a plain surface.
-    fn pattern_radius(&self, _p: Vec3) -> Real {
+    fn cell_radius(&self, _p: Vec3) -> Real {
         Real::INFINITY
     }
 
-    /// The surface and pattern radius at each of `points`, written to `out`, for a shape that
+    /// The surface and cell radius at each of `points`, written to `out`, for a shape that
     /// gets both from one computation (the Julia plane: one orbit instead of two). Returns
     /// `false`, writing nothing, for a shape without one (the default); the caller then asks
-    /// [`super::Shape::surfaces`] and [`Self::pattern_radius`].
+    /// [`super::Shape::surfaces`] and [`Self::cell_radius`].
     fn surface_details(&self, _points: &[Vec3], _out: &mut [SurfaceDetail]) -> bool {
         false
     }

@@ -10,7 +10,7 @@ use std::ops::Range;
 /// colour from a smooth palette.
 #[derive(Clone, Debug, PartialEq)]
 pub struct JuliaPlane {
-    /// The quad the set is drawn on; its own pattern, if any, is ignored.
+    /// The quad the set is drawn on; its own texture, if any, is ignored.
     pub plane: Plane,
     /// The constant c = (re, im); the report uses 0.32 + 0.5i.
     pub c: (Real, Real),
@@ -55,7 +55,7 @@ impl JuliaPlane {
         self.escape_times([(re, im)])[0]
     }
 
-    /// The colour of escape count `n`, and the count as the pattern cell.
+    /// The colour of escape count `n`, and the count as the texture cell.
     fn cell(&self, n: u32) -> Surface {
         Surface {
             color: self.colors[n as usize],
@@ -108,8 +108,8 @@ impl JuliaPlane {
         ((2.0 * s - 1.0) * self.r, (2.0 * t - 1.0) * self.r)
     }
 
-    /// The colour, escape count and pattern radius at `p` from one orbit: the escape count
-    /// falls out of the orbit that bounds the radius ([`crate::shape::Hints::pattern_radius`]).
+    /// The colour, escape count and cell radius at `p` from one orbit: the escape count
+    /// falls out of the orbit that bounds the radius ([`crate::shape::Hints::cell_radius`]).
     pub fn surface_with_radius(&self, p: Vec3) -> SurfaceDetail {
         self.surfaces_with_radius([p])[0]
     }
@@ -170,7 +170,7 @@ impl JuliaPlane {
             }
             SurfaceDetail {
                 surface: self.cell(counts[l]),
-                pattern_radius: radius2.sqrt() / per_world,
+                cell_radius: radius2.sqrt() / per_world,
             }
         })
     }
@@ -278,8 +278,8 @@ impl Hints for JuliaPlane {
     /// escape. Converted from the complex plane to world units by the larger of the quad's two
     /// scales. Second-order terms are ignored: the first order sets the radius's scale, and the
     /// adaptive error is insensitive to a constant factor on it.
-    fn pattern_radius(&self, p: Vec3) -> Real {
-        self.surface_with_radius(p).pattern_radius
+    fn cell_radius(&self, p: Vec3) -> Real {
+        self.surface_with_radius(p).cell_radius
     }
 
     /// Four orbits at a time ([`JuliaPlane::surfaces_with_radius`]).
@@ -308,14 +308,14 @@ mod tests {
     }
 
     #[test]
-    fn the_escape_count_holds_within_the_pattern_radius() {
+    fn the_escape_count_holds_within_the_cell_radius() {
         let j = julia();
         let count = |p: Vec3| j.surface(p, Color::ONE).cell;
         let (mut checked, mut held, mut changed_beyond) = (0, 0, 0);
         for k in 0..400 {
             let a = k as Real * 0.618_033_988_75;
             let p = Vec3::new((a * 7.0).sin() * 0.9, (a * 3.0).cos() * 0.9, -5.0);
-            let r = j.pattern_radius(p);
+            let r = j.cell_radius(p);
             if !(r > 0.0 && r < 0.05) {
                 continue; // far from any edge, or on one
             }
@@ -376,8 +376,8 @@ mod tests {
                 let want = j.surface_with_radius(*p);
                 assert_eq!(o.surface, want.surface, "batch of {len}");
                 assert_eq!(
-                    o.pattern_radius.to_bits(),
-                    want.pattern_radius.to_bits(),
+                    o.cell_radius.to_bits(),
+                    want.cell_radius.to_bits(),
                     "batch of {len}"
                 );
                 assert_eq!(want.surface, one(*p));

@@ -167,7 +167,7 @@ impl Hints for Plane {
     /// whole checker square, and a straight edge or a corner where four squares meet always
     /// puts its corners in different squares, so the cells at the corners tell everything
     /// (the distance to the nearest edge would refine a band around every edge for nothing).
-    fn pattern_radius(&self, _p: Vec3) -> Real {
+    fn cell_radius(&self, _p: Vec3) -> Real {
         self.checker.as_ref().map_or(Real::INFINITY, |c| c.size)
     }
 }
@@ -188,12 +188,12 @@ mod tests {
     }
 
     #[test]
-    fn pattern_radius_is_the_checker_size() {
+    fn cell_radius_is_the_checker_size() {
         let colors = [Color::ONE, Color::ZERO];
         let f = floor().with_checker(Checker { size: 5.0, colors });
         let p = Vec3::new(1.5, -1.0, -4.5);
-        assert_eq!(f.pattern_radius(p), 5.0);
-        assert_eq!(floor().pattern_radius(p), Real::INFINITY);
+        assert_eq!(f.cell_radius(p), 5.0);
+        assert_eq!(floor().cell_radius(p), Real::INFINITY);
     }
 
     #[test]

@@ -98,7 +98,7 @@ pub enum Detail {
     /// Nothing more: samples that are only summed into pixels.
     Colour,
     /// Also each sample's cell radius, which adaptive sampling judges a square by
-    /// ([`crate::shape::Hints::pattern_radius`]).
+    /// ([`crate::shape::Hints::cell_radius`]).
     CellRadius,
 }
 
@@ -112,7 +112,7 @@ pub struct PrimarySample {
     /// Where it met it (NaN for a miss, so that no stale point can leak into a decision).
     pub point: Vec3,
     /// How far from the point the texture cell stays the same
-    /// ([`crate::shape::Hints::pattern_radius`]): infinite for a miss, NaN unless the batch was
+    /// ([`crate::shape::Hints::cell_radius`]): infinite for a miss, NaN unless the batch was
     /// asked for [`Detail::CellRadius`].
     pub cell_radius: Real,
     /// What its shadow rays found.
@@ -298,13 +298,13 @@ fn look_up_surfaces(scratch: &mut Scratch<'_>, detail: Detail) {
                     {
                         *detail = SurfaceDetail {
                             surface,
-                            pattern_radius: shape.pattern_radius(p),
+                            cell_radius: shape.cell_radius(p),
                         };
                     }
                 }
                 for (&k, d) in scratch.members.iter().zip(details.iter()) {
                     scratch.surfaces[k] = Some(d.surface);
-                    scratch.radii[k] = d.pattern_radius;
+                    scratch.radii[k] = d.cell_radius;
                 }
             }
         }
