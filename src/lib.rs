@@ -21,7 +21,7 @@ pub mod bvh;
 pub mod camera;
 pub mod cli;
 pub mod error_chain;
-pub mod fps_test;
+pub use window::fps_test;
 pub mod image;
 pub mod light;
 pub mod material;

@@ -3,34 +3,18 @@
 //! finished pixels, so closing, resizing and input are answered at once however long a render
 //! takes.
 
+use super::event::Event;
 use super::present::Frame;
-use super::preview::{render_preview, Preview};
-use super::watch::Reload;
+use super::preview::render_preview;
 use crate::camera::Camera;
 use crate::math::Real;
 use crate::progress::Progress;
-use crate::render::{RenderError, RenderSettings, RenderStats, Stage};
+use crate::render::{RenderSettings, Stage};
 use crate::scene::Scene;
 use std::sync::atomic::AtomicBool;
 use std::sync::{mpsc, Arc};
 use std::thread::JoinHandle;
 use winit::event_loop::EventLoopProxy;
-
-/// Messages from the director thread to the event loop.
-pub(super) enum Event {
-    /// A preview is over (finished, failed or cancelled).
-    Preview {
-        job: u64,
-        result: Result<Preview, RenderError>,
-    },
-    /// A refinement is over; its rows are all in its frame if it finished.
-    Refined {
-        job: u64,
-        result: Result<RenderStats, RenderError>,
-    },
-    /// The watched scene file was saved and loaded again.
-    Reloaded(Reload),
-}
 
 /// A render for the director thread.
 pub(super) struct Job {

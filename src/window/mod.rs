@@ -6,7 +6,7 @@
 //! What is shown:
 //! - At start-up, before any input: the full N×N image with the scene's camera, row by row,
 //!   exactly the headless image.
-//! - While the camera moves: previews ([`preview::render_preview`]: 1 sample per pixel at a
+//! - While the camera moves: previews (`preview::render_preview`: 1 sample per pixel at a
 //!   reduced resolution chosen from the last frame times, upscaled), each presented whole.
 //!   A preview is never cancelled by input, or continuous motion would show nothing; when it is
 //!   done, the next one starts with the newest camera.
@@ -23,28 +23,40 @@
 //! built once: a frame pays for its camera's screen tiles and its rays.
 //!
 //! The parts, from the event loop down:
-//! - `app`: the winit application: window and surface, input, title; sends tasks to the
-//!   director and presents what comes back.
+//! - `app`: the winit application, which hands each event to the part that answers it:
+//!   - `view`: the window and its surface, the image shown and when to present it, the title;
+//!   - `input`: the camera the user moves, the drag, the flying keys and the cursor;
+//!   - `link`: the link to the renderer: the scene, the schedule, the director, the running
+//!     task's cancel flag and the live reload.
 //! - [`controls`]: which key and button does what, and how far it moves the camera.
-//! - [`orbit`]: the camera moves themselves, pure functions of a camera.
-//! - [`schedule`]: what to render next, what to cancel, what may be shown; no threads.
+//! - [`orbit`]: the camera moves themselves, pure functions of a camera (public so that tests
+//!   can predict the window's frames).
+//! - `schedule`: what to render next, what to cancel, what may be shown; no threads.
 //! - `director`: the thread that runs one render at a time and reports back.
-//! - [`preview`]: the reduced-resolution frames shown while the camera moves, and their scale.
-//! - [`present`]: rows on their way to the screen: packed pixels, the shared frame, the blit.
-//! - [`snapshot`]: the image on screen saved as a PNG (P).
-//! - `title`: the window's title, which says N, the mode and the last frame's time.
 //! - `watch`: live reload, the scene file watched and loaded again when it is saved.
+//! - `event`: what the director and the watch tell the event loop.
+//! - `preview`: the reduced-resolution frames shown while the camera moves, and their scale.
+//! - `present`: rows on their way to the screen: packed pixels, the shared frame, the blit.
+//! - `snapshot`: the image on screen saved as a PNG (P).
+//! - `title`: the window's title, which says N, the mode and the last frame's time.
+//! - [`fps_test`]: `--fps-test`, the previews of a scripted orbit rendered headless and timed
+//!   (no window; the crate root re-exports it).
 
 mod app;
 pub mod controls;
 mod director;
 mod error;
+mod event;
+pub mod fps_test;
+mod input;
+mod link;
 pub mod orbit;
-pub mod present;
-pub mod preview;
-pub mod schedule;
-pub mod snapshot;
+mod present;
+mod preview;
+mod schedule;
+mod snapshot;
 mod title;
+mod view;
 mod watch;
 
 pub use controls::KEY_HELP;
@@ -56,7 +68,7 @@ use crate::math::Real;
 use crate::render::{RenderSettings, RenderStats};
 use crate::scene::Scene;
 use app::App;
-use director::Event;
+use event::Event;
 use std::path::PathBuf;
 use std::sync::Arc;
 use winit::event_loop::EventLoop;

@@ -128,6 +128,11 @@ impl Screen {
         }
     }
 
+    /// The image's width and height.
+    pub fn size(&self) -> (u32, u32) {
+        (self.width, self.height)
+    }
+
     /// Shows a whole frame (a finished preview) at once, ending any stream.
     pub fn show(&mut self, pixels: Vec<u32>) {
         self.pixels = pixels;

@@ -6,9 +6,9 @@
 //! renaming it over the old one (vim, VS Code) replace the file's inode, and a watch on the file
 //! itself would see only the first save.
 
-use super::director::Event;
 use super::error::WindowError;
-use crate::scene::{load_file, Scene, SceneError};
+use super::event::{Event, Reload};
+use crate::scene::load_file;
 use notify::{EventKind, RecursiveMode, Watcher};
 use std::ffi::OsString;
 use std::path::{Path, PathBuf};
@@ -23,16 +23,79 @@ use winit::event_loop::EventLoopProxy;
 /// file. Short against the 100 ms a user notices.
 const QUIET: Duration = Duration::from_millis(15);
 
-/// A scene file loaded again after a save.
-pub(super) struct Reload {
-    /// The loaded scene, or why it would not load.
-    pub result: Result<Arc<Scene>, SceneError>,
-    /// When the first change of this save was seen.
-    pub changed: Instant,
+/// Live reload as the window keeps it: the file to watch, its watch once started, why the last
+/// save did not load, and the reloaded scene on its way to the screen.
+pub(super) struct LiveReload {
+    path: Option<PathBuf>,
+    watch: Option<SceneWatch>,
+    /// Why the last save of the scene file did not load, until a save loads.
+    error: Option<String>,
+    /// A reloaded scene on its way to the screen: when its save was seen, and the camera count
+    /// ([`Schedule::camera`](super::schedule::Schedule::camera)) its first frame reaches.
+    pending: Option<(Instant, u64)>,
+}
+
+impl LiveReload {
+    /// Reloads `path` on save once started; `None` reloads nothing.
+    pub fn new(path: Option<PathBuf>) -> Self {
+        Self {
+            path,
+            watch: None,
+            error: None,
+            pending: None,
+        }
+    }
+
+    /// Starts watching the file, if there is one and the watch is not running yet.
+    pub fn start(&mut self, proxy: &EventLoopProxy<Event>) -> Result<(), WindowError> {
+        if let (None, Some(path)) = (&self.watch, &self.path) {
+            self.watch = Some(watch(path, proxy.clone())?);
+        }
+        Ok(())
+    }
+
+    /// Stops the watch and its thread.
+    pub fn stop(&mut self) {
+        drop(self.watch.take());
+    }
+
+    /// A save loaded, seen at `changed`; its first frame is that of camera count `camera`.
+    pub fn loaded(&mut self, changed: Instant, camera: u64) {
+        self.error = None;
+        self.pending = Some((changed, camera));
+    }
+
+    /// A save did not load, for `message`: said on stderr, and kept for the title.
+    pub fn failed(&mut self, message: String) {
+        eprintln!("whitted: {message}");
+        self.error = Some(message);
+    }
+
+    /// Why the last save did not load, until a save loads.
+    pub fn error(&self) -> Option<&str> {
+        self.error.as_deref()
+    }
+
+    /// The screen now shows camera count `shown`: if that is a reloaded scene's first frame,
+    /// says on stderr how long after the save it got there.
+    pub fn presented(&mut self, shown: u64) {
+        let Some((changed, camera)) = self.pending else {
+            return;
+        };
+        if shown >= camera {
+            self.pending = None;
+            let path = self.path.as_deref().unwrap_or(Path::new("?"));
+            eprintln!(
+                "reloaded {}: on screen {:.0} ms after the save",
+                path.display(),
+                changed.elapsed().as_secs_f64() * 1000.0
+            );
+        }
+    }
 }
 
 /// The watch on a scene file; dropping it stops the watch and its thread.
-pub(super) struct SceneWatch {
+struct SceneWatch {
     /// Dropped first: it hangs up the channel, which ends the thread.
     watcher: Option<notify::RecommendedWatcher>,
     thread: Option<JoinHandle<()>>,
@@ -48,7 +111,7 @@ impl Drop for SceneWatch {
 }
 
 /// Watches `path` and sends [`Event::Reloaded`] through `proxy` after each save.
-pub(super) fn watch(path: &Path, proxy: EventLoopProxy<Event>) -> Result<SceneWatch, WindowError> {
+fn watch(path: &Path, proxy: EventLoopProxy<Event>) -> Result<SceneWatch, WindowError> {
     let cannot = |e: &dyn std::fmt::Display| {
         WindowError::System(format!("cannot watch {} for changes: {e}", path.display()))
     };

@@ -1,12 +1,14 @@
 //! The `--fps-test` benchmark: a scripted orbit of the window's previews, rendered headless and
 //! timed, with a digest of the frames so that two runs can be seen to render the same ones.
+//! It sits beside the previews and the camera moves it drives, which stay private to the
+//! window; it opens no window itself (the crate root re-exports it as `crate::fps_test`).
 //! The frames are rendered as the window renders them: on one [`Stage`] (the scene's plan and
 //! the workers, built once before the first frame), each frame paying for its camera and rays.
 
+use super::orbit::scripted_orbit;
+use super::preview::{initial_scale, preview_size, render_preview, MAX_PREVIEW_SCALE};
 use crate::metrics::{median, percentile, Digest};
 use crate::render::{RenderError, RenderSettings, Stage};
-use crate::window::orbit::scripted_orbit;
-use crate::window::preview::{initial_scale, preview_size, render_preview, MAX_PREVIEW_SCALE};
 use std::sync::atomic::AtomicBool;
 use std::time::Instant;
 
@@ -72,7 +74,7 @@ impl FpsReport {
 
 /// The `--fps-test` benchmark: renders `frames` previews of the scripted orbit
 /// ([`scripted_orbit`]) of the `stage`'s scene at `width`×`height` headless, each at the fixed
-/// `scale` (1: full resolution; `None`: the window's first [`initial_scale`]) so that every run
+/// `scale` (1: full resolution; `None`: the window's first preview scale) so that every run
 /// renders the same frames, and times each from the start of its render to its upscaled
 /// full-size pixels (everything the window waits for before copying to the screen).
 pub fn fps_test(
