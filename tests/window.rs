@@ -1,6 +1,6 @@
 //! The real window under a private X server (Xvfb): the screenshot equals the headless PNG, Esc,
-//! Q and the window manager's close request exit with status 0, also in the middle of a long
-//! render.
+//! Q and the window manager's close request exit with status 0, also in the middle of a render
+//! (held there by the test, see [`Hold`]).
 //!
 //! Needs `Xvfb` and `xdotool` (`.ci/run` installs them). Without them `build.rs` marks these
 //! tests ignored, and `cargo test` lists them so with the reason, except under `CI=true`, where a
@@ -12,7 +12,7 @@ mod x11;
 
 use std::process::Command;
 use std::time::{Duration, Instant};
-use x11::{screenshot, send_close_request, start_xvfb, wait_screenshot, Running, Xvfb};
+use x11::{screenshot, send_close_request, start_xvfb, wait_screenshot, Hold, Running, Xvfb};
 use x11rb::protocol::xproto::Window;
 use x11rb::rust_connection::RustConnection;
 
@@ -28,9 +28,9 @@ fn headless_png(args: &[&str], path: &std::path::Path) -> whitted::render::Image
     common::read_png(path)
 }
 
-/// The colour of rows not rendered yet (`UNFINISHED` in `src/window.rs`).
+/// The colour of rows not rendered yet (`UNFINISHED` in `src/window/present.rs`).
 const GREY: [u8; 3] = [0x60, 0x60, 0x60];
-/// The fill beyond the image (`BEYOND_IMAGE` in `src/window.rs`).
+/// The fill beyond the image (`BEYOND_IMAGE` in `src/window/present.rs`).
 const FILL: [u8; 3] = [0x20, 0x20, 0x20];
 
 #[test]
@@ -75,13 +75,15 @@ fn window_shows_exactly_the_headless_image_and_escape_exits_0() {
     assert!(!exit.stderr.contains("panicked"), "{}", exit.stderr);
 }
 
-/// Starts a render of about a minute (N = 16, 1000×1000), waits until its first rows are on
-/// screen, lets `interrupt` act on the window, and checks that the process then exits with
-/// status 0, before the render finished (the time it took is printed, not asserted: a latency
-/// is a benchmark figure).
+/// Starts a render held after its first lines ([`Hold`]), waits until they are on screen, lets
+/// `interrupt` act on the window, and checks that the process then exits with status 0, the
+/// render unfinished (the time it took is printed, not asserted: a latency is a benchmark
+/// figure).
 fn interrupted_mid_render(what: &str, interrupt: impl FnOnce(&Xvfb, &RustConnection, Window)) {
     let x = start_xvfb();
-    let mut run = Running::start(&x, &["16", "--size", "1000x1000"], None);
+    let hold = Hold::new();
+    // Two workers: at most two rows are done while held.
+    let mut run = Running::start_held(&x, &["4", "--size", "400x300", "--threads", "2"], &hold);
     let window = run.window(&x);
     // The connection stays open until the process has exited, so that nothing it sent is lost.
     let conn = x.connect();
@@ -93,14 +95,14 @@ fn interrupted_mid_render(what: &str, interrupt: impl FnOnce(&Xvfb, &RustConnect
     // first present the window is not grey either).
     wait_screenshot(&conn, window, "the first row, not the last", |s| {
         row(s, 0).chunks_exact(3).any(|p| p != GREY)
-            && row(s, 999).chunks_exact(3).all(|p| p == GREY)
+            && row(s, 299).chunks_exact(3).all(|p| p == GREY)
     });
     interrupt(&x, &conn, window);
     let exit = run.wait_exit();
     eprintln!("{what}: exited {:?} after the request", exit.took);
     assert_eq!(exit.code, Some(0), "{}", exit.stderr);
     assert!(!exit.stderr.contains("panicked"), "{}", exit.stderr);
-    // The progress lines never reached 100%: the request stopped the render.
+    // The progress lines never reached 100%: the request stopped the held render.
     assert!(!exit.stderr.contains("rendering: 100%"), "{}", exit.stderr);
 }
 
@@ -122,12 +124,24 @@ fn close_request_mid_render_stops_the_render_and_exits_with_status_0() {
 #[cfg_attr(no_xvfb, ignore = "needs Xvfb and xdotool (see build.rs)")]
 fn resizing_during_a_render_neither_crashes_nor_rerenders() {
     let x = start_xvfb();
-    let mut run = Running::start(&x, &["2", "--size", "400x300"], None);
+    // Held, so that the resizes come while the render runs.
+    let hold = Hold::new();
+    let mut run = Running::start_held(&x, &["2", "--size", "400x300"], &hold);
     let window = run.window(&x);
+    let conn = x.connect();
+    wait_screenshot(&conn, window, "the first row", |s| {
+        s.pixels[..400 * 3].chunks_exact(3).any(|p| p != GREY)
+    });
     for size in [["600", "500"], ["100", "80"], ["401", "301"]] {
-        x.xdotool(&["windowsize", &window.to_string(), size[0], size[1]]);
-        std::thread::sleep(Duration::from_millis(30));
+        x.xdotool(&[
+            "windowsize",
+            "--sync",
+            &window.to_string(),
+            size[0],
+            size[1],
+        ]);
     }
+    hold.release();
     let summary = run.wait_for_line("rendered");
     assert!(summary.starts_with("rendered 400x300"), "{summary}");
 
@@ -135,7 +149,6 @@ fn resizing_during_a_render_neither_crashes_nor_rerenders() {
     x.xdotool(&["windowsize", "--sync", &window.to_string(), "500", "350"]);
     let headless = common::artifact_dir().join("window-resize-headless.png");
     let expected = headless_png(&["2", "--size", "400x300"], &headless);
-    let conn = x.connect();
     wait_screenshot(&conn, window, "the image at top-left", |shot| {
         shot.width == 500 && shot.height == 350 && {
             let px = |x: u32, y: u32| {
@@ -166,15 +179,18 @@ fn resizing_during_a_render_neither_crashes_nor_rerenders() {
     assert_eq!(exit.stderr.matches("100%").count(), 1, "{}", exit.stderr);
 }
 
-/// `--order rows` and `--order columns`: mid-render, the window shows the first line done and
-/// the last still grey, rows top to bottom or columns left to right; finished, both show the
-/// headless image.
+/// `--order rows` and `--order columns`: mid-render (held after the first lines), the window
+/// shows the first line done and the last still grey, rows top to bottom or columns left to
+/// right; finished, both show the headless image.
 fn streams_in_order(order: &str) {
     let x = start_xvfb();
     let conn = x.connect();
-    let (w, h) = (1000usize, 1000usize);
+    let (w, h) = (400usize, 300usize);
     {
-        let mut run = Running::start(&x, &["16", "--size", "1000x1000", "--order", order], None);
+        let hold = Hold::new();
+        // Two workers: at most two lines are done while held.
+        let args = ["4", "--size", "400x300", "--threads", "2", "--order", order];
+        let mut run = Running::start_held(&x, &args, &hold);
         let window = run.window(&x);
         let px = |s: &whitted::render::Image, x: usize, y: usize| {
             let i = (y * s.width as usize + x) * 3;
@@ -187,7 +203,7 @@ fn streams_in_order(order: &str) {
         let column_grey =
             |s: &whitted::render::Image, x: usize| (0..h).all(|y| px(s, x, y) == GREY);
         let shot = wait_screenshot(&conn, window, "the first line, not the last", |s| {
-            (s.width, s.height) == (1000, 1000)
+            (s.width as usize, s.height as usize) == (w, h)
                 && match order {
                     "rows" => row_done(s, 0) && row_grey(s, h - 1),
                     _ => column_done(s, 0) && column_grey(s, w - 1),

@@ -11,11 +11,16 @@
 //! `WHITTED_NO_XVFB=1` makes both `build.rs` and [`start_xvfb`] act as if the tools were missing:
 //! `WHITTED_NO_XVFB=1 cargo test --test window` shows the skip, and with `CI=true` added, the
 //! failure.
+//!
+//! A test that needs the window in the middle of a render starts the binary with a [`Hold`]
+//! (`WHITTED_TEST_HOLD`, see `src/window/director.rs`): its refinements then stop after a line
+//! per worker until the test releases them or the window cancels them, so the state the test
+//! looks for is certain, whatever the machine's speed.
 
 #![allow(dead_code)]
 
 use std::io::{BufRead, BufReader, Read};
-use std::path::Path;
+use std::path::{Path, PathBuf};
 use std::process::{Child, ChildStdout, Command, Stdio};
 use std::sync::mpsc;
 use std::time::{Duration, Instant};
@@ -192,6 +197,30 @@ impl Xvfb {
     }
 }
 
+/// A test hold: while it is in place, every refinement at more than one sample per pixel of a
+/// binary started with it ([`Running::start_held`]) stops once each worker has stored a line.
+/// Removed by [`Self::release`] or on drop.
+pub struct Hold {
+    /// Holds the file; removed with it on drop.
+    dir: tempfile::TempDir,
+    file: PathBuf,
+}
+
+impl Hold {
+    /// A hold in place.
+    pub fn new() -> Self {
+        let dir = tempfile::tempdir().expect("a temporary directory for the hold");
+        let file = dir.path().join("hold");
+        std::fs::write(&file, b"").expect("create the hold file");
+        Self { dir, file }
+    }
+
+    /// Lets the held refinements go on, and the ones to come run through.
+    pub fn release(&self) {
+        std::fs::remove_file(&self.file).expect("remove the hold file");
+    }
+}
+
 /// The binary running in a window, with its stdout lines arriving on a channel.
 pub struct Running {
     child: Child,
@@ -202,16 +231,33 @@ pub struct Running {
 impl Running {
     /// Starts `whitted args` on `x`, in the working directory `dir` if given.
     pub fn start(x: &Xvfb, args: &[&str], dir: Option<&Path>) -> Self {
+        let mut command = Self::command(x, args);
+        if let Some(dir) = dir {
+            command.current_dir(dir);
+        }
+        Self::spawn(command)
+    }
+
+    /// Starts `whitted args` on `x` under `hold`.
+    pub fn start_held(x: &Xvfb, args: &[&str], hold: &Hold) -> Self {
+        let mut command = Self::command(x, args);
+        command.env("WHITTED_TEST_HOLD", &hold.file);
+        Self::spawn(command)
+    }
+
+    fn command(x: &Xvfb, args: &[&str]) -> Command {
         let mut command = Command::new(env!("CARGO_BIN_EXE_whitted"));
         command
             .args(args)
             .env("DISPLAY", &x.display)
             .env_remove("WAYLAND_DISPLAY")
+            .env_remove("WHITTED_TEST_HOLD")
             .stdout(Stdio::piped())
             .stderr(Stdio::piped());
-        if let Some(dir) = dir {
-            command.current_dir(dir);
-        }
+        command
+    }
+
+    fn spawn(mut command: Command) -> Self {
         let mut child = command.spawn().expect("run whitted");
         let stdout: ChildStdout = child.stdout.take().unwrap();
         let (tx, lines) = mpsc::channel();
