@@ -562,12 +562,7 @@ fn saving_the_scene_file_re_renders_it_and_a_bad_save_keeps_the_image() {
     let red = scene_text("(0.8, 0.2, 0.1)", "40");
     save_by_rename(&path, &red);
     let red_home = render(&red);
-    let moved = wait_settled(&conn, window, "reloaded, moved", |s| {
-        differing(s, &expected) > 0.1 && *s != red_home
-    });
-    assert_ne!(moved, red_home, "the moved camera was kept");
-    x.key(window, "r");
-    wait_screenshot(&conn, window, "reset", |s| *s == red_home);
+    reload_keeps_the_moved_camera(&x, &conn, window, &expected, &red_home);
 
     let exit = escape_exits_cleanly(&x, window, run);
     // One line for the bad save, with the file and where in it.
@@ -577,8 +572,35 @@ fn saving_the_scene_file_re_renders_it_and_a_bad_save_keeps_the_image() {
         .filter(|l| l.starts_with("whitted:") && l.contains("scene.ron:"))
         .collect();
     assert_eq!(errors.len(), 1, "{}", exit.stderr);
-    let mut latencies: Vec<f64> = exit
-        .stderr
+    let latencies = reload_latencies(&exit.stderr);
+    assert!(latencies.len() >= colours.len() + 2, "{}", exit.stderr);
+    let median = latencies[latencies.len() / 2];
+    // A latency is a benchmark figure: printed, not asserted. A reload that never comes fails
+    // the waits above.
+    eprintln!("reload to first frame on screen: median {median:.0} ms of {latencies:?}");
+}
+
+/// After a save that kept the camera, the window shows neither the view before the drag
+/// (`before`) nor the new scene from its own camera (`home`), and R goes `home` exactly.
+fn reload_keeps_the_moved_camera(
+    x: &x11::Xvfb,
+    conn: &RustConnection,
+    window: Window,
+    before: &Image,
+    home: &Image,
+) {
+    let moved = wait_settled(conn, window, "reloaded, moved", |s| {
+        differing(s, before) > 0.1 && s != home
+    });
+    assert_ne!(&moved, home, "the moved camera was kept");
+    x.key(window, "r");
+    wait_screenshot(conn, window, "reset", |s| s == home);
+}
+
+/// The milliseconds from save to screen of every "reloaded ...: on screen N ms after the save"
+/// line in `stderr`, sorted.
+fn reload_latencies(stderr: &str) -> Vec<f64> {
+    let mut latencies: Vec<f64> = stderr
         .lines()
         .filter_map(|l| {
             l.split("on screen ")
@@ -589,10 +611,6 @@ fn saving_the_scene_file_re_renders_it_and_a_bad_save_keeps_the_image() {
                 .ok()
         })
         .collect();
-    assert!(latencies.len() >= colours.len() + 2, "{}", exit.stderr);
     latencies.sort_by(f64::total_cmp);
-    let median = latencies[latencies.len() / 2];
-    // A latency is a benchmark figure: printed, not asserted. A reload that never comes fails
-    // the waits above.
-    eprintln!("reload to first frame on screen: median {median:.0} ms of {latencies:?}");
+    latencies
 }
