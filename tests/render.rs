@@ -293,16 +293,17 @@ fn batched_primary_samples_equal_the_reference_one_by_one() {
                 }
                 assert_eq!(sum, expected, "{name}: pixel ({x}, {y}), {n}x{n} samples");
                 let mut judged = Vec::new();
-                let detail = Detail::CellRadius;
+                let detail = Detail::Edges;
                 batched.trace_primaries(rays.iter().copied(), candidates, None, detail, |s| {
                     judged.push(s)
                 });
                 for ((ray, got), colour_only) in rays.iter().zip(&judged).zip(&plain) {
                     let at = format!("{name}: pixel ({x}, {y})");
                     assert_eq!(got.color, alone.trace(ray), "{at}");
-                    // Asking for the cell radius changes nothing else.
-                    assert_eq!(got.first, colour_only.first, "{at}");
-                    assert_eq!(got.shadows, colour_only.shadows, "{at}");
+                    // Asking for what edges are judged by changes nothing else.
+                    assert_eq!(got.color, colour_only.color, "{at}");
+                    assert_eq!(got.first.object, colour_only.first.object, "{at}");
+                    assert_eq!(got.first.cell, colour_only.first.cell, "{at}");
                     assert!(colour_only.cell_radius.is_nan(), "{at}");
                     let hit = Linear.nearest_hit(&scene, ray, &mut RayCounts::default());
                     assert_eq!(

@@ -70,7 +70,7 @@ fn sample<V: Visibility + ?Sized>(
     y: Real,
 ) -> Sample {
     let mut seen = Sample::default();
-    trace_points(eye, tracer, [(x, y)], hint, Detail::CellRadius, |s| {
+    trace_points(eye, tracer, [(x, y)], hint, Detail::Edges, |s| {
         seen = s.clamped()
     });
     seen
@@ -232,7 +232,7 @@ impl<O: EdgeOracle + ?Sized> Refinement<'_, O> {
             let lattice_line = &mut buffers.corners[r as usize * stride..(r as usize + 1) * stride];
             let mut out = lattice_line.iter_mut();
             let corners = (0..=along).map(|p| point(line0 + r, p));
-            trace_points(self.eye, tracer, corners, None, Detail::CellRadius, |sample| {
+            trace_points(self.eye, tracer, corners, None, Detail::Edges, |sample| {
                 if let Some(s) = out.next() {
                     *s = sample.clamped();
                 }
@@ -403,7 +403,7 @@ impl<V: Visibility + ?Sized> PixelSampler<'_, '_, '_, V> {
         let todo = &todo[..count];
         let positions = todo.iter().map(|&(i, j)| grid.at(i as Real, j as Real));
         let (lattice, mut out) = (&mut *self.lattice, todo.iter());
-        let detail = Detail::CellRadius;
+        let detail = Detail::Edges;
         trace_points(self.eye, self.tracer, positions, self.hint, detail, |sample| {
             if let Some(&(i, j)) = out.next() {
                 lattice[j as usize * side + i as usize] = Some(sample.clamped());
@@ -612,7 +612,7 @@ mod tests {
                     let trace = |tracer: &mut Tracer<'_, Plan>, hint| {
                         let mut seen = None;
                         let points = [(sx, sy)];
-                        trace_points(&eye, tracer, points, hint, Detail::CellRadius, |s| {
+                        trace_points(&eye, tracer, points, hint, Detail::Edges, |s| {
                             seen = Some(s)
                         });
                         seen.expect("one sample")

@@ -8,7 +8,7 @@
 //! order, as a lone ray would be shaded: every sample is what [`Tracer::trace`] gives for its ray
 //! alone.
 
-use super::{Path, ShadowLog, Tracer};
+use super::{Path, ShadowLog, Tracer, Unrecorded};
 use crate::math::{Color, Ray, Real, Vec3};
 use crate::scene::Hit;
 use crate::shape::{Surface, SurfaceDetail};
@@ -91,15 +91,16 @@ pub struct ShadowHint {
     pub bits: ShadowBits,
 }
 
-/// What a batch of primary samples must find out besides their colours, first hits, points and
-/// shadow answers, which every sample brings back.
+/// What a batch of primary samples must find out besides their colours, the objects and texture
+/// cells they hit and their hit points, which every sample brings back.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Detail {
     /// Nothing more: samples that are only summed into pixels.
     Colour,
-    /// Also each sample's cell radius, which adaptive sampling judges a square by
-    /// ([`crate::shape::Hints::cell_radius`]).
-    CellRadius,
+    /// Also what adaptive sampling judges a square by: each sample's cell radius
+    /// ([`crate::shape::Hints::cell_radius`]), the lights that reach its point and what its
+    /// shadow rays found.
+    Edges,
 }
 
 /// One traced primary sample.
@@ -107,15 +108,15 @@ pub enum Detail {
 pub struct PrimarySample {
     /// The colour seen, not clamped.
     pub color: Color,
-    /// What the ray met first.
+    /// What the ray met first (the lights that reach it only with [`Detail::Edges`]).
     pub first: FirstHit,
     /// Where it met it (NaN for a miss, so that no stale point can leak into a decision).
     pub point: Vec3,
     /// How far from the point the texture cell stays the same
     /// ([`crate::shape::Hints::cell_radius`]): infinite for a miss, NaN unless the batch was
-    /// asked for [`Detail::CellRadius`].
+    /// asked for [`Detail::Edges`].
     pub cell_radius: Real,
-    /// What its shadow rays found.
+    /// What its shadow rays found (only with [`Detail::Edges`]).
     pub shadows: ShadowBits,
 }
 
@@ -131,16 +132,26 @@ impl PrimarySample {
     }
 }
 
-/// The shadow rays of one primary sample: takes the answers it is handed, and keeps what every
-/// light that faces the point gave.
-#[derive(Default)]
-struct PrimaryShadows {
+/// What a primary sample knows of its shadow rays before casting them (a hint's answers) and
+/// what it keeps of them for its [`PrimarySample`]. A type rather than a flag, so that samples
+/// that keep nothing carry no bookkeeping per shadow ray.
+trait Keep: ShadowLog {
+    /// Knowing `hint`'s answers, nothing kept yet.
+    fn knowing(hint: ShadowBits) -> Self;
+    /// Bit i set: light i reached the point.
+    fn lit(&self) -> u32;
+    /// What the shadow rays found.
+    fn found(&self) -> ShadowBits;
+}
+
+/// Keeps what every light that faces the point gave: the samples adaptive sampling judges.
+struct KeepAll {
     hint: ShadowBits,
     lit: u32,
     found: ShadowBits,
 }
 
-impl ShadowLog for PrimaryShadows {
+impl ShadowLog for KeepAll {
     #[inline]
     fn known(&self, light: usize) -> Option<Color> {
         self.hint.known(light)
@@ -151,6 +162,68 @@ impl ShadowLog for PrimaryShadows {
         if filter != Color::ZERO {
             self.lit |= 1 << light.min(31);
         }
+    }
+}
+
+impl Keep for KeepAll {
+    #[inline]
+    fn knowing(hint: ShadowBits) -> Self {
+        Self {
+            hint,
+            lit: 0,
+            found: ShadowBits::default(),
+        }
+    }
+    #[inline]
+    fn lit(&self) -> u32 {
+        self.lit
+    }
+    #[inline]
+    fn found(&self) -> ShadowBits {
+        self.found
+    }
+}
+
+/// Takes a hint's answers and keeps nothing.
+struct Hinted(ShadowBits);
+
+impl ShadowLog for Hinted {
+    #[inline]
+    fn known(&self, light: usize) -> Option<Color> {
+        self.0.known(light)
+    }
+    #[inline]
+    fn record(&mut self, _light: usize, _filter: Color) {}
+}
+
+impl Keep for Hinted {
+    #[inline]
+    fn knowing(hint: ShadowBits) -> Self {
+        Self(hint)
+    }
+    #[inline]
+    fn lit(&self) -> u32 {
+        0
+    }
+    #[inline]
+    fn found(&self) -> ShadowBits {
+        ShadowBits::default()
+    }
+}
+
+/// Knows nothing and keeps nothing: every shadow ray is cast.
+impl Keep for Unrecorded {
+    #[inline(always)]
+    fn knowing(_hint: ShadowBits) -> Self {
+        Unrecorded
+    }
+    #[inline(always)]
+    fn lit(&self) -> u32 {
+        0
+    }
+    #[inline(always)]
+    fn found(&self) -> ShadowBits {
+        ShadowBits::default()
     }
 }
 
@@ -179,17 +252,39 @@ impl<'a, V: Visibility + ?Sized> Tracer<'a, V> {
         candidates: Candidates<'_>,
         hint: Option<ShadowHint>,
         detail: Detail,
+        each: impl FnMut(PrimarySample),
+    ) {
+        let rays = rays.into_iter();
+        match (detail, hint) {
+            (Detail::Edges, _) => self.batches::<KeepAll>(rays, candidates, hint, detail, each),
+            (Detail::Colour, Some(_)) => {
+                self.batches::<Hinted>(rays, candidates, hint, detail, each)
+            }
+            (Detail::Colour, None) => {
+                self.batches::<Unrecorded>(rays, candidates, hint, detail, each)
+            }
+        }
+    }
+
+    /// [`Self::trace_primaries`] with the shadow rays' bookkeeping `K`.
+    #[inline]
+    fn batches<K: Keep>(
+        &mut self,
+        rays: impl Iterator<Item = Ray>,
+        candidates: Candidates<'_>,
+        hint: Option<ShadowHint>,
+        detail: Detail,
         mut each: impl FnMut(PrimarySample),
     ) {
         let mut scratch = std::mem::take(&mut self.scratch);
-        let mut rays = rays.into_iter().peekable();
+        let mut rays = rays.peekable();
         while rays.peek().is_some() {
             scratch.rays.clear();
             scratch.rays.extend(rays.by_ref().take(PIXEL_BATCH));
             self.find_hits(&mut scratch, candidates);
             look_up_surfaces(&mut scratch, detail);
             for k in 0..scratch.rays.len() {
-                each(self.shade_sample(&scratch, k, hint));
+                each(self.shade_sample::<K>(&scratch, k, hint));
             }
         }
         self.scratch = scratch;
@@ -210,7 +305,7 @@ impl<'a, V: Visibility + ?Sized> Tracer<'a, V> {
 
     /// Sample `k` of the batch, its hit and surface known: the report's `trace` from the hit on.
     #[inline]
-    fn shade_sample(
+    fn shade_sample<K: Keep>(
         &mut self,
         scratch: &Scratch<'a>,
         k: usize,
@@ -224,22 +319,19 @@ impl<'a, V: Visibility + ?Sized> Tracer<'a, V> {
         let hint = hint
             .filter(|h| hit.is_some_and(|hit| h.object == hit.index as u32 + 1))
             .map_or(ShadowBits::default(), |h| h.bits);
-        let mut shadows = PrimaryShadows {
-            hint,
-            ..PrimaryShadows::default()
-        };
+        let mut shadows = K::knowing(hint);
         self.counts.primary += 1;
         let color = self.follow(ray, hit, Path::EYE, surface, &mut shadows);
         PrimarySample {
             color,
             first: FirstHit {
                 object: hit.map_or(0, |h| h.index as u32 + 1),
-                lit: shadows.lit,
+                lit: shadows.lit(),
                 cell: surface.map_or(0, |s| s.cell),
             },
             point: hit.map_or(Vec3::NAN, |h| h.point),
             cell_radius: scratch.radii[k],
-            shadows: shadows.found,
+            shadows: shadows.found(),
         }
     }
 }
@@ -253,7 +345,7 @@ fn look_up_surfaces(scratch: &mut Scratch<'_>, detail: Detail) {
     // Misses have no texture: nothing can hide between them.
     let unasked = match detail {
         Detail::Colour => Real::NAN,
-        Detail::CellRadius => Real::INFINITY,
+        Detail::Edges => Real::INFINITY,
     };
     scratch.radii.clear();
     scratch.radii.resize(count, unasked);
@@ -285,7 +377,7 @@ fn look_up_surfaces(scratch: &mut Scratch<'_>, detail: Detail) {
                     scratch.surfaces[k] = Some(surface);
                 }
             }
-            Detail::CellRadius => {
+            Detail::Edges => {
                 let details = &mut scratch.found_detail;
                 details.clear();
                 details.resize(points.len(), SurfaceDetail::default());
