@@ -1,5 +1,10 @@
-//! The command line: argument parsing, validation of what clap cannot check, and the run that
-//! ties scene, renderer, progress and output together. `main.rs` only calls [`run`].
+//! The command line: argument parsing, the rules between flags, and the run that ties scene,
+//! renderer, progress and output together. `main.rs` only calls [`run`].
+//!
+//! clap parses each value and checks its range. Which flags go together is [`RULES`], one
+//! entry a rule, checked by [`validate`] rather than by clap's `conflicts_with` and `requires`:
+//! a refusal names every flag the mode would ignore and says why in one line, where clap stops
+//! at the first conflict and answers with a usage block.
 
 use crate::fps_test::fps_test;
 use crate::math::Real;
@@ -15,15 +20,14 @@ use std::path::{Path, PathBuf};
 use std::sync::Arc;
 
 /// N used when none, or an unusable one, is given (the report's default).
-pub const DEFAULT_SAMPLES: u32 = 2;
+pub const DEFAULT_N: u32 = 2;
 /// The adaptive threshold when `--adaptive` is given without one: on the quality benchmark's
-/// default scene (docs/adaptive-sampling.md), at finest 4×4, the worst pixel stays uniform
-/// 4×4's own up to 0.05 and jumps at 0.2, and lower thresholds buy 0.6% of RMSE for 12% more
-/// samples.
+/// default scene (docs/adaptive-sampling.md has the figures) it keeps the worst pixel as close
+/// to uniform sampling's as a lower threshold would, for fewer samples.
 pub const DEFAULT_ADAPTIVE_THRESHOLD: &str = "0.02";
 
 /// Largest N accepted: 16×16 = 256 samples per pixel.
-pub const MAX_SAMPLES: u32 = 16;
+pub const MAX_N: u32 = 16;
 
 /// whitted: a Whitted-style raytracer.
 #[derive(Debug, Parser)]
@@ -31,7 +35,7 @@ pub const MAX_SAMPLES: u32 = 16;
 pub struct Args {
     /// Supersampling: N×N samples per pixel, 1 to 16 [default: 2]
     #[arg(value_name = "N", allow_negative_numbers = true)]
-    pub samples: Option<String>,
+    pub n: Option<String>,
 
     /// Render headless into this image file and exit, PNG or PPM as its extension (.png, .ppm)
     /// says (without it, a window shows the render)
@@ -72,13 +76,13 @@ pub struct Args {
     /// column (left to right), as the report's program showed it; the pixels are the same
     /// [default: rows]
     #[arg(long, value_enum, value_name = "ORDER")]
-    pub order: Option<OrderArg>,
+    pub order: Option<Order>,
 
     /// Where the N×N samples of a pixel lie: the report's regular grid, a rotated grid, one
     /// random point per subpixel, or scrambled Sobol' points; with --adaptive, the samples of
     /// the finest cells [default: grid]
     #[arg(long, value_enum, value_name = "PATTERN")]
-    pub pattern: Option<PatternArg>,
+    pub pattern: Option<Pattern>,
 
     /// Print the default scene's RON on stdout (a starting point for your own) and exit
     #[arg(long)]
@@ -107,66 +111,10 @@ impl Args {
         self.size.unwrap_or(DEFAULT_SIZE)
     }
 
-    /// The flags given that a run of `--fps-test` or `--print-default-scene` has no use for,
-    /// as the user would write them.
-    fn given(&self) -> Vec<(&'static str, bool)> {
-        vec![
-            ("N", self.samples.is_some()),
-            ("--output", self.output.is_some()),
-            ("--size", self.size.is_some()),
-            ("--adaptive", self.adaptive.is_some()),
-            ("--sample-map", self.sample_map.is_some()),
-            ("--threads", self.threads.is_some()),
-            ("--stats-json", self.stats_json.is_some()),
-            ("--scene", self.scene.is_some()),
-            ("--fps-test", self.fps_test.is_some()),
-            ("--order", self.order.is_some()),
-            ("--preview-scale", self.preview_scale.is_some()),
-            ("--no-watch", self.no_watch),
-            ("--pattern", self.pattern.is_some()),
-        ]
-    }
-}
-
-/// The values of `--order`.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
-pub enum OrderArg {
-    /// Row by row, top to bottom.
-    Rows,
-    /// Column by column, left to right.
-    Columns,
-}
-
-/// The values of `--pattern` ([`Pattern`]).
-#[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
-pub enum PatternArg {
-    /// The report's regular grid: the centre of each subpixel.
-    Grid,
-    /// The grid turned by atan(1/N) and wrapped into the pixel (RGSS at N = 2).
-    Rotated,
-    /// Stratified: one random point in each subpixel.
-    Jittered,
-    /// Owen-scrambled Sobol' points.
-    Sobol,
-}
-
-impl From<PatternArg> for Pattern {
-    fn from(pattern: PatternArg) -> Self {
-        match pattern {
-            PatternArg::Grid => Pattern::Grid,
-            PatternArg::Rotated => Pattern::Rotated,
-            PatternArg::Jittered => Pattern::Jittered,
-            PatternArg::Sobol => Pattern::Sobol,
-        }
-    }
-}
-
-impl From<OrderArg> for Order {
-    fn from(order: OrderArg) -> Self {
-        match order {
-            OrderArg::Rows => Order::Rows,
-            OrderArg::Columns => Order::Columns,
-        }
+    /// The worker threads to ask for: `--threads`, or 0, which lets the renderer take one per
+    /// core.
+    fn threads(&self) -> usize {
+        self.threads.map_or(0, usize::from)
     }
 }
 
@@ -198,22 +146,20 @@ fn parse_size(s: &str) -> Result<(u32, u32), String> {
     Ok((side(w)?, side(h)?))
 }
 
-/// The supersampling N for the positional argument, and a warning when an invalid one had to
-/// fall back to the default (report 3.6: no argument or an invalid one gives 2×2; only the
-/// invalid one is worth a word).
-pub fn samples_from_arg(arg: Option<&str>) -> (u32, Option<String>) {
+/// N for the positional argument, and a warning when an invalid one had to fall back to the
+/// default (report 3.6: no argument or an invalid one gives 2×2; only the invalid one is worth
+/// a word). The argument is parsed here rather than by clap because a bad N is a warning, not
+/// a usage error.
+pub fn n_from_arg(arg: Option<&str>) -> (u32, Option<String>) {
     let fallback = |why: String| {
-        let warning =
-            format!("warning: {why}; using {DEFAULT_SAMPLES}x{DEFAULT_SAMPLES} supersampling");
-        (DEFAULT_SAMPLES, Some(warning))
+        let warning = format!("warning: {why}; using {DEFAULT_N}x{DEFAULT_N} supersampling");
+        (DEFAULT_N, Some(warning))
     };
     match arg {
-        None => (DEFAULT_SAMPLES, None),
+        None => (DEFAULT_N, None),
         Some(s) => match s.trim().parse::<i64>() {
-            Ok(n) if (1..=MAX_SAMPLES as i64).contains(&n) => (n as u32, None),
-            Ok(n) => fallback(format!(
-                "supersampling N must be 1 to {MAX_SAMPLES}, got {n}"
-            )),
+            Ok(n) if (1..=MAX_N as i64).contains(&n) => (n as u32, None),
+            Ok(n) => fallback(format!("supersampling N must be 1 to {MAX_N}, got {n}")),
             Err(_) => fallback(format!("supersampling N must be a number, got '{s}'")),
         },
     }
@@ -255,7 +201,7 @@ impl CliError {
 pub fn summary_line(settings: &RenderSettings, stats: &RenderStats) -> String {
     let rays = stats.rays.total() as f64;
     let n = settings.samples;
-    // The report's grid goes unnamed, as it always has.
+    // The grid, the report's sampling, is what a line without a pattern's name means.
     let pattern = match settings.pattern {
         Pattern::Grid => String::new(),
         other => format!(" {}", other.name()),
@@ -313,81 +259,135 @@ fn stats_json(settings: &RenderSettings, stats: &RenderStats) -> String {
         rays: stats.rays,
         total_rays: stats.rays.total(),
     };
-    // Through a `Value`, whose object map is sorted: the keys come out in alphabetical order, as
-    // they always have, not in the struct's order.
+    // Through a `Value`, whose object map is sorted: the keys come out in alphabetical order,
+    // so the file does not change when a field moves in the struct.
     let value = serde_json::to_value(json).expect("numbers and options always serialise");
     format!("{value:#}\n")
 }
 
-/// Refuses, in one sentence, what clap cannot see: flags the chosen mode would ignore, two
-/// files that are one, and an image extension that is not written (the file would not be what
-/// its name says).
+/// One rule between flags: what `flag`, when given, refuses, and why (the refusal's words in
+/// parentheses).
+struct Rule {
+    flag: &'static str,
+    refuses: Refuses,
+    why: &'static str,
+}
+
+/// What a [`Rule`]'s flag refuses.
+enum Refuses {
+    /// Every other flag.
+    AllOthers,
+    /// These flags.
+    Any(&'static [&'static str]),
+    /// Its own use without this flag.
+    Without(&'static str),
+}
+
+/// Which flags go together, checked in this order: the first rule broken is the one refused.
+const RULES: &[Rule] = &[
+    Rule {
+        flag: "--print-default-scene",
+        refuses: Refuses::AllOthers,
+        why: "it prints the scene and renders nothing",
+    },
+    Rule {
+        flag: "--fps-test",
+        refuses: Refuses::Any(&[
+            "N",
+            "--output",
+            "--adaptive",
+            "--sample-map",
+            "--stats-json",
+            "--order",
+            "--no-watch",
+            "--pattern",
+        ]),
+        why: "the benchmark renders previews at 1 sample per pixel and writes no file",
+    },
+    Rule {
+        flag: "--preview-scale",
+        refuses: Refuses::Without("--fps-test"),
+        why: "the window picks its preview scale by itself",
+    },
+    Rule {
+        flag: "--no-watch",
+        refuses: Refuses::Any(&["--output"]),
+        why: "only the window watches the scene file",
+    },
+    Rule {
+        flag: "--sample-map",
+        refuses: Refuses::Without("--output"),
+        why: "the window shows no sample map",
+    },
+];
+
+/// Every flag as the user writes it, and whether `args` gives it. A refusal lists the flags it
+/// names in this order.
+const FLAGS: &[(&str, fn(&Args) -> bool)] = &[
+    ("N", |a| a.n.is_some()),
+    ("--output", |a| a.output.is_some()),
+    ("--size", |a| a.size.is_some()),
+    ("--adaptive", |a| a.adaptive.is_some()),
+    ("--sample-map", |a| a.sample_map.is_some()),
+    ("--threads", |a| a.threads.is_some()),
+    ("--stats-json", |a| a.stats_json.is_some()),
+    ("--scene", |a| a.scene.is_some()),
+    ("--fps-test", |a| a.fps_test.is_some()),
+    ("--order", |a| a.order.is_some()),
+    ("--preview-scale", |a| a.preview_scale.is_some()),
+    ("--no-watch", |a| a.no_watch),
+    ("--pattern", |a| a.pattern.is_some()),
+    ("--print-default-scene", |a| a.print_default_scene),
+];
+
+/// Whether `args` gives `flag`, one of [`FLAGS`].
+fn given(args: &Args, flag: &str) -> bool {
+    FLAGS
+        .iter()
+        .any(|(name, is_given)| *name == flag && is_given(args))
+}
+
+impl Rule {
+    /// The refusal of `args` under this rule, if they break it.
+    fn refusal(&self, args: &Args) -> Option<String> {
+        if !given(args, self.flag) {
+            return None;
+        }
+        let (flag, why) = (self.flag, self.why);
+        let clashing: Vec<&str> = match self.refuses {
+            Refuses::Without(needed) => {
+                return (!given(args, needed)).then(|| format!("{flag} needs {needed} ({why})"));
+            }
+            Refuses::AllOthers => given_among(args, |name| name != flag),
+            Refuses::Any(refused) => given_among(args, |name| refused.contains(&name)),
+        };
+        (!clashing.is_empty())
+            .then(|| format!("{flag} cannot be used with {} ({why})", clashing.join(", ")))
+    }
+}
+
+/// The flags `args` gives that `pick` picks, in the order of [`FLAGS`].
+fn given_among(args: &Args, pick: impl Fn(&str) -> bool) -> Vec<&'static str> {
+    FLAGS
+        .iter()
+        .filter(|(name, is_given)| pick(name) && is_given(args))
+        .map(|(name, _)| *name)
+        .collect()
+}
+
+/// Refuses, in one sentence, what clap does not check: a broken rule between flags
+/// ([`RULES`]), two files that are one, and an image extension that is not written (the file
+/// would not be what its name says).
 pub fn validate(args: &Args) -> Result<(), CliError> {
-    let usage = |message: String| Err(CliError::Usage(message));
-    let given = args.given();
-    let named = |ignored: &[&str]| -> Vec<&str> {
-        given
-            .iter()
-            .filter(|(flag, on)| *on && ignored.contains(flag))
-            .map(|(flag, _)| *flag)
-            .collect()
-    };
-    if args.print_default_scene {
-        let others = named(&[
-            "N",
-            "--output",
-            "--size",
-            "--adaptive",
-            "--sample-map",
-            "--threads",
-            "--stats-json",
-            "--scene",
-            "--fps-test",
-            "--order",
-            "--preview-scale",
-            "--no-watch",
-            "--pattern",
-        ]);
-        if !others.is_empty() {
-            return usage(format!(
-                "--print-default-scene cannot be used with {} (it prints the scene and renders nothing)",
-                others.join(", ")
-            ));
-        }
+    if let Some(refusal) = RULES.iter().find_map(|rule| rule.refusal(args)) {
+        return Err(CliError::Usage(refusal));
     }
-    if args.fps_test.is_some() {
-        let others = named(&[
-            "N",
-            "--output",
-            "--adaptive",
-            "--sample-map",
-            "--stats-json",
-            "--order",
-            "--no-watch",
-            "--pattern",
-        ]);
-        if !others.is_empty() {
-            return usage(format!(
-                "--fps-test cannot be used with {} (the benchmark renders previews at 1 sample per pixel and writes no file)",
-                others.join(", ")
-            ));
-        }
-    }
-    if args.preview_scale.is_some() && args.fps_test.is_none() {
-        return usage(
-            "--preview-scale needs --fps-test (the window picks its preview scale by itself)"
-                .into(),
-        );
-    }
-    if args.no_watch && args.output.is_some() {
-        return usage(
-            "--no-watch cannot be used with --output (only the window watches the scene file)"
-                .into(),
-        );
-    }
-    if args.sample_map.is_some() && args.output.is_none() {
-        return usage("--sample-map needs --output (the window shows no sample map)".into());
-    }
+    check_files_differ(args)?;
+    check_image_formats(args)
+}
+
+/// Refuses two of the files the run reads or writes naming one.
+fn check_files_differ(args: &Args) -> Result<(), CliError> {
     let files: Vec<(&str, &Path)> = [
         (
             "--scene",
@@ -403,13 +403,18 @@ pub fn validate(args: &Args) -> Result<(), CliError> {
     for (i, (flag_a, a)) in files.iter().enumerate() {
         for (flag_b, b) in &files[i + 1..] {
             if same_file(a, b) {
-                return usage(format!(
+                return Err(CliError::Usage(format!(
                     "{flag_a} and {flag_b} both name '{}'; give each its own file",
                     a.display()
-                ));
+                )));
             }
         }
     }
+    Ok(())
+}
+
+/// Refuses an image path whose extension names no format whitted writes.
+fn check_image_formats(args: &Args) -> Result<(), CliError> {
     for (flag, path) in [
         ("--output", &args.output),
         ("--sample-map", &args.sample_map),
@@ -423,10 +428,10 @@ pub fn validate(args: &Args) -> Result<(), CliError> {
                 ),
                 None => "no image extension".to_string(),
             };
-            return usage(format!(
+            return Err(CliError::Usage(format!(
                 "{flag} '{}': {why}; use {IMAGE_EXTENSIONS}",
                 path.display()
-            ));
+            )));
         }
     }
     Ok(())
@@ -490,93 +495,34 @@ pub fn run(args: &Args) -> Result<(), CliError> {
     }
     // The scene first: a bad file is reported before anything else happens.
     let scene = scene_of(args)?;
-    let (width, height) = args.size();
     if let Some(frames) = args.fps_test {
-        let threads = args.threads.map_or(0, usize::from);
-        let mut stage = Stage::new(Arc::new(scene), threads)?;
-        let report = fps_test(&mut stage, width, height, frames, args.preview_scale)?;
-        let (pw, ph) = report.preview;
-        eprintln!(
-            "fps-test: {width}x{height} previews at 1/{} scale ({pw}x{ph}), 1 sample/px, {} threads, {:.0} rays/frame, {:.2} M rays/s; frames digest {:016x}",
-            report.scale,
-            report.threads,
-            report.rays_per_frame(),
-            report.mrays_per_second(),
-            report.digest
-        );
-        println!("{}", report.line());
-        return Ok(());
+        return run_fps_test(args, scene, frames);
     }
-    let (samples, warning) = samples_from_arg(args.samples.as_deref());
+    let (n, warning) = n_from_arg(args.n.as_deref());
     if let Some(warning) = warning {
         eprintln!("{warning}");
     }
+    let (width, height) = args.size();
     let settings = RenderSettings {
         width,
         height,
-        samples,
-        threads: args.threads.map_or(0, usize::from),
-        pattern: args.pattern.map_or(Pattern::Grid, Pattern::from),
+        samples: n,
+        threads: args.threads(),
+        pattern: args.pattern.unwrap_or_default(),
     };
     // Fail on a bad path now, not after a long render.
-    if let Some(path) = &args.output {
+    for path in [&args.output, &args.stats_json, &args.sample_map]
+        .into_iter()
+        .flatten()
+    {
         output::check_writable(path)?;
     }
-    for path in [&args.stats_json, &args.sample_map].into_iter().flatten() {
-        output::check_writable(path)?;
-    }
-
     let stats = match &args.output {
-        Some(path) => {
-            let mut renderer = Renderer::new(&scene, settings)?;
-            if let Some(threshold) = args.adaptive {
-                renderer = renderer.adaptive(threshold);
-            }
-            let order = args.order.map_or(Order::Rows, Order::from);
-            renderer = renderer.order(order);
-            let progress = Progress::new(renderer.lines(), order.unit());
-            let (image, map, stats) = match &args.sample_map {
-                Some(_) => {
-                    let (image, map, stats) =
-                        renderer.render_with_sample_map(|_| progress.line_done())?;
-                    (image, Some(map), stats)
-                }
-                None => {
-                    let (image, stats) = renderer.render(|_| progress.line_done())?;
-                    (image, None, stats)
-                }
-            };
-            progress.finish();
-            output::write_image(path, &image, image_format(path))?;
-            if let (Some(map_path), Some(map)) = (&args.sample_map, map) {
-                output::write_image(map_path, &map.to_image(), image_format(map_path))?;
-                eprintln!(
-                    "sample map: {} (black = 0, white = {} samples per pixel)",
-                    map_path.display(),
-                    map.max()
-                );
-            }
-            println!("{}", summary_line(&settings, &stats));
-            stats
-        }
-        None => {
-            let options = window::Options {
-                adaptive: args.adaptive,
-                order: args.order.map_or(Order::Rows, Order::from),
-                // Standard input cannot be read again.
-                watch: args
-                    .scene
-                    .clone()
-                    .filter(|p| !args.no_watch && p != Path::new("-")),
-            };
-            let shown = window::show(Arc::new(scene), settings, options, |stats| {
-                println!("{}", summary_line(&settings, stats));
-            })?;
-            match shown {
-                window::Outcome::Finished(stats) => stats,
-                window::Outcome::Closed => return Ok(()),
-            }
-        }
+        Some(path) => render_to_file(args, &scene, settings, path)?,
+        None => match show_window(args, scene, settings)? {
+            Some(stats) => stats,
+            None => return Ok(()),
+        },
     };
     if let Some(path) = &args.stats_json {
         output::write_bytes(path, stats_json(&settings, &stats).as_bytes())?;
@@ -584,17 +530,101 @@ pub fn run(args: &Args) -> Result<(), CliError> {
     Ok(())
 }
 
+/// Runs the `--fps-test` benchmark on `scene`: its figures on stderr, its report line on
+/// stdout.
+fn run_fps_test(args: &Args, scene: Scene, frames: u32) -> Result<(), CliError> {
+    let (width, height) = args.size();
+    let mut stage = Stage::new(Arc::new(scene), args.threads())?;
+    let report = fps_test(&mut stage, width, height, frames, args.preview_scale)?;
+    let (pw, ph) = report.preview;
+    eprintln!(
+        "fps-test: {width}x{height} previews at 1/{} scale ({pw}x{ph}), 1 sample/px, {} threads, {:.0} rays/frame, {:.2} M rays/s; frames digest {:016x}",
+        report.scale,
+        report.threads,
+        report.rays_per_frame(),
+        report.mrays_per_second(),
+        report.digest
+    );
+    println!("{}", report.line());
+    Ok(())
+}
+
+/// Renders headless into `path`, and the sample map if `--sample-map` asks for one, with
+/// progress on stderr and the summary line on stdout.
+fn render_to_file(
+    args: &Args,
+    scene: &Scene,
+    settings: RenderSettings,
+    path: &Path,
+) -> Result<RenderStats, CliError> {
+    let mut renderer = Renderer::new(scene, settings)?;
+    if let Some(threshold) = args.adaptive {
+        renderer = renderer.adaptive(threshold);
+    }
+    let order = args.order.unwrap_or_default();
+    renderer = renderer.order(order);
+    let progress = Progress::new(renderer.lines(), order.unit());
+    let (image, map, stats) = match &args.sample_map {
+        Some(_) => {
+            let (image, map, stats) = renderer.render_with_sample_map(|_| progress.line_done())?;
+            (image, Some(map), stats)
+        }
+        None => {
+            let (image, stats) = renderer.render(|_| progress.line_done())?;
+            (image, None, stats)
+        }
+    };
+    progress.finish();
+    output::write_image(path, &image, image_format(path))?;
+    if let (Some(map_path), Some(map)) = (&args.sample_map, map) {
+        output::write_image(map_path, &map.to_image(), image_format(map_path))?;
+        eprintln!(
+            "sample map: {} (black = 0, white = {} samples per pixel)",
+            map_path.display(),
+            map.max()
+        );
+    }
+    println!("{}", summary_line(&settings, &stats));
+    Ok(stats)
+}
+
+/// Shows the render in a window and prints the summary line once the first image is complete:
+/// that image's statistics, or `None` if the window was closed before.
+fn show_window(
+    args: &Args,
+    scene: Scene,
+    settings: RenderSettings,
+) -> Result<Option<RenderStats>, CliError> {
+    let options = window::Options {
+        adaptive: args.adaptive,
+        order: args.order.unwrap_or_default(),
+        // Standard input cannot be read again.
+        watch: args
+            .scene
+            .clone()
+            .filter(|p| !args.no_watch && p != Path::new("-")),
+    };
+    let shown = window::show(Arc::new(scene), settings, options, |stats| {
+        println!("{}", summary_line(&settings, stats));
+    })?;
+    Ok(match shown {
+        window::Outcome::Finished(stats) => Some(stats),
+        window::Outcome::Closed => None,
+    })
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
+    use clap::{CommandFactory, ValueEnum};
 
     #[test]
-    fn samples_accepts_1_to_16_and_warns_otherwise() {
-        assert_eq!(samples_from_arg(Some("4")), (4, None));
-        assert_eq!(samples_from_arg(Some("16")), (16, None));
-        assert_eq!(samples_from_arg(None), (2, None), "no N is no mistake");
+    fn n_accepts_1_to_16_and_warns_otherwise() {
+        assert_eq!(n_from_arg(Some("4")), (4, None));
+        assert_eq!(n_from_arg(Some("16")), (16, None));
+        assert_eq!(n_from_arg(None), (2, None), "no N is no mistake");
         for bad in [Some("0"), Some("17"), Some("-3"), Some("four"), Some("")] {
-            let (n, warning) = samples_from_arg(bad);
+            let (n, warning) = n_from_arg(bad);
             assert_eq!(n, 2);
             let warning = warning.expect("an invalid N warns");
             let given = bad.unwrap();
@@ -608,5 +638,113 @@ mod tests {
         assert!(parse_size("300").is_err());
         assert!(parse_size("0x10").is_err());
         assert!(parse_size("axb").is_err());
+    }
+
+    /// How clap spells each argument in a message: its long flag, or the value name of N.
+    fn clap_names() -> Vec<String> {
+        Args::command()
+            .get_arguments()
+            .filter_map(|arg| match arg.get_long() {
+                Some(long) => Some(format!("--{long}")),
+                None if arg.is_positional() => Some(arg.get_value_names()?[0].to_string()),
+                None => None,
+            })
+            .collect()
+    }
+
+    #[test]
+    fn the_flags_of_the_rules_are_clap_s_arguments_each_once() {
+        let mut ours: Vec<String> = FLAGS.iter().map(|(name, _)| name.to_string()).collect();
+        let mut clap = clap_names();
+        ours.sort();
+        clap.sort();
+        assert_eq!(ours, clap, "FLAGS lists every argument under clap's name");
+        for rule in RULES {
+            let mut named = vec![rule.flag];
+            match rule.refuses {
+                Refuses::AllOthers => {}
+                Refuses::Any(flags) => named.extend(flags),
+                Refuses::Without(flag) => named.push(flag),
+            }
+            for flag in named {
+                assert!(FLAGS.iter().any(|(name, _)| *name == flag), "{flag}");
+            }
+        }
+    }
+
+    fn parse(args: &[&str]) -> Args {
+        Args::try_parse_from(std::iter::once("whitted").chain(args.iter().copied()))
+            .expect("clap accepts these")
+    }
+
+    fn refusal(args: &[&str]) -> Option<String> {
+        RULES.iter().find_map(|rule| rule.refusal(&parse(args)))
+    }
+
+    #[test]
+    fn a_rule_names_only_the_flags_given_and_in_the_order_of_flags() {
+        assert_eq!(
+            refusal(&["--fps-test", "2", "--size", "8x8", "--threads", "1"]),
+            None
+        );
+        assert_eq!(
+            refusal(&[
+                "--pattern",
+                "grid",
+                "--order",
+                "rows",
+                "--fps-test",
+                "2",
+                "3"
+            ]),
+            Some(
+                "--fps-test cannot be used with N, --order, --pattern (the benchmark renders \
+                 previews at 1 sample per pixel and writes no file)"
+                    .into()
+            )
+        );
+        assert_eq!(
+            refusal(&["--no-watch", "--print-default-scene", "--fps-test", "2"]),
+            Some(
+                "--print-default-scene cannot be used with --fps-test, --no-watch (it prints the \
+                 scene and renders nothing)"
+                    .into()
+            ),
+            "the first rule broken is the one refused"
+        );
+        assert_eq!(
+            refusal(&["--preview-scale", "2"]),
+            Some(
+                "--preview-scale needs --fps-test (the window picks its preview scale by itself)"
+                    .into()
+            )
+        );
+        assert_eq!(
+            refusal(&["--no-watch", "-o", "x.png"]),
+            Some(
+                "--no-watch cannot be used with --output (only the window watches the scene file)"
+                    .into()
+            )
+        );
+        assert_eq!(refusal(&["--no-watch", "--scene", "s.ron"]), None);
+    }
+
+    #[test]
+    fn the_library_enums_are_the_values_clap_takes() {
+        for pattern in Pattern::ALL {
+            let value = pattern.to_possible_value().expect("no value is hidden");
+            assert_eq!(value.get_name(), pattern.name(), "--stats-json names it so");
+        }
+        assert_eq!(
+            parse(&[]).pattern.unwrap_or_default(),
+            Pattern::Grid,
+            "--help says grid"
+        );
+        assert_eq!(
+            parse(&[]).order.unwrap_or_default(),
+            Order::Rows,
+            "--help says rows"
+        );
+        assert_eq!(parse(&["--order", "columns"]).order, Some(Order::Columns));
     }
 }

@@ -15,14 +15,17 @@ pub struct Image {
     pub pixels: Vec<u8>,
 }
 
-/// The order a render finishes an image in, a line at a time.
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+/// The order a render finishes an image in, a line at a time: the values of `--order`, whose
+/// `--help` shows the first paragraph of each variant's doc.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, clap::ValueEnum)]
 pub enum Order {
     /// Row by row, top to bottom.
     #[default]
     Rows,
-    /// Column by column, left to right: the report's program (section 4), which flushed the
-    /// screen for each vertical line.
+    /// Column by column, left to right.
+    ///
+    /// The report's program (section 4) drew in this order, flushing the screen for each
+    /// vertical line.
     Columns,
 }
 

@@ -691,3 +691,23 @@ fn pattern_grid_is_the_default_bit_for_bit_and_a_bad_pattern_is_refused() {
         "--fps-test cannot be used with --pattern (the benchmark renders previews at 1 sample per pixel and writes no file)",
     );
 }
+
+#[test]
+fn a_flag_that_needs_another_or_only_goes_with_the_window_is_refused_in_one_line() {
+    refused(
+        &["--preview-scale", "2"],
+        2,
+        "--preview-scale needs --fps-test (the window picks its preview scale by itself)",
+    );
+    refused(
+        &["--no-watch", "-o", "x.png"],
+        2,
+        "--no-watch cannot be used with --output (only the window watches the scene file)",
+    );
+    // The first rule broken is the one said, naming every flag it refuses.
+    refused(
+        &["--print-default-scene", "--preview-scale", "2", "--no-watch"],
+        2,
+        "--print-default-scene cannot be used with --preview-scale, --no-watch (it prints the scene and renders nothing)",
+    );
+}

@@ -26,17 +26,18 @@
 
 use crate::math::Real;
 
-/// How the N×N samples of a pixel are placed.
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]
+/// How the N×N samples of a pixel are placed: the values of `--pattern`, whose `--help` shows
+/// each variant's doc.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash, clap::ValueEnum)]
 pub enum Pattern {
-    /// The report's regular grid: subpixel centres.
+    /// The report's regular grid: the centre of each subpixel.
     #[default]
     Grid,
-    /// A grid turned by atan(1/N), wrapped into the pixel (RGSS at N = 2).
+    /// The grid turned by atan(1/N) and wrapped into the pixel (RGSS at N = 2).
     Rotated,
-    /// One random point in each subpixel.
+    /// Stratified: one random point in each subpixel.
     Jittered,
-    /// Owen-scrambled Sobol' (0, 2)-sequence points.
+    /// Owen-scrambled Sobol' points.
     Sobol,
 }
 
