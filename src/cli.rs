@@ -1,7 +1,7 @@
 //! The command line: argument parsing, the rules between flags, and the run that ties scene,
 //! renderer, progress and output together. `main.rs` only calls [`run`].
 //!
-//! clap parses each value and checks its range. Which flags go together is [`RULES`], one
+//! clap parses each value and checks its range. Which flags go together is `RULES`, one
 //! entry a rule, checked by [`validate`] rather than by clap's `conflicts_with` and `requires`:
 //! a refusal names every flag the mode would ignore and says why in one line, where clap stops
 //! at the first conflict and answers with a usage block.
@@ -197,74 +197,6 @@ impl CliError {
     }
 }
 
-/// The one-line summary printed on stdout when the image is complete.
-pub fn summary_line(settings: &RenderSettings, stats: &RenderStats) -> String {
-    let rays = stats.rays.total() as f64;
-    let n = settings.samples;
-    // The grid, the report's sampling, is what a line without a pattern's name means.
-    let pattern = match settings.pattern {
-        Pattern::Grid => String::new(),
-        other => format!(" {}", other.name()),
-    };
-    let sampling = match &stats.adaptive {
-        None => format!("{n}x{n}{pattern} = {} samples/px", n * n),
-        Some(a) => {
-            let pixels = (settings.width as f64 * settings.height as f64).max(1.0);
-            format!(
-                "adaptive {}, finest {n}x{n}{pattern} = {:.2} samples/px",
-                a.threshold,
-                stats.rays.primary as f64 / pixels
-            )
-        }
-    };
-    format!(
-        "rendered {}x{} at {sampling} on {} thread{} in {:.3} s: {:.2} M rays, {:.2} M rays/s",
-        settings.width,
-        settings.height,
-        stats.threads,
-        if stats.threads == 1 { "" } else { "s" },
-        stats.seconds,
-        rays / 1e6,
-        rays / 1e6 / stats.seconds.max(1e-9),
-    )
-}
-
-/// The `--stats-json` file: the settings of the render and what it counted.
-#[derive(serde::Serialize)]
-struct StatsJson {
-    width: u32,
-    height: u32,
-    supersampling: u32,
-    samples_per_pixel: f64,
-    adaptive_threshold: Option<Real>,
-    pattern: &'static str,
-    threads: usize,
-    seconds: f64,
-    #[serde(flatten)]
-    rays: RayCounts,
-    total_rays: u64,
-}
-
-fn stats_json(settings: &RenderSettings, stats: &RenderStats) -> String {
-    let json = StatsJson {
-        width: settings.width,
-        height: settings.height,
-        supersampling: settings.samples,
-        samples_per_pixel: stats.rays.primary as f64
-            / (settings.width as f64 * settings.height as f64).max(1.0),
-        adaptive_threshold: stats.adaptive.map(|a| a.threshold),
-        pattern: settings.pattern.name(),
-        threads: stats.threads,
-        seconds: stats.seconds,
-        rays: stats.rays,
-        total_rays: stats.rays.total(),
-    };
-    // Through a `Value`, whose object map is sorted: the keys come out in alphabetical order,
-    // so the file does not change when a field moves in the struct.
-    let value = serde_json::to_value(json).expect("numbers and options always serialise");
-    format!("{value:#}\n")
-}
-
 /// One rule between flags: what `flag`, when given, refuses, and why (the refusal's words in
 /// parentheses).
 struct Rule {
@@ -321,9 +253,12 @@ const RULES: &[Rule] = &[
     },
 ];
 
+/// Whether the arguments give a flag.
+type IsGiven = fn(&Args) -> bool;
+
 /// Every flag as the user writes it, and whether `args` gives it. A refusal lists the flags it
 /// names in this order.
-const FLAGS: &[(&str, fn(&Args) -> bool)] = &[
+const FLAGS: &[(&str, IsGiven)] = &[
     ("N", |a| a.n.is_some()),
     ("--output", |a| a.output.is_some()),
     ("--size", |a| a.size.is_some()),
@@ -376,7 +311,7 @@ fn given_among(args: &Args, pick: impl Fn(&str) -> bool) -> Vec<&'static str> {
 }
 
 /// Refuses, in one sentence, what clap does not check: a broken rule between flags
-/// ([`RULES`]), two files that are one, and an image extension that is not written (the file
+/// (`RULES`), two files that are one, and an image extension that is not written (the file
 /// would not be what its name says).
 pub fn validate(args: &Args) -> Result<(), CliError> {
     if let Some(refusal) = RULES.iter().find_map(|rule| rule.refusal(args)) {
@@ -611,6 +546,74 @@ fn show_window(
         window::Outcome::Finished(stats) => Some(stats),
         window::Outcome::Closed => None,
     })
+}
+
+/// The one-line summary printed on stdout when the image is complete.
+pub fn summary_line(settings: &RenderSettings, stats: &RenderStats) -> String {
+    let rays = stats.rays.total() as f64;
+    let n = settings.samples;
+    // The grid, the report's sampling, is what a line without a pattern's name means.
+    let pattern = match settings.pattern {
+        Pattern::Grid => String::new(),
+        other => format!(" {}", other.name()),
+    };
+    let sampling = match &stats.adaptive {
+        None => format!("{n}x{n}{pattern} = {} samples/px", n * n),
+        Some(a) => {
+            let pixels = (settings.width as f64 * settings.height as f64).max(1.0);
+            format!(
+                "adaptive {}, finest {n}x{n}{pattern} = {:.2} samples/px",
+                a.threshold,
+                stats.rays.primary as f64 / pixels
+            )
+        }
+    };
+    format!(
+        "rendered {}x{} at {sampling} on {} thread{} in {:.3} s: {:.2} M rays, {:.2} M rays/s",
+        settings.width,
+        settings.height,
+        stats.threads,
+        if stats.threads == 1 { "" } else { "s" },
+        stats.seconds,
+        rays / 1e6,
+        rays / 1e6 / stats.seconds.max(1e-9),
+    )
+}
+
+/// The `--stats-json` file: the settings of the render and what it counted.
+#[derive(serde::Serialize)]
+struct StatsJson {
+    width: u32,
+    height: u32,
+    supersampling: u32,
+    samples_per_pixel: f64,
+    adaptive_threshold: Option<Real>,
+    pattern: &'static str,
+    threads: usize,
+    seconds: f64,
+    #[serde(flatten)]
+    rays: RayCounts,
+    total_rays: u64,
+}
+
+fn stats_json(settings: &RenderSettings, stats: &RenderStats) -> String {
+    let json = StatsJson {
+        width: settings.width,
+        height: settings.height,
+        supersampling: settings.samples,
+        samples_per_pixel: stats.rays.primary as f64
+            / (settings.width as f64 * settings.height as f64).max(1.0),
+        adaptive_threshold: stats.adaptive.map(|a| a.threshold),
+        pattern: settings.pattern.name(),
+        threads: stats.threads,
+        seconds: stats.seconds,
+        rays: stats.rays,
+        total_rays: stats.rays.total(),
+    };
+    // Through a `Value`, whose object map is sorted: the keys come out in alphabetical order,
+    // so the file does not change when a field moves in the struct.
+    let value = serde_json::to_value(json).expect("numbers and options always serialise");
+    format!("{value:#}\n")
 }
 
 #[cfg(test)]
