@@ -304,7 +304,9 @@ impl<'a, V: Visibility + ?Sized> Tracer<'a, V> {
     }
 
     /// Sample `k` of the batch, its hit and surface known: the report's `trace` from the hit on.
-    #[inline]
+    /// Inlined into the loop over the batch, so that the fields a sampler never reads are
+    /// never filled.
+    #[inline(always)]
     fn shade_sample<K: Keep>(
         &mut self,
         scratch: &Scratch<'a>,
@@ -330,7 +332,7 @@ impl<'a, V: Visibility + ?Sized> Tracer<'a, V> {
                 cell: surface.map_or(0, |s| s.cell),
             },
             point: hit.map_or(Vec3::NAN, |h| h.point),
-            cell_radius: scratch.radii[k],
+            cell_radius: scratch.radii.get(k).copied().unwrap_or(Real::NAN),
             shadows: shadows.found(),
         }
     }
@@ -338,17 +340,16 @@ impl<'a, V: Visibility + ?Sized> Tracer<'a, V> {
 
 /// The surfaces (and cell radii if `detail` asks) of the samples in `scratch` that hit
 /// something, those on one object looked up together.
+#[inline]
 fn look_up_surfaces(scratch: &mut Scratch<'_>, detail: Detail) {
     let count = scratch.rays.len();
     scratch.surfaces.clear();
     scratch.surfaces.resize(count, None);
-    // Misses have no texture: nothing can hide between them.
-    let unasked = match detail {
-        Detail::Colour => Real::NAN,
-        Detail::Edges => Real::INFINITY,
-    };
     scratch.radii.clear();
-    scratch.radii.resize(count, unasked);
+    if detail == Detail::Edges {
+        // Misses have no texture: nothing can hide between them.
+        scratch.radii.resize(count, Real::INFINITY);
+    }
     for first in 0..count {
         let Some(hit) = &scratch.hits[first] else {
             continue;
