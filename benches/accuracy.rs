@@ -141,7 +141,7 @@ fn render_time() {
     let settings = RenderSettings {
         width: 1000,
         height: 1000,
-        samples: 2,
+        n: 2,
         threads: 0,
         ..RenderSettings::default()
     };

@@ -49,7 +49,7 @@ fn main() {
     let settings = RenderSettings {
         width: side,
         height: side,
-        samples: 2,
+        n: 2,
         threads: THREADS,
         ..RenderSettings::default()
     };

@@ -117,7 +117,7 @@ fn settings(n: u32, pattern: Pattern) -> RenderSettings {
     RenderSettings {
         width: side(),
         height: side(),
-        samples: n,
+        n,
         threads: 0,
         pattern,
     }

@@ -190,7 +190,7 @@ fn child(path: &Path, side: u32, samples: u32) {
     let settings = RenderSettings {
         width: side,
         height: side,
-        samples,
+        n: samples,
         threads: THREADS,
         ..RenderSettings::default()
     };

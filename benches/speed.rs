@@ -37,7 +37,7 @@ fn frame_renderer(scene: &Scene, threads: usize) -> Renderer<'_> {
     let settings = RenderSettings {
         width: n,
         height: n,
-        samples: 2,
+        n: 2,
         threads,
         ..RenderSettings::default()
     };

@@ -28,11 +28,11 @@ const FIGURE_3_SIDE: u32 = 200;
 /// The white gap between Figure 3's panels.
 const GAP: u32 = 4;
 
-fn settings(width: u32, height: u32, samples: u32) -> RenderSettings {
+fn settings(width: u32, height: u32, n: u32) -> RenderSettings {
     RenderSettings {
         width,
         height,
-        samples,
+        n,
         ..RenderSettings::default()
     }
 }

@@ -441,7 +441,7 @@ pub fn run(args: &Args) -> Result<(), CliError> {
     let settings = RenderSettings {
         width,
         height,
-        samples: n,
+        n,
         threads: args.threads(),
         pattern: args.pattern.unwrap_or_default(),
     };
@@ -551,7 +551,7 @@ fn show_window(
 /// The one-line summary printed on stdout when the image is complete.
 pub fn summary_line(settings: &RenderSettings, stats: &RenderStats) -> String {
     let rays = stats.rays.total() as f64;
-    let n = settings.samples;
+    let n = settings.n;
     // The grid, the report's sampling, is what a line without a pattern's name means.
     let pattern = match settings.pattern {
         Pattern::Grid => String::new(),
@@ -600,7 +600,7 @@ fn stats_json(settings: &RenderSettings, stats: &RenderStats) -> String {
     let json = StatsJson {
         width: settings.width,
         height: settings.height,
-        supersampling: settings.samples,
+        supersampling: settings.n,
         samples_per_pixel: stats.rays.primary as f64
             / (settings.width as f64 * settings.height as f64).max(1.0),
         adaptive_threshold: stats.adaptive.map(|a| a.threshold),

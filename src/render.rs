@@ -27,8 +27,8 @@ pub struct RenderSettings {
     pub width: u32,
     /// Image height in pixels.
     pub height: u32,
-    /// N of the N×N subpixel grid, 1 or more.
-    pub samples: u32,
+    /// N: N×N samples per pixel (the finest grid, for adaptive sampling), 1 or more.
+    pub n: u32,
     /// Worker threads; 0 means one per core.
     pub threads: usize,
     /// Where in a pixel its samples lie (uniform N×N, and the finest cells of adaptive
@@ -42,7 +42,7 @@ impl Default for RenderSettings {
         Self {
             width: 1000,
             height: 1000,
-            samples: 2,
+            n: 2,
             threads: 0,
             pattern: Pattern::Grid,
         }
@@ -186,7 +186,7 @@ pub struct Renderer<'a> {
     /// The camera prepared for this image size.
     eye: Eye,
     settings: RenderSettings,
-    /// Adaptive sampling with `settings.samples` as the finest grid, instead of uniform N×N.
+    /// Adaptive sampling with `settings.n` as the finest grid, instead of uniform N×N.
     adaptive: Option<Adaptive>,
     /// Rows or columns.
     order: Order,
@@ -262,7 +262,7 @@ impl<'a> Renderer<'a> {
             camera,
             (settings.width, settings.height),
             // The most a render of these settings casts (adaptive sampling casts fewer).
-            settings.width as u64 * settings.height as u64 * (settings.samples as u64).pow(2),
+            settings.width as u64 * settings.height as u64 * (settings.n as u64).pow(2),
         );
         Self {
             scene,
@@ -363,7 +363,7 @@ impl<'a> Renderer<'a> {
         let start = Instant::now();
         let next_line = AtomicU32::new(0);
         let totals = Mutex::new(RayCounts::default());
-        let n = self.settings.samples;
+        let n = self.settings.n;
         let refinement = self.adaptive.map(|adaptive| Refinement {
             adaptive,
             n,
@@ -404,12 +404,15 @@ impl<'a> Renderer<'a> {
         cancel: &AtomicBool,
         on_line: &(impl Fn(Line, &[u8], &[u32]) + Sync),
     ) {
-        let (lines, along) = self.order.lines((self.settings.width, self.settings.height));
-        let mut buffers = adaptive::Buffers::new(along, self.settings.samples);
+        let (lines, along) = self
+            .order
+            .lines((self.settings.width, self.settings.height));
+        let mut buffers = adaptive::Buffers::new(along, self.settings.n);
         loop {
             let first = next_line.fetch_add(adaptive::BAND, Ordering::Relaxed);
             let band = (self.order, first);
-            if first >= lines || !refinement.render_band(tracer, band, &mut buffers, cancel, on_line)
+            if first >= lines
+                || !refinement.render_band(tracer, band, &mut buffers, cancel, on_line)
             {
                 return;
             }
@@ -424,13 +427,15 @@ impl<'a> Renderer<'a> {
         cancel: &AtomicBool,
         on_line: &(impl Fn(Line, &[u8], &[u32]) + Sync),
     ) {
-        let n = self.settings.samples;
+        let n = self.settings.n;
         let uniform = Uniform {
             n,
             pattern: self.settings.pattern,
             seed: self.seed,
         };
-        let (lines, along) = self.order.lines((self.settings.width, self.settings.height));
+        let (lines, along) = self
+            .order
+            .lines((self.settings.width, self.settings.height));
         let mut bytes = vec![0u8; along as usize * 3];
         let spent = vec![n * n; along as usize];
         loop {
@@ -518,11 +523,11 @@ impl<'a> Renderer<'a> {
 
 /// Why `settings` cannot be rendered, if they cannot.
 fn check(settings: RenderSettings) -> Result<(), RenderError> {
-    if settings.width == 0 || settings.height == 0 || settings.samples == 0 {
+    if settings.width == 0 || settings.height == 0 || settings.n == 0 {
         return Err(RenderError::Empty {
             width: settings.width,
             height: settings.height,
-            samples: settings.samples,
+            samples: settings.n,
         });
     }
     Ok(())
@@ -544,7 +549,7 @@ mod tests {
         RenderSettings {
             width: 48,
             height: 40,
-            samples: 2,
+            n: 2,
             threads: 2,
             ..RenderSettings::default()
         }

@@ -10,9 +10,7 @@
 
 mod primary;
 
-pub use primary::{
-    Detail, FirstHit, PrimarySample, ShadowBits, ShadowHint, PIXEL_BATCH,
-};
+pub use primary::{Detail, FirstHit, PrimarySample, ShadowBits, ShadowHint, PIXEL_BATCH};
 
 use crate::light::LightSample;
 use crate::math::{reflect, refract, spawn_ray, Color, Ray, Real, Vec3};
@@ -186,7 +184,13 @@ impl<'a, V: Visibility + ?Sized> Tracer<'a, V> {
 
     /// The colour along `ray`, which runs inside the solid `solid` (the innermost of the media)
     /// and meets `hit` first.
-    fn continue_inside(&mut self, ray: &Ray, hit: Option<Hit<'a>>, solid: u32, path: Path) -> Color {
+    fn continue_inside(
+        &mut self,
+        ray: &Ray,
+        hit: Option<Hit<'a>>,
+        solid: u32,
+        path: Path,
+    ) -> Color {
         match hit {
             Some(hit) => self.follow(ray, Some(&hit), path, None, &mut Unrecorded),
             // Rounding let the ray slip out of the solid: it carries on outside.
@@ -370,9 +374,12 @@ impl<'a, V: Visibility + ?Sized> Tracer<'a, V> {
         match refract(ray.dir, hit.normal, 1.0 / ior) {
             Some(dir) => {
                 let inside = hit.spawn_ray(dir.normalize());
-                let first =
-                    self.visibility
-                        .nearest_hit_inside(self.scene, &inside, hit.index, &mut self.counts);
+                let first = self.visibility.nearest_hit_inside(
+                    self.scene,
+                    &inside,
+                    hit.index,
+                    &mut self.counts,
+                );
                 if !first.others_inside {
                     return self.cross_empty(hit, inside, first, ior, path);
                 }

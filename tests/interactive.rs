@@ -35,7 +35,7 @@ fn headless_of(
     let settings = RenderSettings {
         width,
         height,
-        samples,
+        n: samples,
         threads: 0,
         ..RenderSettings::default()
     };
@@ -325,7 +325,7 @@ fn adaptive_frames_are_the_headless_adaptive_images() {
         let settings = RenderSettings {
             width: 160,
             height: 120,
-            samples,
+            n: samples,
             threads: 0,
             ..RenderSettings::default()
         };

@@ -27,7 +27,7 @@ fn settings() -> RenderSettings {
     RenderSettings {
         width: 160,
         height: 160,
-        samples: 2,
+        n: 2,
         threads: 0,
         ..RenderSettings::default()
     }

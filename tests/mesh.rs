@@ -344,7 +344,7 @@ fn the_mesh_scene_matches_its_golden_image() {
     let settings = RenderSettings {
         width: 200,
         height: 200,
-        samples: 2,
+        n: 2,
         ..RenderSettings::default()
     };
     let image = render_image(&scene, settings).unwrap();

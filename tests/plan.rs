@@ -88,8 +88,13 @@ fn check(scene: &Scene, expect_bvh_gain: bool) {
                 for l in 0..scene.lights.len() {
                     let (shadow, sample) = shadow_query(scene, &a, l);
                     let mut ignored = RayCounts::default();
-                    let f_ref = Linear.transmittance(scene, &shadow_ray(l, &a, shadow, &sample), &mut ignored);
-                    let f_plan = plan.transmittance(scene, &shadow_ray(l, &b, shadow, &sample), &mut counts);
+                    let f_ref = Linear.transmittance(
+                        scene,
+                        &shadow_ray(l, &a, shadow, &sample),
+                        &mut ignored,
+                    );
+                    let f_plan =
+                        plan.transmittance(scene, &shadow_ray(l, &b, shadow, &sample), &mut counts);
                     assert_eq!(f_ref, f_plan);
                 }
             }

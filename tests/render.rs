@@ -13,7 +13,7 @@ fn settings(width: u32, height: u32, samples: u32, threads: usize) -> RenderSett
     RenderSettings {
         width,
         height,
-        samples,
+        n: samples,
         threads,
         ..RenderSettings::default()
     }
@@ -283,10 +283,16 @@ fn batched_primary_samples_equal_the_reference_one_by_one() {
                     .collect();
                 let mut sum = Color::ZERO;
                 let mut plain = Vec::new();
-                batched.trace_primaries(rays.iter().copied(), candidates, None, Detail::Colour, |s| {
-                    sum += s.clamped().color;
-                    plain.push(s);
-                });
+                batched.trace_primaries(
+                    rays.iter().copied(),
+                    candidates,
+                    None,
+                    Detail::Colour,
+                    |s| {
+                        sum += s.clamped().color;
+                        plain.push(s);
+                    },
+                );
                 let mut expected = Color::ZERO;
                 for ray in &rays {
                     expected += alone.trace(ray).clamp(Color::ZERO, Color::ONE);
@@ -547,7 +553,11 @@ fn adaptive_over_the_reference_refines_at_least_where_the_plan_does() {
     use whitted::render::Renderer;
     use whitted::sample::Pattern;
     for (name, scene) in common::example_scenes() {
-        for (n, pattern) in [(4, Pattern::Grid), (2, Pattern::Sobol), (8, Pattern::Jittered)] {
+        for (n, pattern) in [
+            (4, Pattern::Grid),
+            (2, Pattern::Sobol),
+            (8, Pattern::Jittered),
+        ] {
             let settings = RenderSettings {
                 pattern,
                 ..settings(48, 36, n, 2)
@@ -557,7 +567,12 @@ fn adaptive_over_the_reference_refines_at_least_where_the_plan_does() {
                 renderer.render_with_sample_map(|_| {}).unwrap();
             let (reference, reference_map, reference_stats) = renderer.render_reference().unwrap();
             let (mut same, mut more) = (0, 0);
-            for (k, (&p, &r)) in planned_map.samples.iter().zip(&reference_map.samples).enumerate() {
+            for (k, (&p, &r)) in planned_map
+                .samples
+                .iter()
+                .zip(&reference_map.samples)
+                .enumerate()
+            {
                 let at = format!("{name}, {n}x{n} {pattern:?}: pixel {k}");
                 assert!(r >= p, "{at}: reference {r} samples, plan {p}");
                 if r == p {

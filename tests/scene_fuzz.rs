@@ -169,7 +169,7 @@ fn loader_never_panics_on_10000_mutated_scene_files() {
                 let settings = RenderSettings {
                     width: 3,
                     height: 3,
-                    samples: 1,
+                    n: 1,
                     threads: 1,
                     ..RenderSettings::default()
                 };

@@ -17,7 +17,7 @@ fn small(samples: u32) -> RenderSettings {
     RenderSettings {
         width: 48,
         height: 48,
-        samples,
+        n: samples,
         threads: 0,
         ..RenderSettings::default()
     }

@@ -534,7 +534,7 @@ fn settings(size: u32) -> RenderSettings {
     RenderSettings {
         width: size,
         height: size,
-        samples: 1,
+        n: 1,
         threads: 0,
         ..RenderSettings::default()
     }

@@ -88,11 +88,16 @@ fn trace_points<V: Visibility + ?Sized>(
 ) {
     let tiles = eye.tiles();
     let tile_of = |&(x, y): &(Real, Real)| tiles.candidates_at(x, y);
-    for_each_tile_run(points.into_iter(), tile_of, usize::MAX, |run, candidates| {
-        let rays = run.map(|(x, y)| eye.ray(x, y));
-        tracer.trace_primaries(rays, Candidates::Among(candidates), hint, detail, &mut each);
-        true
-    });
+    for_each_tile_run(
+        points.into_iter(),
+        tile_of,
+        usize::MAX,
+        |run, candidates| {
+            let rays = run.map(|(x, y)| eye.ray(x, y));
+            tracer.trace_primaries(rays, Candidates::Among(candidates), hint, detail, &mut each);
+            true
+        },
+    );
 }
 
 impl Adaptive {
@@ -404,11 +409,18 @@ impl<V: Visibility + ?Sized> PixelSampler<'_, '_, '_, V> {
         let positions = todo.iter().map(|&(i, j)| grid.at(i as Real, j as Real));
         let (lattice, mut out) = (&mut *self.lattice, todo.iter());
         let detail = Detail::Edges;
-        trace_points(self.eye, self.tracer, positions, self.hint, detail, |sample| {
-            if let Some(&(i, j)) = out.next() {
-                lattice[j as usize * side + i as usize] = Some(sample.clamped());
-            }
-        });
+        trace_points(
+            self.eye,
+            self.tracer,
+            positions,
+            self.hint,
+            detail,
+            |sample| {
+                if let Some(&(i, j)) = out.next() {
+                    lattice[j as usize * side + i as usize] = Some(sample.clamped());
+                }
+            },
+        );
     }
 
     /// The mean of the samples of the `size`×`size` cells from cell (`i`, `j`) (their centres
@@ -422,9 +434,14 @@ impl<V: Visibility + ?Sized> PixelSampler<'_, '_, '_, V> {
             (grid.x + ox, grid.y + oy)
         });
         let mut sum = Color::ZERO;
-        trace_points(self.eye, self.tracer, positions, self.hint, Detail::Colour, |s| {
-            sum += s.clamped().color
-        });
+        trace_points(
+            self.eye,
+            self.tracer,
+            positions,
+            self.hint,
+            Detail::Colour,
+            |s| sum += s.clamped().color,
+        );
         sum / (size * size) as Real
     }
 }
@@ -636,7 +653,13 @@ mod tests {
     fn samples_inside_a_hinted_square_see_what_their_own_shadow_rays_would() {
         // Squares of 3 and 7 pixels at 120x120 span shadow edges, thin shadows and the
         // spotlight's cone; samples on their borders (k % 4 == 0 or 3) lie between corners too.
-        for scene in ["mesh.ron", "default.ron", "thin.ron", "spotlight.ron", "julia.ron"] {
+        for scene in [
+            "mesh.ron",
+            "default.ron",
+            "thin.ron",
+            "spotlight.ron",
+            "julia.ron",
+        ] {
             for side in [3, 7] {
                 let (squares, saved) = sweep(scene, 120, side);
                 assert!(

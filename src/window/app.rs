@@ -203,7 +203,7 @@ impl<F: FnMut(&RenderStats)> App<F> {
             }
             Response::Command(Command::Save) => self.save(),
             Response::Command(Command::Samples(n)) => {
-                if self.link.set_samples(n) {
+                if self.link.set_n(n) {
                     self.schedule();
                 }
             }

@@ -100,7 +100,7 @@ fn direct(mut stage: Stage, jobs: mpsc::Receiver<Job>, proxy: EventLoopProxy<Eve
                 adaptive,
             } => {
                 // The test hold never stops the 1×1 step, which is on the way to any N.
-                let hold = hold.as_ref().filter(|_| job.settings.samples > 1);
+                let hold = hold.as_ref().filter(|_| job.settings.n > 1);
                 Event::Refined {
                     job: job.id,
                     result: refine(&mut stage, &job, frame, progress, adaptive, hold),

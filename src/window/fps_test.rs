@@ -87,7 +87,7 @@ pub fn fps_test(
     let settings = RenderSettings {
         width,
         height,
-        samples: 1,
+        n: 1,
         threads: stage.threads(),
         ..RenderSettings::default()
     };

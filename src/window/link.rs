@@ -116,8 +116,8 @@ impl Link {
     }
 
     /// The user chose N; returns whether it changed.
-    pub fn set_samples(&mut self, samples: u32) -> bool {
-        self.schedule.set_samples(samples)
+    pub fn set_n(&mut self, n: u32) -> bool {
+        self.schedule.set_n(n)
     }
 
     /// Whether nothing runs and the screen can be improved.
@@ -164,7 +164,7 @@ impl Link {
         let kind = match task.kind {
             TaskKind::Preview { scale } => JobKind::Preview { scale },
             TaskKind::Refine { samples, first } => {
-                settings.samples = samples;
+                settings.n = samples;
                 JobKind::Refine {
                     frame: screen.stream(task.id),
                     progress: first,

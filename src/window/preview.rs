@@ -93,7 +93,7 @@ pub fn render_preview(
     let small = RenderSettings {
         width: pw,
         height: ph,
-        samples: 1,
+        n: 1,
         threads: settings.threads,
         // The grid's one sample, the pixel centre, whatever the pattern: a random one would
         // shimmer while the camera moves.
@@ -222,7 +222,7 @@ mod tests {
         let settings = RenderSettings {
             width: 60,
             height: 40,
-            samples: 1,
+            n: 1,
             threads: 2,
             ..RenderSettings::default()
         };
@@ -241,7 +241,7 @@ mod tests {
         let settings = RenderSettings {
             width: 90,
             height: 60,
-            samples: 1,
+            n: 1,
             threads: 2,
             ..RenderSettings::default()
         };
@@ -278,7 +278,7 @@ mod tests {
             let settings = RenderSettings {
                 width: side,
                 height: side,
-                samples: 1,
+                n: 1,
                 threads: 2,
                 ..RenderSettings::default()
             };

@@ -74,7 +74,7 @@ impl Schedule {
     pub fn new(settings: RenderSettings) -> Self {
         Self {
             settings: RenderSettings {
-                samples: settings.samples.max(1),
+                n: settings.n.max(1),
                 ..settings
             },
             camera: 0,
@@ -103,7 +103,7 @@ impl Schedule {
 
     /// Whether the screen shows the current camera at full resolution and the wanted N.
     pub fn done(&self) -> bool {
-        self.shown == self.camera && self.achieved == Quality::Full(self.settings.samples)
+        self.shown == self.camera && self.achieved == Quality::Full(self.settings.n)
     }
 
     /// Whether the screen shows an older camera than the current one.
@@ -127,9 +127,9 @@ impl Schedule {
     }
 
     /// The user chose N; returns whether it changed.
-    pub fn set_samples(&mut self, samples: u32) -> bool {
-        let changed = samples.max(1) != self.settings.samples;
-        self.settings.samples = samples.max(1);
+    pub fn set_n(&mut self, n: u32) -> bool {
+        let changed = n.max(1) != self.settings.n;
+        self.settings.n = n.max(1);
         changed
     }
 
@@ -138,7 +138,7 @@ impl Schedule {
         match task.kind {
             TaskKind::Preview { .. } => true,
             TaskKind::Refine { samples, .. } => {
-                task.camera == self.camera && (samples == self.settings.samples || samples == 1)
+                task.camera == self.camera && (samples == self.settings.n || samples == 1)
             }
         }
     }
@@ -170,10 +170,10 @@ impl Schedule {
             return None;
         } else {
             let samples = match self.achieved {
-                Quality::Full(n) if n == self.settings.samples => return None,
+                Quality::Full(n) if n == self.settings.n => return None,
                 // First the whole image sharp at 1 sample, which is quick, then N×N.
-                Quality::Preview(_) if self.settings.samples > 1 => 1,
-                _ => self.settings.samples,
+                Quality::Preview(_) if self.settings.n > 1 => 1,
+                _ => self.settings.n,
             };
             TaskKind::Refine {
                 samples,
@@ -235,12 +235,12 @@ impl Schedule {
 mod tests {
     use super::*;
 
-    /// A schedule for a `side`×`side` image at N = `samples`.
-    fn schedule(side: u32, samples: u32) -> Schedule {
+    /// A schedule for a `side`×`side` image at N = `n`.
+    fn schedule(side: u32, n: u32) -> Schedule {
         Schedule::new(RenderSettings {
             width: side,
             height: side,
-            samples,
+            n,
             threads: 1,
             ..RenderSettings::default()
         })
@@ -316,13 +316,13 @@ mod tests {
         let p = s.next(false).unwrap();
         s.preview_done(p.id, Some((4, 0.005)));
         let r1 = s.next(false).unwrap();
-        assert!(s.set_samples(3));
-        assert!(!s.set_samples(3));
+        assert!(s.set_n(3));
+        assert!(!s.set_n(3));
         assert_eq!(s.stale(), None, "the 1x1 step is on the way to any N");
         assert!(s.refine_done(r1.id, true));
         let r3 = s.next(false).unwrap();
         assert_eq!(r3.kind, refine(3, false));
-        s.set_samples(5);
+        s.set_n(5);
         assert_eq!(s.stale(), Some(r3));
         assert!(!s.refine_done(r3.id, false));
         assert_eq!(s.next(false).unwrap().kind, refine(5, false));
@@ -365,7 +365,7 @@ mod tests {
                         camera += 1;
                     }
                     1 => {
-                        s.set_samples(1 + random(8) as u32);
+                        s.set_n(1 + random(8) as u32);
                     }
                     2 | 3 => {
                         s.next(random(4) == 0);

@@ -35,7 +35,7 @@ pub(super) fn title(
         Some(s) => format!(", last frame {s:.2} s"),
         None => String::new(),
     };
-    format!("whitted: N={} | {mode}{last}", schedule.settings().samples)
+    format!("whitted: N={} | {mode}{last}", schedule.settings().n)
 }
 
 #[cfg(test)]
@@ -48,7 +48,7 @@ mod tests {
         let mut s = Schedule::new(RenderSettings {
             width: 1000,
             height: 1000,
-            samples: 4,
+            n: 4,
             threads: 1,
             ..RenderSettings::default()
         });
@@ -77,7 +77,7 @@ mod tests {
         s.next(false);
         // The 1×1 step is never adaptive.
         assert_eq!(title(&s, 5, true, None), "whitted: N=4 | refining 1x1 5%");
-        s.set_samples(2);
+        s.set_n(2);
         assert!(title(&s, 5, true, None).starts_with("whitted: N=2 | "));
     }
 }
