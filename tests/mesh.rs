@@ -308,8 +308,8 @@ fn obj_errors_name_the_scene_field_the_obj_file_and_its_line() {
     let bad = "(objects: [(shape: Mesh(path: \"m.obj\", transform: (scale: 0)), material: ())])";
     let e = parse_in(bad, "s.ron", &dir).unwrap_err().to_string();
     assert!(
-        e.contains("transform.scale") && e.contains("positive"),
-        "{e}"
+        e.contains("objects[0].shape.Mesh.transform.scale") && e.contains("positive"),
+        "the field, not the mesh file, is named: {e}"
     );
     let e = parse(
         "(objects: [(shape: Mesh(path: \"m.obj\", transform: (turn: 3)), material: ())])",

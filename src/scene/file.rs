@@ -603,69 +603,34 @@ fn check_shape(path: &dyn fmt::Display, shape: ShapeDef, dir: &Path) -> Checked<
         ShapeDef::Julia { .. } => "Julia",
         ShapeDef::Mesh { .. } => "Mesh",
     };
-    let field = |name: &str| format!("{path}.{kind}.{name}");
+    let at = &format_args!("{path}.{kind}");
     Ok(match shape {
         ShapeDef::Sphere { center, radius } => Box::new(Sphere::new(
-            finite_vec(&format_args!("{path}.{kind}.center"), center)?,
-            positive(&format_args!("{path}.{kind}.radius"), radius)?,
+            finite_vec(&format_args!("{at}.center"), center)?,
+            positive(&format_args!("{at}.radius"), radius)?,
         )),
-        ShapeDef::Plane { corners, checker } => {
-            let mut plane = check_quad(&format_args!("{path}.{kind}.corners"), corners)?;
-            if let Some(checker) = checker {
-                plane = plane.with_checker(Checker {
-                    size: positive(&format_args!("{path}.{kind}.checker.size"), checker.size)?,
-                    colors: [
-                        color(
-                            &format_args!("{path}.{kind}.checker.colors[0]"),
-                            checker.colors[0],
-                        )?,
-                        color(
-                            &format_args!("{path}.{kind}.checker.colors[1]"),
-                            checker.colors[1],
-                        )?,
-                    ],
-                });
-            }
-            Box::new(plane)
-        }
+        ShapeDef::Plane { corners, checker } => Box::new(check_plane(at, corners, checker)?),
         ShapeDef::Cone {
             base,
             radius,
             height,
         } => Box::new(Cone::new(
-            finite_vec(&format_args!("{path}.{kind}.base"), base)?,
-            positive(&format_args!("{path}.{kind}.radius"), radius)?,
-            positive(&format_args!("{path}.{kind}.height"), height)?,
+            finite_vec(&format_args!("{at}.base"), base)?,
+            positive(&format_args!("{at}.radius"), radius)?,
+            positive(&format_args!("{at}.height"), height)?,
         )),
         ShapeDef::Box {
             min,
             max,
             rotation_y_deg,
+        } => Box::new(check_box(at, min, max, rotation_y_deg)?),
+        ShapeDef::Mesh {
+            path: file,
+            transform,
         } => {
-            let (min, max) = (
-                finite_vec(&format_args!("{path}.{kind}.min"), min)?,
-                finite_vec(&format_args!("{path}.{kind}.max"), max)?,
-            );
-            finite(
-                &format_args!("{path}.{kind}.rotation_y_deg"),
-                &[rotation_y_deg],
-            )?;
-            if !max.cmpgt(min).all() {
-                return Err(invalid(
-                    field("max"),
-                    format!("must be greater than min on every axis, got min {min}, max {max}"),
-                ));
-            }
-            Box::new(Cuboid::new(
-                0.5 * (min + max),
-                0.5 * (max - min),
-                rotation_y_deg.to_radians(),
-            ))
-        }
-        ShapeDef::Mesh { path, transform } => {
-            let by = check_transform(&format_args!("{path}.{kind}.transform"), &transform)?;
-            let mesh = super::obj::load(&dir.join(&path), &by, MAX_MAGNITUDE)
-                .map_err(|e| invalid(field("path"), e.to_string()))?;
+            let by = check_transform(&format_args!("{at}.transform"), &transform)?;
+            let mesh = super::obj::load(&dir.join(&file), &by, MAX_MAGNITUDE)
+                .map_err(|e| invalid(format!("{at}.path"), e.to_string()))?;
             Box::new(mesh)
         }
         ShapeDef::Julia {
@@ -673,22 +638,68 @@ fn check_shape(path: &dyn fmt::Display, shape: ShapeDef, dir: &Path) -> Checked<
             c,
             r,
             max_iterations,
-        } => {
-            finite(&format_args!("{path}.{kind}.c"), &[c.0, c.1])?;
-            if !(1..=MAX_JULIA_ITERATIONS).contains(&max_iterations) {
-                return Err(invalid(
-                    field("max_iterations"),
-                    format!("must be 1 to {MAX_JULIA_ITERATIONS}, got {max_iterations}"),
-                ));
-            }
-            Box::new(JuliaPlane::with_parameters(
-                check_quad(&format_args!("{path}.{kind}.corners"), corners)?,
-                c,
-                positive(&format_args!("{path}.{kind}.r"), r)?,
-                max_iterations,
-            ))
-        }
+        } => Box::new(check_julia(at, corners, c, r, max_iterations)?),
     })
+}
+
+/// A quad at field path `at`, with its checker if it has one.
+fn check_plane(
+    at: &dyn fmt::Display,
+    corners: [Vec3; 4],
+    checker: Option<CheckerDef>,
+) -> Checked<Plane> {
+    let plane = check_quad(&format_args!("{at}.corners"), corners)?;
+    let Some(checker) = checker else {
+        return Ok(plane);
+    };
+    let colour = |k: usize| color(&format_args!("{at}.checker.colors[{k}]"), checker.colors[k]);
+    Ok(plane.with_checker(Checker {
+        size: positive(&format_args!("{at}.checker.size"), checker.size)?,
+        colors: [colour(0)?, colour(1)?],
+    }))
+}
+
+/// A box at field path `at`: finite corners, `max` above `min` on every axis.
+fn check_box(at: &dyn fmt::Display, min: Vec3, max: Vec3, rotation_y_deg: Real) -> Checked<Cuboid> {
+    let (min, max) = (
+        finite_vec(&format_args!("{at}.min"), min)?,
+        finite_vec(&format_args!("{at}.max"), max)?,
+    );
+    finite(&format_args!("{at}.rotation_y_deg"), &[rotation_y_deg])?;
+    if !max.cmpgt(min).all() {
+        return Err(invalid(
+            format!("{at}.max"),
+            format!("must be greater than min on every axis, got min {min}, max {max}"),
+        ));
+    }
+    Ok(Cuboid::new(
+        0.5 * (min + max),
+        0.5 * (max - min),
+        rotation_y_deg.to_radians(),
+    ))
+}
+
+/// A Julia plane at field path `at`.
+fn check_julia(
+    at: &dyn fmt::Display,
+    corners: [Vec3; 4],
+    c: (Real, Real),
+    r: Real,
+    max_iterations: u32,
+) -> Checked<JuliaPlane> {
+    finite(&format_args!("{at}.c"), &[c.0, c.1])?;
+    if !(1..=MAX_JULIA_ITERATIONS).contains(&max_iterations) {
+        return Err(invalid(
+            format!("{at}.max_iterations"),
+            format!("must be 1 to {MAX_JULIA_ITERATIONS}, got {max_iterations}"),
+        ));
+    }
+    Ok(JuliaPlane::with_parameters(
+        check_quad(&format_args!("{at}.corners"), corners)?,
+        c,
+        positive(&format_args!("{at}.r"), r)?,
+        max_iterations,
+    ))
 }
 
 /// Corners must be finite, coplanar (within 1e-6 of the quad's size), span a non-zero area and
