@@ -6,6 +6,7 @@
 pub mod footprint;
 pub mod grid;
 pub mod light_buffer;
+pub mod outlined;
 mod plan;
 pub mod screen;
 

@@ -4,8 +4,9 @@
 //! against the objects of the cell its direction falls in, and not against those farther from
 //! the light than the point it starts from.
 
-use super::footprint::{hull, ConvexPolygon, Footprint, View};
-use super::grid::CandidateGrid;
+use super::footprint::{hull, Footprint, View};
+use super::grid::{Layout, Outline};
+use super::outlined::OutlinedGrid;
 use crate::math::Aabb;
 use crate::math::{spawn_offset, Real, Vec3};
 use crate::scene::Object;
@@ -18,12 +19,9 @@ const RESOLUTION: u32 = 32;
 #[derive(Clone, Debug)]
 pub struct LightBuffer {
     position: Vec3,
-    /// Faces +x, −x, +y, −y, +z, −z.
-    faces: [CandidateGrid; 6],
-    /// Per face, the cells that object outlines' boundaries pass through.
-    edges: Vec<CandidateGrid>,
-    /// Per face and object, the outline (`None` where the object is seen everywhere).
-    outlines: Vec<Vec<Option<ConvexPolygon>>>,
+    /// Faces +x, −x, +y, −y, +z, −z, over face coordinates from −1 to 1. An array, so that
+    /// the face index needs no bounds check.
+    faces: [OutlinedGrid; 6],
     /// Per object, its least distance from the light (0 if the light is inside its box).
     min_distance: Vec<Real>,
     /// Per object, for a flat sheet the light is clearly off: its plane, facing the light.
@@ -131,6 +129,32 @@ pub fn expected_candidates(position: Vec3, boxes: &[Aabb]) -> Real {
     }
 }
 
+/// The view through cube face `face` ([`face_of`]) of a light at `position`.
+fn face_view(position: Vec3, face: usize) -> View {
+    let e = [Vec3::X, Vec3::Y, Vec3::Z];
+    let axis = face / 2;
+    let sign = if face % 2 == 0 { 1.0 } else { -1.0 };
+    View {
+        origin: position,
+        axes: [e[(axis + 1) % 3], e[(axis + 2) % 3], sign * e[axis]],
+        window: (1.0, 1.0),
+    }
+}
+
+/// The plane of `object` facing a light at `position`, if it is a flat sheet the light is
+/// clearly off.
+fn sheet(position: Vec3, object: &Object) -> Option<Sheet> {
+    let Flat { point, normal } = object.shape.flat()?;
+    // The light must be well off the plane, so that where a shadow ray from the light's side
+    // would meet the plane (past the light) is far beyond rounding.
+    let side = (position - point).dot(normal);
+    let clear = 1e3 * spawn_offset(position, 0.0);
+    (side.abs() > clear).then(|| Sheet {
+        point,
+        normal: normal * side.signum(),
+    })
+}
+
 impl LightBuffer {
     /// Builds the buffer of a light at `position` over `objects`, whose padded bounds are
     /// `boxes`. `spawn_slack` bounds how far a shadow ray's origin is lifted off its surface
@@ -147,69 +171,38 @@ impl LightBuffer {
             })
             .collect();
         let hulls: Vec<Vec<Vec3>> = objects.iter().map(|o| hull(&*o.shape, position)).collect();
-        let e = [Vec3::X, Vec3::Y, Vec3::Z];
-        let (mut edges, mut outlines) = (Vec::new(), Vec::new());
-        // An array, so that the face index needs no bounds check.
         let faces = std::array::from_fn(|face| {
-            let axis = face / 2;
-            let sign = if face % 2 == 0 { 1.0 } else { -1.0 };
-            let view = View {
-                origin: position,
-                axes: [e[(axis + 1) % 3], e[(axis + 2) % 3], sign * e[axis]],
-                window: (1.0, 1.0),
-            };
-            let footprints: Vec<(u32, Footprint, Real)> = hulls
-                .iter()
-                .zip(&min_distance)
-                .enumerate()
-                .map(|(i, (hull, &distance))| {
-                    if distance <= 0.0 {
-                        return (i as u32, Footprint::Everywhere, 0.0);
-                    }
-                    // A ray origin lifted by `spawn_slack` sees the object at most
-                    // slack / distance radians off the direction from the light; a face
-                    // coordinate moves at most twice as much.
-                    let margin = 1e-9 + 4.0 * spawn_slack / distance;
-                    (i as u32, view.footprint(hull), margin)
-                })
-                .collect();
+            let view = face_view(position, face);
+            let outlines = hulls.iter().zip(&min_distance).map(|(hull, &distance)| {
+                if distance <= 0.0 {
+                    return Outline {
+                        footprint: Footprint::Everywhere,
+                        margin: 0.0,
+                    };
+                }
+                // A ray origin lifted by `spawn_slack` sees the object at most
+                // slack / distance radians off the direction from the light; a face
+                // coordinate moves at most twice as much.
+                Outline {
+                    footprint: view.footprint(hull),
+                    margin: 1e-9 + 4.0 * spawn_slack / distance,
+                }
+            });
             let cell = 2.0 / RESOLUTION as Real;
-            let (origin, size) = ([-1.0, -1.0], [cell, cell]);
-            let dims = (RESOLUTION, RESOLUTION);
-            edges.push(CandidateGrid::boundaries(origin, size, dims, &footprints));
-            let grid = CandidateGrid::new(origin, size, dims, &footprints);
-            outlines.push(
-                footprints
-                    .into_iter()
-                    .map(|(_, f, _)| match f {
-                        Footprint::Polygon(p) => Some(p),
-                        Footprint::Everywhere => None,
-                    })
-                    .collect(),
-            );
-            grid
+            let layout = Layout {
+                origin: [-1.0, -1.0],
+                cell: [cell, cell],
+                dims: (RESOLUTION, RESOLUTION),
+            };
+            // Crossings are asked of hit points, not of lifted ray origins: only rounding
+            // needs a margin.
+            OutlinedGrid::new(layout, outlines.collect(), 1e-9)
         });
-        let sheets = objects
-            .iter()
-            .map(|o| {
-                let Flat { point, normal } = o.shape.flat()?;
-                // The light must be well off the plane, so that where a shadow ray from the
-                // light's side would meet the plane (past the light) is far beyond rounding.
-                let side = (position - point).dot(normal);
-                let clear = 1e3 * spawn_offset(position, 0.0);
-                (side.abs() > clear).then(|| Sheet {
-                    point,
-                    normal: normal * side.signum(),
-                })
-            })
-            .collect();
         Self {
             position,
             faces,
-            edges,
-            outlines,
+            sheets: objects.iter().map(|o| sheet(position, o)).collect(),
             min_distance,
-            sheets,
         }
     }
 
@@ -247,13 +240,7 @@ impl LightBuffer {
         if !(lo[0].is_finite() && lo[1].is_finite() && hi[0].is_finite() && hi[1].is_finite()) {
             return true;
         }
-        let outlines = &self.outlines[face];
-        self.edges[face].in_rect(lo, hi).any(|i| {
-            Some(i) != except
-                && outlines[i as usize]
-                    .as_ref()
-                    .is_some_and(|p| p.boundary_meets((lo[0], hi[0]), (lo[1], hi[1]), 1e-9))
-        })
+        self.faces[face].outline_crosses((lo[0], hi[0]), (lo[1], hi[1]), except)
     }
 
     /// The least distance from the light to object `index`'s bounds.

@@ -3,19 +3,21 @@
 //! speed-up of Weghorst, Hooper and Greenberg, "Improved Computational Methods for Ray
 //! Tracing", ACM TOG 3(1), 1984, with outlines in place of their item buffer).
 
-use super::footprint::{hull, ConvexPolygon, Footprint, View};
-use super::grid::CandidateGrid;
+use super::footprint::{hull, View};
+use super::grid::{CandidateGrid, Layout, Outline};
+use super::outlined::OutlinedGrid;
 use crate::camera::Projection;
 use crate::math::Real;
 use crate::scene::Object;
-use std::sync::{Arc, OnceLock};
+use std::sync::Arc;
 
 /// Side of a tile, in pixels.
 const TILE: u32 = 8;
 
-/// Primary samples an object's outline must serve to pay for itself: projecting it costs about
-/// 16 µs, and the tiles save a primary sample about 80 ns of tests against the hierarchy
-/// (random spheres, 2,000 and 10,000 of them, docs/performance.md). An image with fewer samples
+/// Primary samples an object's outline must serve to pay for itself: projecting an outline
+/// costs far more than one primary sample saves by testing its tile's list instead of
+/// searching the hierarchy, so outlines pay only over many samples per object (the balance is
+/// measured on crowds of random spheres, docs/performance.md). An image with fewer samples
 /// than this many per object gets no outlines: one list of every object for the whole image,
 /// and primary rays search the hierarchy.
 const SAMPLES_PER_OUTLINE: u64 = 200;
@@ -33,29 +35,16 @@ const MARGIN: Real = 1e-4;
 pub struct ScreenTiles {
     /// Half the image size: the grid is centred on the image.
     centre: (Real, Real),
-    /// Shared with every frame of the scene when not outlined ([`whole_scene`]).
-    grid: Arc<CandidateGrid>,
-    /// Per tile, the objects whose outline's boundary passes through it: built when adaptive
-    /// sampling first asks ([`Self::outline_crosses`]), since nothing else does.
-    edges: OnceLock<CandidateGrid>,
-    /// The tiles' dimensions, for building `edges`.
-    dims: (u32, u32),
-    /// Per object, its outline in image coordinates relative to the centre (`None` if the
-    /// object is seen everywhere); empty when not outlined ([`Self::for_samples`]).
-    outlines: Vec<Option<ConvexPolygon>>,
-    /// Whether the outlines were made: without them every tile lists every object, and any
-    /// outline may cross anywhere.
-    outlined: bool,
+    /// Over image coordinates relative to the centre; without outlines when they would not pay
+    /// ([`Self::for_samples`]), then one tile listing every object.
+    grid: OutlinedGrid,
 }
 
 /// One tile over any image listing all `objects` objects (lookups clamp to it): the tiles of
 /// a scene whose images are not outlined, the same for every camera and size, so that a plan
 /// builds it once for every frame ([`crate::accel::Plan::whole_scene_tiles`]).
 pub fn whole_scene(objects: usize) -> CandidateGrid {
-    let everywhere: Vec<(u32, Footprint, Real)> = (0..objects as u32)
-        .map(|i| (i, Footprint::Everywhere, MARGIN))
-        .collect();
-    CandidateGrid::new([0.0, 0.0], [1.0, 1.0], (1, 1), &everywhere)
+    CandidateGrid::everywhere(objects)
 }
 
 impl ScreenTiles {
@@ -67,10 +56,10 @@ impl ScreenTiles {
     }
 
     /// The tiles of a `width`×`height` image of about `samples` primary samples: outlined if
-    /// the outlines pay for themselves (`SAMPLES_PER_OUTLINE` samples per object), else one list of every
-    /// object, which leaves primary rays to the hierarchy and tells adaptive sampling that an
-    /// outline may cross anywhere. The hits are the same either way. `whole` gives that list
-    /// ([`whole_scene`]), kept per scene, not made per frame.
+    /// the outlines pay for themselves (`SAMPLES_PER_OUTLINE` samples per object), else one
+    /// list of every object, which leaves primary rays to the hierarchy and tells adaptive
+    /// sampling that an outline may cross anywhere. The hits are the same either way. `whole`
+    /// gives that list ([`whole_scene`]), kept per scene, not made per frame.
     pub fn for_samples(
         objects: &[Object],
         projection: &Projection,
@@ -79,86 +68,40 @@ impl ScreenTiles {
         whole: impl FnOnce() -> Arc<CandidateGrid>,
     ) -> Self {
         let centre = (0.5 * width as Real, 0.5 * height as Real);
-        let origin = [-centre.0, -centre.1];
         let outlined = objects.len() <= ALWAYS_OUTLINED
             || (objects.len() as u64).saturating_mul(SAMPLES_PER_OUTLINE) <= samples;
         if !outlined {
-            return Self {
-                centre,
-                grid: whole(),
-                edges: OnceLock::new(),
-                dims: (1, 1),
-                outlines: Vec::new(),
-                outlined: false,
-            };
+            // A clone shares the lists.
+            let grid = OutlinedGrid::without_outlines(CandidateGrid::clone(&whole()));
+            return Self { centre, grid };
         }
         let view = View::of_image(projection, width, height);
-        let footprints: Vec<(u32, Footprint, Real)> = objects
+        let outlines: Vec<Outline> = objects
             .iter()
-            .enumerate()
-            .map(|(i, o)| {
-                (
-                    i as u32,
-                    view.footprint(&hull(&*o.shape, view.origin)),
-                    MARGIN,
-                )
+            .map(|o| Outline {
+                footprint: view.footprint(&hull(&*o.shape, view.origin)),
+                margin: MARGIN,
             })
             .collect();
-        let cell = [TILE as Real, TILE as Real];
-        let dims = (width.div_ceil(TILE), height.div_ceil(TILE));
+        let layout = Layout {
+            origin: [-centre.0, -centre.1],
+            cell: [TILE as Real, TILE as Real],
+            dims: (width.div_ceil(TILE), height.div_ceil(TILE)),
+        };
         Self {
             centre,
-            grid: Arc::new(CandidateGrid::new(origin, cell, dims, &footprints)),
-            edges: OnceLock::new(),
-            dims,
-            outlines: footprints
-                .into_iter()
-                .map(|(_, f, _)| match f {
-                    Footprint::Polygon(p) => Some(p),
-                    Footprint::Everywhere => None,
-                })
-                .collect(),
-            outlined: true,
+            grid: OutlinedGrid::new(layout, outlines, MARGIN),
         }
     }
 
-    /// Whether some object's outline passes through the image rectangle [x0, x1] × [y0, y1],
-    /// which must lie within one tile (a pixel or part of one does): there a silhouette may
-    /// cross, however thin the part of the object on one side of it, even where no sample saw
-    /// it. Hidden outlines count too (the test knows nothing of depth), which costs samples,
-    /// never misses.
+    /// Whether some object's outline passes through the image rectangle [x0, x1] × [y0, y1]:
+    /// there a silhouette may cross, however thin the part of the object on one side of it,
+    /// even where no sample saw it. Hidden outlines count too (the test knows nothing of
+    /// depth), which costs samples, never misses.
     pub fn outline_crosses(&self, (x0, x1): (Real, Real), (y0, y1): (Real, Real)) -> bool {
-        if !self.outlined {
-            return true;
-        }
-        let (cx, cy) = (
-            0.5 * (x0 + x1) - self.centre.0,
-            0.5 * (y0 + y1) - self.centre.1,
-        );
         let x = (x0 - self.centre.0, x1 - self.centre.0);
         let y = (y0 - self.centre.1, y1 - self.centre.1);
-        self.edges().at(cx, cy).iter().any(|&i| {
-            self.outlines[i as usize]
-                .as_ref()
-                .is_some_and(|p| p.boundary_meets(x, y, MARGIN))
-        })
-    }
-
-    fn edges(&self) -> &CandidateGrid {
-        self.edges.get_or_init(|| {
-            let footprints: Vec<(u32, Footprint, Real)> = (self.outlines.iter().enumerate())
-                .map(|(i, outline)| {
-                    let footprint = match outline {
-                        Some(p) => Footprint::Polygon(p.clone()),
-                        None => Footprint::Everywhere,
-                    };
-                    (i as u32, footprint, MARGIN)
-                })
-                .collect();
-            let origin = [-self.centre.0, -self.centre.1];
-            let cell = [TILE as Real, TILE as Real];
-            CandidateGrid::boundaries(origin, cell, self.dims, &footprints)
-        })
+        self.grid.outline_crosses(x, y, None)
     }
 
     /// The objects a primary ray through image position (`x`, `y`) may hit: its tile's list.
