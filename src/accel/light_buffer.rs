@@ -133,7 +133,7 @@ pub fn expected_candidates(position: Vec3, boxes: &[Aabb]) -> Real {
 fn face_view(position: Vec3, face: usize) -> View {
     let e = [Vec3::X, Vec3::Y, Vec3::Z];
     let axis = face / 2;
-    let sign = if face % 2 == 0 { 1.0 } else { -1.0 };
+    let sign = if face.is_multiple_of(2) { 1.0 } else { -1.0 };
     View {
         origin: position,
         axes: [e[(axis + 1) % 3], e[(axis + 2) % 3], sign * e[axis]],
