@@ -29,6 +29,7 @@ pub struct Outline {
 }
 
 impl Layout {
+    /// The number of cells.
     fn cells(&self) -> usize {
         (self.dims.0 * self.dims.1) as usize
     }
