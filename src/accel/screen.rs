@@ -16,10 +16,9 @@ const TILE: u32 = 8;
 
 /// Primary samples an object's outline must serve to pay for itself: projecting an outline
 /// costs far more than one primary sample saves by testing its tile's list instead of
-/// searching the hierarchy, so outlines pay only over many samples per object (the balance is
-/// measured on crowds of random spheres, docs/performance.md). An image with fewer samples
-/// than this many per object gets no outlines: one list of every object for the whole image,
-/// and primary rays search the hierarchy.
+/// searching the hierarchy, so outlines pay only over many samples per object. An image with
+/// fewer samples than this many per object gets no outlines: one list of every object for the
+/// whole image, and primary rays search the hierarchy.
 const SAMPLES_PER_OUTLINE: u64 = 200;
 
 /// Scenes of at most this many objects are always outlined: it costs next to nothing, and
