@@ -7,6 +7,7 @@ mod edges;
 pub mod footprint;
 pub mod grid;
 pub mod light_buffer;
+pub mod outlined;
 mod plan;
 pub mod screen;
 
