@@ -26,9 +26,36 @@ pub struct Outline {
     /// How far beyond its footprint the object is listed: above the rounding of its projected
     /// points, and wide enough for rays that pass a hair off the view's origin.
     pub margin: Real,
+    /// Whether the footprint's boundary is the object's silhouette
+    /// ([`crate::shape::Hints::hull_is_silhouette`]); if not, an edge of the object may be
+    /// anywhere inside it.
+    pub silhouette: bool,
 }
 
 impl Layout {
+    /// Adds (cell, `object`) to `listed` for every cell that `outline`'s footprint comes within
+    /// its margin of.
+    fn list_reach(&self, outline: &Outline, object: u32, listed: &mut Vec<(u32, u32)>) {
+        let (cols, margin) = (self.dims.0, outline.margin);
+        let polygon = match &outline.footprint {
+            Footprint::Everywhere => {
+                listed.extend((0..self.cells() as u32).map(|k| (k, object)));
+                return;
+            }
+            Footprint::Polygon(polygon) => polygon,
+        };
+        for (j, y) in self.rows_of(polygon, margin) {
+            // The row's cells that the polygon's part in the band reaches, with the margin on
+            // every side (twice on x: touching counts).
+            let Some((a, b)) = polygon.x_range_in_band(y.0 - margin, y.1 + margin) else {
+                continue;
+            };
+            if let Some(xs) = self.span(a - 2.0 * margin, b + 2.0 * margin, 0) {
+                listed.extend(xs.map(|i| (j * cols + i, object)));
+            }
+        }
+    }
+
     /// The number of cells.
     fn cells(&self) -> usize {
         (self.dims.0 * self.dims.1) as usize
@@ -87,38 +114,27 @@ impl CandidateGrid {
     /// Lists, for every cell, the objects whose footprint comes within its margin of the cell.
     /// `outlines` holds one outline per object, in object order.
     pub fn new(layout: Layout, outlines: &[Outline]) -> Self {
-        let cols = layout.dims.0;
         // (cell, object) for every listing, in object order.
         let mut listed: Vec<(u32, u32)> = Vec::new();
-        for (object, Outline { footprint, margin }) in (0..).zip(outlines) {
-            let polygon = match footprint {
-                Footprint::Everywhere => {
-                    listed.extend((0..layout.cells() as u32).map(|k| (k, object)));
-                    continue;
-                }
-                Footprint::Polygon(polygon) => polygon,
-            };
-            for (j, y) in layout.rows_of(polygon, *margin) {
-                // The row's cells that the polygon's part in the band reaches, with the margin
-                // on every side (twice on x: touching counts).
-                let Some((a, b)) = polygon.x_range_in_band(y.0 - margin, y.1 + margin) else {
-                    continue;
-                };
-                if let Some(xs) = layout.span(a - 2.0 * margin, b + 2.0 * margin, 0) {
-                    listed.extend(xs.map(|i| (j * cols + i, object)));
-                }
-            }
+        for (object, outline) in (0..).zip(outlines) {
+            layout.list_reach(outline, object, &mut listed);
         }
         Self::sorted(layout, &listed)
     }
 
     /// Lists, for every cell, the objects whose outline's boundary comes within its margin of
-    /// the cell: where an object's silhouette may pass. Objects seen everywhere have none.
+    /// the cell: where an object's silhouette may pass. Objects seen everywhere have none,
+    /// unless their outline is not their silhouette: those are listed wherever they reach.
     pub fn boundaries(layout: Layout, outlines: &[Outline]) -> Self {
         let cols = layout.dims.0;
         let mut listed: Vec<(u32, u32)> = Vec::new();
-        for (object, Outline { footprint, margin }) in (0..).zip(outlines) {
-            let Footprint::Polygon(polygon) = footprint else {
+        for (object, outline) in (0..).zip(outlines) {
+            if !outline.silhouette {
+                layout.list_reach(outline, object, &mut listed);
+                continue;
+            }
+            let (Footprint::Polygon(polygon), margin) = (&outline.footprint, &outline.margin)
+            else {
                 continue;
             };
             let Some((lo, hi)) = polygon.bounds() else {
@@ -229,6 +245,7 @@ mod tests {
         Outline {
             footprint: Footprint::Polygon(outline),
             margin,
+            silhouette: true,
         }
     }
 
@@ -244,6 +261,7 @@ mod tests {
             Outline {
                 footprint: Footprint::Everywhere,
                 margin: 0.0,
+                silhouette: true,
             },
             polygon(tri, 1e-9),
             polygon(ConvexPolygon::default(), 0.0),

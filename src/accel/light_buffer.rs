@@ -173,21 +173,25 @@ impl LightBuffer {
         let hulls: Vec<Vec<Vec3>> = objects.iter().map(|o| hull(&*o.shape, position)).collect();
         let faces = std::array::from_fn(|face| {
             let view = face_view(position, face);
-            let outlines = hulls.iter().zip(&min_distance).map(|(hull, &distance)| {
-                if distance <= 0.0 {
-                    return Outline {
-                        footprint: Footprint::Everywhere,
-                        margin: 0.0,
-                    };
-                }
-                // A ray origin lifted by `spawn_slack` sees the object at most
-                // slack / distance radians off the direction from the light; a face
-                // coordinate moves at most twice as much.
-                Outline {
-                    footprint: view.footprint(hull),
-                    margin: 1e-9 + 4.0 * spawn_slack / distance,
-                }
-            });
+            let outlines =
+                (hulls.iter().zip(&min_distance).zip(objects)).map(|((hull, &distance), o)| {
+                    let silhouette = o.shape.hull_is_silhouette();
+                    if distance <= 0.0 {
+                        return Outline {
+                            footprint: Footprint::Everywhere,
+                            margin: 0.0,
+                            silhouette,
+                        };
+                    }
+                    // A ray origin lifted by `spawn_slack` sees the object at most
+                    // slack / distance radians off the direction from the light; a face
+                    // coordinate moves at most twice as much.
+                    Outline {
+                        footprint: view.footprint(hull),
+                        margin: 1e-9 + 4.0 * spawn_slack / distance,
+                        silhouette,
+                    }
+                });
             let cell = 2.0 / RESOLUTION as Real;
             let layout = Layout {
                 origin: [-1.0, -1.0],

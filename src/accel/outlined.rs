@@ -72,9 +72,10 @@ impl OutlinedGrid {
     }
 
     /// Whether some object's outline, other than that of object `except`, may pass through the
-    /// window rectangle [x0, x1] × [y0, y1]: its boundary comes within the margin of it. There
-    /// an edge may cross, however thin the part of the object on one side of it. Without
-    /// outlines, one may anywhere.
+    /// window rectangle [x0, x1] × [y0, y1]: its boundary comes within the margin of it, or,
+    /// for an object whose outline is not its silhouette, any of it does. There an edge may
+    /// cross, however thin the part of the object on one side of it. Without outlines, one may
+    /// anywhere.
     pub fn outline_crosses(
         &self,
         (x0, x1): (Real, Real),
@@ -88,10 +89,15 @@ impl OutlinedGrid {
             .edges
             .get_or_init(|| CandidateGrid::boundaries(kept.layout, &kept.each));
         edges.in_rect([x0, y0], [x1, y1]).any(|i| {
+            let outline = &kept.each[i as usize];
             Some(i) != except
-                && match &kept.each[i as usize].footprint {
-                    Footprint::Polygon(p) => p.boundary_meets((x0, x1), (y0, y1), kept.margin),
-                    Footprint::Everywhere => false,
+                && match (&outline.footprint, outline.silhouette) {
+                    (Footprint::Polygon(p), true) => {
+                        p.boundary_meets((x0, x1), (y0, y1), kept.margin)
+                    }
+                    // Edges anywhere the object may be (a mesh's holes).
+                    (Footprint::Polygon(p), false) => p.overlaps((x0, x1), (y0, y1), kept.margin),
+                    (Footprint::Everywhere, silhouette) => !silhouette,
                 }
         })
     }
@@ -122,10 +128,12 @@ mod tests {
                 [lo, hi],
             ])),
             margin: 1e-9,
+            silhouette: true,
         };
         let everywhere = Outline {
             footprint: Footprint::Everywhere,
             margin: 0.0,
+            silhouette: true,
         };
         let grid = OutlinedGrid::new(layout, vec![square(1.0, 5.0), everywhere], 1e-9);
         assert_eq!(grid.at(3.0, 3.0), &[0, 1]);
@@ -141,5 +149,29 @@ mod tests {
         let bare = OutlinedGrid::without_outlines(CandidateGrid::everywhere(2));
         assert_eq!(bare.at(3.0, 3.0), &[0, 1]);
         assert!(bare.outline_crosses((6.0, 7.5), (6.0, 7.5), None));
+    }
+
+    #[test]
+    fn an_outline_that_is_not_a_silhouette_may_be_crossed_anywhere_inside() {
+        let layout = Layout {
+            origin: [0.0, 0.0],
+            cell: [1.0, 1.0],
+            dims: (8, 8),
+        };
+        let square = ConvexPolygon::hull(&[[1.0, 1.0], [5.0, 1.0], [5.0, 5.0], [1.0, 5.0]]);
+        let mesh = |footprint| Outline {
+            footprint,
+            margin: 1e-9,
+            silhouette: false,
+        };
+        let grid = OutlinedGrid::new(layout, vec![mesh(Footprint::Polygon(square))], 1e-9);
+        // Deep inside: a hole's edge may be there. Outside: nothing.
+        assert!(grid.outline_crosses((2.0, 4.0), (2.0, 4.0), None));
+        assert!(grid.outline_crosses((4.5, 5.5), (2.0, 2.5), None));
+        assert!(!grid.outline_crosses((6.0, 7.5), (6.0, 7.5), None));
+        assert!(!grid.outline_crosses((2.0, 4.0), (2.0, 4.0), Some(0)));
+        // Seen from inside its bounds: anywhere.
+        let inside = OutlinedGrid::new(layout, vec![mesh(Footprint::Everywhere)], 1e-9);
+        assert!(inside.outline_crosses((6.0, 7.5), (6.0, 7.5), None));
     }
 }

@@ -80,6 +80,7 @@ impl ScreenTiles {
             .map(|o| Outline {
                 footprint: view.footprint(&hull(&*o.shape, view.origin)),
                 margin: MARGIN,
+                silhouette: o.shape.hull_is_silhouette(),
             })
             .collect();
         let layout = Layout {

@@ -134,6 +134,11 @@ impl Shape for Cone {
 }
 
 impl Hints for Cone {
+    /// A line through the solid cone crosses the base plane once, so it meets the side.
+    fn hull_is_silhouette(&self) -> bool {
+        true
+    }
+
     /// The apex and a 64-gon circumscribing the base circle (tight, as for the sphere).
     fn hull(&self, _viewpoint: Vec3) -> Option<Vec<Vec3>> {
         let sides = 64;

@@ -128,6 +128,10 @@ impl Hints for Cuboid {
     fn reentry(&self) -> Reentry {
         Reentry::Inwards
     }
+
+    fn hull_is_silhouette(&self) -> bool {
+        true
+    }
 }
 
 #[cfg(test)]

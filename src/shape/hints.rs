@@ -25,6 +25,16 @@ pub trait Hints {
         None
     }
 
+    /// Whether the outline of [`Self::hull`] is the surface's silhouette from any viewpoint
+    /// outside it, up to the hull's slack: every line through the outline meets the surface, so
+    /// the surface's edges seen from there, and the edges of its shadow, lie along the outline
+    /// alone. True of the convex shapes and the open cone, whose hulls are tight. The default,
+    /// false, lets an edge be anywhere inside the outline, as a mesh's holes and concavities
+    /// put them; adaptive sampling then refines wherever the object may appear.
+    fn hull_is_silhouette(&self) -> bool {
+        false
+    }
+
     /// The centre and radius of a ball the surface is (a sphere); `None` for any other shape
     /// (the default). The plan tells solids that only look close by their boxes apart with it.
     fn ball(&self) -> Option<(Vec3, Real)> {

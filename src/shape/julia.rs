@@ -264,6 +264,11 @@ impl Shape for JuliaPlane {
 }
 
 impl Hints for JuliaPlane {
+    /// A flat convex quad: its outline is where it is seen.
+    fn hull_is_silhouette(&self) -> bool {
+        true
+    }
+
     fn hull(&self, viewpoint: Vec3) -> Option<Vec<Vec3>> {
         self.plane.hull(viewpoint)
     }

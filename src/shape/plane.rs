@@ -152,6 +152,11 @@ impl Shape for Plane {
 }
 
 impl Hints for Plane {
+    /// A flat convex quad: its outline is where it is seen.
+    fn hull_is_silhouette(&self) -> bool {
+        true
+    }
+
     fn hull(&self, _viewpoint: Vec3) -> Option<Vec<Vec3>> {
         Some(self.corners.to_vec())
     }

@@ -88,6 +88,10 @@ impl Hints for Sphere {
         Reentry::Inwards
     }
 
+    fn hull_is_silhouette(&self) -> bool {
+        true
+    }
+
     fn ball(&self) -> Option<(Vec3, Real)> {
         Some((self.center, self.radius))
     }
