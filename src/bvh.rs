@@ -42,9 +42,9 @@ const BINS: usize = 16;
 /// The centres are sorted into [`BINS`] bins along each axis, and the plane between bins that
 /// minimises area(left)·count(left) + area(right)·count(right), the expected cost of a ray that
 /// crosses the parent, is taken. Where every centre falls in one bin (boxes centred alike) the
-/// items are halved by their order along the widest axis instead, as they are without `by_area`.
-/// `centres` holds the boxes' centres, computed once for the whole build.
-fn split(boxes: &[Aabb], centres: &[Vec3], items: &mut [u32], by_area: bool) -> usize {
+/// items are halved instead ([`split_in_half`]). `centres` holds the boxes' centres, computed
+/// once for the whole build.
+fn split_by_area(boxes: &[Aabb], centres: &[Vec3], items: &mut [u32]) -> usize {
     let centre = |i: u32| centres[i as usize];
     let span = Aabb::from_points(items.iter().map(|&i| centre(i)));
     let extent = span.max - span.min;
@@ -60,7 +60,7 @@ fn split(boxes: &[Aabb], centres: &[Vec3], items: &mut [u32], by_area: bool) -> 
     // (cost, axis, first bin of the right side)
     let mut best: Option<(Real, usize, usize)> = None;
     for axis in 0..3 {
-        if !by_area || extent[axis] <= 0.0 {
+        if extent[axis] <= 0.0 {
             continue;
         }
         let mut bins = [(Aabb::EMPTY, 0usize); BINS];
@@ -104,21 +104,28 @@ fn split(boxes: &[Aabb], centres: &[Vec3], items: &mut [u32], by_area: bool) -> 
             }
             mid
         }
-        None => {
-            let axis = if extent.x >= extent.y && extent.x >= extent.z {
-                0
-            } else if extent.y >= extent.z {
-                1
-            } else {
-                2
-            };
-            let mid = items.len() / 2;
-            items.select_nth_unstable_by(mid, |&a, &b| {
-                centre(a)[axis].total_cmp(&centre(b)[axis]).then(a.cmp(&b))
-            });
-            mid
-        }
+        None => split_in_half(centres, items),
     }
+}
+
+/// Reorders `items` (more than one) so that `items[..k]` and `items[k..]` are the halves by
+/// their centres' order along the axis the centres spread widest on, and returns `k`.
+fn split_in_half(centres: &[Vec3], items: &mut [u32]) -> usize {
+    let centre = |i: u32| centres[i as usize];
+    let span = Aabb::from_points(items.iter().map(|&i| centre(i)));
+    let extent = span.max - span.min;
+    let axis = if extent.x >= extent.y && extent.x >= extent.z {
+        0
+    } else if extent.y >= extent.z {
+        1
+    } else {
+        2
+    };
+    let mid = items.len() / 2;
+    items.select_nth_unstable_by(mid, |&a, &b| {
+        centre(a)[axis].total_cmp(&centre(b)[axis]).then(a.cmp(&b))
+    });
+    mid
 }
 
 impl Bvh {
@@ -157,7 +164,11 @@ impl Bvh {
         if items.len() <= LEAF_SIZE {
             return node;
         }
-        let mid = split(boxes, centres, items, depth < SAH_DEPTH);
+        let mid = if depth < SAH_DEPTH {
+            split_by_area(boxes, centres, items)
+        } else {
+            split_in_half(centres, items)
+        };
         let (left, right) = items.split_at_mut(mid);
         self.build(boxes, centres, left, first, depth + 1);
         let right_node = self.build(boxes, centres, right, first + mid, depth + 1);

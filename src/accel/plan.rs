@@ -29,7 +29,7 @@ use std::sync::{Arc, OnceLock};
 
 /// Scenes with at most this many objects are searched object by object: when a few large boxes
 /// (a floor, a wall) span most rays, walking the hierarchy costs more than the few shape tests it
-/// saves (docs/performance.md).
+/// saves.
 const LINEAR_SEARCH_MAX: usize = 12;
 
 /// Decisions and structures for rendering one scene.
@@ -164,8 +164,8 @@ impl Plan {
                 .iter()
                 .map(|l| {
                     // Where the cells would be crowded, their shadow rays would go to the
-                    // hierarchy anyway: the outlines would cost set-up and memory (12 outlines
-                    // per object and light) for nothing.
+                    // hierarchy anyway: the outlines (one per object, face and light) would
+                    // cost set-up and memory for nothing.
                     let crowded = bvh.is_some()
                         && expected_candidates(l.position(), &boxes) > LINEAR_SEARCH_MAX as Real;
                     (!crowded).then(|| {

@@ -104,7 +104,7 @@ pub fn render_preview(
     let (off_x, off_y) = ((pw * scale - width) / 2, (ph * scale - height) / 2);
     let (w, s) = (width as usize, scale as usize);
     // Workers fill disjoint rows, a few times a frame each: one lock per preview row costs
-    // nothing next to the rays, where atomics per pixel cost a tenth of a 1/4-scale frame.
+    // nothing next to the rays, where an atomic per pixel would not.
     let out = Mutex::new(vec![0u32; w * height as usize]);
     // Rows: the renderer's default order, whatever the window's.
     let mut stats = renderer.render_streaming(cancel, |line, rgb| {
