@@ -21,7 +21,7 @@ const EPS: Real = Real::EPSILON;
 /// Surface error bounds per shape (in `NAMES` order), in units of machine epsilon times the scale
 /// of the query (the largest of the origin's and the shape's coordinates, the shape's size and
 /// the hit distance). The cone's is larger: near its apex the two nappes of the quadric meet and
-/// the roots are ill-conditioned. docs/accuracy.md gives the measured worst cases.
+/// the roots are ill-conditioned. `--nocapture` prints the worst cases measured.
 const SURFACE_BOUND_ULPS: [Real; 5] = [16.0, 1024.0, 16.0, 16.0, 16.0];
 
 fn runner(cases: u32) -> TestRunner {

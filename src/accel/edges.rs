@@ -38,7 +38,11 @@ impl EdgeOracle for PlanEdges<'_> {
     #[inline]
     fn shadow_edge_may_pass(&self, object: usize, at: &[Vec3; 4]) -> bool {
         let own = self.shadows_only_others[object].then_some(object as u32);
-        self.plan.shadow_edge_between(at, own)
+        self.plan.light_buffers().iter().any(|b| match b {
+            Some(b) => b.outline_between(at, own),
+            // Without outlines an edge may be anywhere.
+            None => true,
+        })
     }
 
     /// Only on a flat sheet, where the samples inside hit the quad of the corners' hit points

@@ -227,15 +227,9 @@ impl Plan {
         }
     }
 
-    /// Whether, from some light, an object's outline may pass between the surface points `at`
-    /// (see [`LightBuffer::outline_between`]): where a shadow edge may run between them. The
-    /// outline of object `except` is left out.
-    pub fn shadow_edge_between(&self, at: &[Vec3; 4], except: Option<u32>) -> bool {
-        self.light_buffers.iter().any(|b| match b {
-            Some(b) => b.outline_between(at, except),
-            // Without outlines an edge may be anywhere.
-            None => true,
-        })
+    /// The light buffers, one per light in the scene's order; `None` for a light without one.
+    pub fn light_buffers(&self) -> &[Option<LightBuffer>] {
+        &self.light_buffers
     }
 
     /// Per object, whether it cannot shadow any point of itself that is seen from `eye`: a flat
