@@ -430,28 +430,31 @@ fn dominance(rows: &[Row]) -> Vec<String> {
         .collect()
 }
 
+impl Row {
+    /// The row's measures after its mode, as both tables print them.
+    fn measures(&self) -> [String; 10] {
+        let e = &self.error;
+        [
+            self.param.clone(),
+            self.n.to_string(),
+            format!("{:.4}", self.seconds),
+            format!("{:.3}", self.samples_per_pixel),
+            format!("{:.3}", self.rays_per_pixel),
+            format!("{:.6}", e.rmse),
+            format!("{:.3}", e.psnr_db),
+            format!("{:.5}", e.max_err),
+            format!("{:.5}", e.p999_err),
+            format!("{:.6}", e.frac_over_4),
+        ]
+    }
+}
+
 fn csv(rows: &[Row]) -> String {
     let mut s = String::from(
         "scene,mode,param,n,seconds,samples_per_pixel,rays_per_pixel,rmse,psnr_db,max_err,p999_err,frac_over_4\n",
     );
     for r in rows {
-        let e = &r.error;
-        let _ = writeln!(
-            s,
-            "{},{},{},{},{:.4},{:.3},{:.3},{:.6},{:.3},{:.5},{:.5},{:.6}",
-            r.scene,
-            r.mode,
-            r.param,
-            r.n,
-            r.seconds,
-            r.samples_per_pixel,
-            r.rays_per_pixel,
-            e.rmse,
-            e.psnr_db,
-            e.max_err,
-            e.p999_err,
-            e.frac_over_4
-        );
+        let _ = writeln!(s, "{},{},{}", r.scene, r.mode, r.measures().join(","));
     }
     s
 }
@@ -618,23 +621,8 @@ fn rows_table(rows: &[Row], front: &[bool]) -> String {
         "| mode | TAU | N | seconds | samples/px | rays/px | RMSE | PSNR (dB) | worst pixel | 99.9th pct | > 4/255 | front |\n|---|---|---|---|---|---|---|---|---|---|---|---|\n",
     );
     for (r, f) in rows.iter().zip(front) {
-        let e = &r.error;
-        let _ = writeln!(
-            s,
-            "| {} | {} | {} | {:.3} | {:.2} | {:.2} | {:.6} | {:.2} | {:.4} | {:.4} | {:.5} | {} |",
-            r.mode,
-            r.param,
-            r.n,
-            r.seconds,
-            r.samples_per_pixel,
-            r.rays_per_pixel,
-            e.rmse,
-            e.psnr_db,
-            e.max_err,
-            e.p999_err,
-            e.frac_over_4,
-            if *f { "*" } else { "" }
-        );
+        let mark = if *f { "*" } else { "" };
+        let _ = writeln!(s, "| {} | {} | {mark} |", r.mode, r.measures().join(" | "));
     }
     s
 }

@@ -113,13 +113,18 @@ mod tests {
     use super::super::footprint::ConvexPolygon;
     use super::*;
 
-    #[test]
-    fn only_a_boundary_crosses_and_without_outlines_anything_may() {
-        let layout = Layout {
+    /// `side`×`side` cells of side 1 from the origin.
+    fn unit_cells(side: u32) -> Layout {
+        Layout {
             origin: [0.0, 0.0],
             cell: [1.0, 1.0],
-            dims: (8, 8),
-        };
+            dims: (side, side),
+        }
+    }
+
+    #[test]
+    fn only_a_boundary_crosses_and_without_outlines_anything_may() {
+        let layout = unit_cells(8);
         let square = |lo: Real, hi: Real| Outline {
             footprint: Footprint::Polygon(ConvexPolygon::hull(&[
                 [lo, lo],
@@ -153,11 +158,7 @@ mod tests {
 
     #[test]
     fn an_outline_that_is_not_a_silhouette_may_be_crossed_anywhere_inside() {
-        let layout = Layout {
-            origin: [0.0, 0.0],
-            cell: [1.0, 1.0],
-            dims: (8, 8),
-        };
+        let layout = unit_cells(8);
         let square = ConvexPolygon::hull(&[[1.0, 1.0], [5.0, 1.0], [5.0, 5.0], [1.0, 5.0]]);
         let mesh = |footprint| Outline {
             footprint,
