@@ -1,6 +1,14 @@
 //! Writing results to disk: images (PNG, or binary PPM, as the file name's extension says) and
-//! the stats JSON, always atomically (a temporary file beside the target, then a rename), so that
-//! a failed or interrupted run leaves no half-written file behind.
+//! the stats JSON, each as the path asks ([`Target`]):
+//! - a regular file, or none yet, is written atomically: a temporary file beside it, then a
+//!   rename, so that a failed or interrupted run leaves no half-written file behind;
+//! - a symbolic link's target is written the same way, beside the target, and the link stays;
+//! - a device, FIFO or socket is written in place (a rename would replace the device node with
+//!   a regular file: `--stats-json /dev/full` run as root once did).
+//!
+//! Temporary files are named `.whitted-PID-RANDOM.tmp`, whatever the target's name (so any name
+//! the file system allows can be written), and a later write into the same directory removes
+//! those of processes that are gone: a run stopped by a signal leaves none for long.
 //!
 //! Errors keep their cause as their source and out of their own text: printed as a chain, each
 //! link appears once.
@@ -9,7 +17,6 @@ use crate::image::Image;
 use image::codecs::png::PngEncoder;
 use image::codecs::pnm::{PnmEncoder, PnmSubtype, SampleEncoding};
 use image::{ExtendedColorType, ImageEncoder};
-use std::ffi::OsString;
 use std::fs::File;
 use std::io::{BufWriter, Write};
 use std::path::{Path, PathBuf};
@@ -105,52 +112,148 @@ pub fn write_bytes(path: &Path, bytes: &[u8]) -> Result<(), OutputError> {
     })
 }
 
-/// Checks, before a long render, that `path` can be written: creates and removes a temporary
-/// file where the final write will make its own. The target itself is not touched.
-pub fn check_writable(path: &Path) -> Result<(), OutputError> {
-    drop(temporary_file(path)?);
-    if path.is_dir() {
-        return Err(OutputError::Io {
+/// What a write to a path goes to, as the path names it now.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub enum Target {
+    /// Replace this regular file (or create it) atomically: the path itself, or a symbolic
+    /// link's final target.
+    Replace(PathBuf),
+    /// Write into this device, FIFO or socket as it is.
+    InPlace(PathBuf),
+}
+
+impl Target {
+    /// What writing to `path` means: see the module docs. A directory is refused, and so is an
+    /// existing file that cannot be opened for writing.
+    pub fn of(path: &Path) -> Result<Self, OutputError> {
+        let io_err = |source| OutputError::Io {
             path: path.to_owned(),
-            source: std::io::Error::new(std::io::ErrorKind::IsADirectory, "is a directory"),
-        });
+            source,
+        };
+        let resolved = resolve_links(path).map_err(io_err)?;
+        let meta = match std::fs::metadata(&resolved) {
+            Ok(meta) => meta,
+            Err(e) if e.kind() == std::io::ErrorKind::NotFound => {
+                return Ok(Self::Replace(resolved))
+            }
+            Err(e) => return Err(io_err(e)),
+        };
+        if meta.is_dir() {
+            return Err(io_err(std::io::Error::new(
+                std::io::ErrorKind::IsADirectory,
+                "is a directory",
+            )));
+        }
+        if !meta.is_file() {
+            // Not opened to check: opening a FIFO for writing waits for its reader.
+            return Ok(Self::InPlace(resolved));
+        }
+        // Opened without truncating: nothing is changed yet, but a file the user may not write
+        // is refused before the render rather than after it.
+        File::options()
+            .write(true)
+            .open(&resolved)
+            .map_err(io_err)?;
+        Ok(Self::Replace(resolved))
+    }
+}
+
+/// `path` with every symbolic link along its final component followed, a relative link's
+/// target taken from the link's own directory; a dangling link gives the path it points to. At
+/// most 40 links, as Linux allows.
+fn resolve_links(path: &Path) -> std::io::Result<PathBuf> {
+    let mut path = path.to_owned();
+    for _ in 0..40 {
+        match std::fs::symlink_metadata(&path) {
+            Ok(meta) if meta.file_type().is_symlink() => {
+                let target = std::fs::read_link(&path)?;
+                path = match path.parent() {
+                    Some(dir) if target.is_relative() => dir.join(target),
+                    _ => target,
+                };
+            }
+            _ => return Ok(path),
+        }
+    }
+    Err(std::io::Error::other("too many levels of symbolic links"))
+}
+
+/// Checks, before a long render, that `path` can be written: for a file to be replaced, creates
+/// and removes a temporary file where the final write will make its own (a device or FIFO is
+/// only opened when written). The target itself is not touched.
+pub fn check_writable(path: &Path) -> Result<(), OutputError> {
+    if let Target::Replace(file) = Target::of(path)? {
+        drop(temporary_file(path, &file)?);
     }
     Ok(())
 }
 
-/// A new hidden temporary file in `path`'s directory (the rename that replaces `path` with it
-/// stays on one file system), removed when dropped unless persisted.
-fn temporary_file(path: &Path) -> Result<NamedTempFile, OutputError> {
+/// A new hidden temporary file in the directory of `file`, the file to be replaced (the rename
+/// that replaces it stays on one file system), removed when dropped unless persisted. Errors
+/// name `path`, the path the user gave.
+fn temporary_file(path: &Path, file: &Path) -> Result<NamedTempFile, OutputError> {
     let io_err = |source| OutputError::Io {
         path: path.to_owned(),
         source,
     };
-    let name = path.file_name().ok_or_else(|| {
-        io_err(std::io::Error::new(
+    if file.file_name().is_none() {
+        return Err(io_err(std::io::Error::new(
             std::io::ErrorKind::InvalidInput,
             "not a file name",
-        ))
-    })?;
-    let dir = match path.parent() {
+        )));
+    }
+    let dir = match file.parent() {
         Some(dir) if !dir.as_os_str().is_empty() => dir,
         _ => Path::new("."),
     };
-    let mut prefix = OsString::from(".");
-    prefix.push(name);
-    prefix.push(".tmp-");
+    remove_stale_temporaries(dir);
     // Opened here rather than by `tempfile`: the file gets `File::create`'s permissions (the
     // umask's, not tempfile's owner-only 0600), as the output file it becomes should, and an
     // error is the system's own, without tempfile's added path.
     tempfile::Builder::new()
-        .prefix(&prefix)
+        .prefix(&format!("{TEMP_PREFIX}{}-", std::process::id()))
+        .suffix(TEMP_SUFFIX)
         .make_in(dir, |tmp| {
             File::options().write(true).create_new(true).open(tmp)
         })
         .map_err(io_err)
 }
 
-/// Runs `fill` on a temporary file next to `path` and renames it over `path` only if every
-/// step succeeded; otherwise the temporary file is removed.
+/// The start and end of every temporary file's name; the process's id and a random part lie
+/// between.
+const TEMP_PREFIX: &str = ".whitted-";
+const TEMP_SUFFIX: &str = ".tmp";
+
+/// Removes the temporary files in `dir` left by processes that no longer run (stopped by a
+/// signal between creating and renaming one). Only where `/proc` tells which processes run;
+/// a file that cannot be removed is left.
+fn remove_stale_temporaries(dir: &Path) {
+    if !Path::new("/proc/self").exists() {
+        return;
+    }
+    let Ok(entries) = std::fs::read_dir(dir) else {
+        return;
+    };
+    for entry in entries.flatten() {
+        let name = entry.file_name();
+        let Some(pid) = name
+            .to_str()
+            .and_then(|n| n.strip_prefix(TEMP_PREFIX))
+            .filter(|n| n.ends_with(TEMP_SUFFIX))
+            .and_then(|n| n.split_once('-'))
+            .and_then(|(pid, _)| pid.parse::<u32>().ok())
+        else {
+            continue;
+        };
+        if !Path::new("/proc").join(pid.to_string()).exists() {
+            let _ = std::fs::remove_file(entry.path());
+        }
+    }
+}
+
+/// Writes what `fill` writes to `path`, as [`Target::of`] says: atomically for a file to be
+/// replaced (renamed over it only if every step succeeded; otherwise the temporary file is
+/// removed), in place for a device or FIFO.
 fn write_atomic(
     path: &Path,
     fill: impl FnOnce(&mut BufWriter<&File>) -> Result<(), OutputError>,
@@ -159,12 +262,22 @@ fn write_atomic(
         path: path.to_owned(),
         source,
     };
-    let tmp = temporary_file(path)?;
-    let mut w = BufWriter::new(tmp.as_file());
-    fill(&mut w)?;
-    let file = w.into_inner().map_err(|e| io_err(e.into_error()))?;
-    file.sync_all().map_err(io_err)?;
-    tmp.persist(path).map_err(|e| io_err(e.error))?;
+    match Target::of(path)? {
+        Target::Replace(file) => {
+            let tmp = temporary_file(path, &file)?;
+            let mut w = BufWriter::new(tmp.as_file());
+            fill(&mut w)?;
+            let written = w.into_inner().map_err(|e| io_err(e.into_error()))?;
+            written.sync_all().map_err(io_err)?;
+            tmp.persist(&file).map_err(|e| io_err(e.error))?;
+        }
+        Target::InPlace(special) => {
+            let out = File::options().write(true).open(special).map_err(io_err)?;
+            let mut w = BufWriter::new(&out);
+            fill(&mut w)?;
+            w.flush().map_err(io_err)?;
+        }
+    }
     Ok(())
 }
 
