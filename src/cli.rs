@@ -402,8 +402,8 @@ fn scene_of(args: &Args) -> Result<Scene, SceneError> {
     match args.scene.as_deref() {
         Some(path) if path == Path::new("-") => {
             let file = STDIN_NAME.to_string();
-            let mut text = String::new();
-            std::io::Read::read_to_string(&mut std::io::stdin().lock(), &mut text).map_err(
+            let limit = crate::scene::input::max_input_bytes();
+            let text = crate::scene::input::read_bounded(std::io::stdin().lock(), limit).map_err(
                 |source| SceneError::Read {
                     file: file.clone(),
                     source,

@@ -2,6 +2,7 @@
 //! settings of a render, and the hit record of a ray meeting one of its objects.
 
 mod file;
+pub mod input;
 pub mod obj;
 
 pub use file::{load_file, parse, parse_in, SceneError, MAX_DEPTH_LIMIT, MAX_JULIA_ITERATIONS};

@@ -267,10 +267,13 @@ fn ron_options() -> ron::Options {
 /// Reads and validates the scene file at `path`.
 pub fn load_file(path: &Path) -> Result<Scene, SceneError> {
     let file = path.display().to_string();
-    let text = std::fs::read_to_string(path).map_err(|source| SceneError::Read {
-        file: file.clone(),
-        source,
-    })?;
+    let text =
+        super::input::read_file(path, super::input::max_input_bytes()).map_err(|source| {
+            SceneError::Read {
+                file: file.clone(),
+                source,
+            }
+        })?;
     parse_in(&text, &file, path.parent().unwrap_or(Path::new("")))
 }
 

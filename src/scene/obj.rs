@@ -128,7 +128,7 @@ pub fn load(path: &Path, transform: &Similarity, max_magnitude: Real) -> Result<
         file: file.clone(),
         source,
     };
-    let text = std::fs::read_to_string(path).map_err(read)?;
+    let text = super::input::read_file(path, super::input::max_input_bytes()).map_err(read)?;
     let mut reader = Counted {
         inner: BufReader::new(text.as_bytes()),
         newlines: 0,
