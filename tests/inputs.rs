@@ -66,7 +66,7 @@ fn devices_fifos_and_directories_are_refused_unread() {
         refused(&out, "not a regular file");
     }
     let out = whitted(&["--scene", dir.to_str().unwrap(), "-o", png], None, None);
-    refused(&out, "is a directory");
+    refused(&out, "Is a directory");
     // A mesh too, named with the scene's field.
     let scene = dir.join("mesh.ron");
     std::fs::write(

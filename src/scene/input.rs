@@ -1,6 +1,6 @@
 //! Reading the files a scene is made of (the scene file, standard input, OBJ meshes) with a
 //! bound: a regular file or standard input, no larger than [`max_input_bytes`]. A device, a
-//! FIFO or a directory named as a scene or mesh is refused without being opened, so that
+//! FIFO or a socket named as a scene or mesh is refused without being opened, so that
 //! `/dev/zero` cannot fill memory and a FIFO cannot hold a reload for ever.
 
 use std::io::Read;
@@ -26,13 +26,8 @@ pub fn max_input_bytes() -> u64 {
 /// The text of the regular file at `path` (links followed), if it is no larger than `limit`.
 pub fn read_file(path: &Path, limit: u64) -> std::io::Result<String> {
     let meta = std::fs::metadata(path)?;
-    if meta.is_dir() {
-        return Err(std::io::Error::new(
-            std::io::ErrorKind::IsADirectory,
-            "is a directory",
-        ));
-    }
-    if !meta.is_file() {
+    // A directory opens, and then its read fails with the system's own words.
+    if !meta.is_file() && !meta.is_dir() {
         return Err(std::io::Error::new(
             std::io::ErrorKind::InvalidInput,
             "not a regular file (a device, FIFO or socket)",
@@ -75,7 +70,7 @@ mod tests {
         let err = read_file(Path::new("/dev/zero"), 1 << 20).unwrap_err();
         assert!(err.to_string().contains("not a regular file"), "{err}");
         let err = read_file(Path::new("/"), 1 << 20).unwrap_err();
-        assert!(err.to_string().contains("is a directory"), "{err}");
+        assert_eq!(err.kind(), std::io::ErrorKind::IsADirectory, "{err}");
         // An endless stream is read only to the bound.
         let err = read_bounded(std::io::repeat(b'a'), 1 << 20).unwrap_err();
         assert!(err.to_string().contains("larger than 1 MiB"), "{err}");
