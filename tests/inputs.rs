@@ -80,6 +80,42 @@ fn devices_fifos_and_directories_are_refused_unread() {
     println!("six refusals in {:.2?}", started.elapsed());
 }
 
+/// Some editors begin a UTF-8 file with a byte order mark: a scene and an OBJ file that do still
+/// load, and an error in them names the line it is on.
+#[test]
+fn a_byte_order_mark_is_no_part_of_the_text() {
+    let dir = scratch("bom");
+    std::fs::write(
+        dir.join("tri.obj"),
+        "\u{feff}v 0 0 -5\nv 1 0 -5\nv 0 1 -5\nf 1 2 3\n",
+    )
+    .unwrap();
+    let scene = dir.join("s.ron");
+    std::fs::write(
+        &scene,
+        "\u{feff}(objects: [(shape: Mesh(path: \"tri.obj\"), material: ())])",
+    )
+    .unwrap();
+    let png = dir.join("x.png");
+    let args = [
+        "--scene",
+        scene.to_str().unwrap(),
+        "--size",
+        "8x6",
+        "-o",
+        png.to_str().unwrap(),
+    ];
+    let out = whitted(&args, None, None);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    std::fs::write(&scene, "\u{feff}(\n  objectz: [],\n)").unwrap();
+    let out = whitted(&args, None, None);
+    refused(&out, "s.ron:2:");
+}
+
 #[test]
 fn standard_input_is_read_only_up_to_the_bound() {
     let dir = scratch("stdin");

@@ -39,7 +39,9 @@ pub fn read_file(path: &Path, limit: u64) -> std::io::Result<String> {
     read_bounded(std::fs::File::open(path)?, limit)
 }
 
-/// All of `reader` as text, if it is no longer than `limit` bytes: the rest is never read.
+/// All of `reader` as text, if it is no longer than `limit` bytes: the rest is never read. A
+/// UTF-8 byte order mark, which some editors write first, is dropped: it is no part of the text,
+/// and a parser would stop at it on line 1.
 pub fn read_bounded(reader: impl Read, limit: u64) -> std::io::Result<String> {
     let mut text = String::new();
     reader
@@ -48,7 +50,10 @@ pub fn read_bounded(reader: impl Read, limit: u64) -> std::io::Result<String> {
     if text.len() as u64 > limit {
         return Err(too_large(limit));
     }
-    Ok(text)
+    match text.strip_prefix('\u{feff}') {
+        Some(rest) => Ok(rest.to_owned()),
+        None => Ok(text),
+    }
 }
 
 fn too_large(limit: u64) -> std::io::Error {
@@ -79,5 +84,7 @@ mod tests {
             "(objects: [])"
         );
         assert!(read_bounded(&b"(objects: [])"[..], 12).is_err());
+        let bom = "\u{feff}(objects: [])";
+        assert_eq!(read_bounded(bom.as_bytes(), 100).unwrap(), "(objects: [])");
     }
 }
