@@ -82,8 +82,8 @@ fn same_list(a: &[u32], b: &[u32]) -> bool {
 
 /// Calls `each(run, candidates)` for each run of consecutive `items` whose tiles (`tile_of`)
 /// list the same objects, at most `max` items a run, in order: the runs the tracer traces side
-/// by side. `each` should use up its run (what it leaves starts the next one) and returns
-/// whether to go on.
+/// by side. Each item's tile is looked up once. What `each` leaves of its run starts the next
+/// one; `each` returns whether to go on.
 fn for_each_tile_run<'t, I, F>(
     items: I,
     tile_of: F,
@@ -94,13 +94,14 @@ fn for_each_tile_run<'t, I, F>(
     F: Fn(&I::Item) -> &'t [u32],
 {
     let mut items = items.peekable();
-    while let Some(item) = items.peek() {
-        let candidates = tile_of(item);
+    while let Some(first) = items.next() {
+        let candidates = tile_of(&first);
         let run = TileRun {
+            first: Some(first),
             items: &mut items,
             tile_of: &tile_of,
             candidates,
-            left: max,
+            left: max.max(1) - 1,
         };
         if !each(run, candidates) {
             return;
@@ -108,11 +109,14 @@ fn for_each_tile_run<'t, I, F>(
     }
 }
 
-/// The items of one run of [`for_each_tile_run`].
+/// The items of one run of [`for_each_tile_run`]: its first, then those that follow in tiles
+/// with the same candidates.
 struct TileRun<'p, 't, I: Iterator, F> {
+    first: Option<I::Item>,
     items: &'p mut std::iter::Peekable<I>,
     tile_of: &'p F,
     candidates: &'t [u32],
+    /// How many more may follow the first.
     left: usize,
 }
 
@@ -121,6 +125,9 @@ impl<'t, I: Iterator, F: Fn(&I::Item) -> &'t [u32]> Iterator for TileRun<'_, 't,
 
     #[inline]
     fn next(&mut self) -> Option<I::Item> {
+        if let Some(first) = self.first.take() {
+            return Some(first);
+        }
         if self.left == 0 {
             return None;
         }
