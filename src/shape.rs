@@ -102,6 +102,21 @@ pub trait Shape: Hints + Send + Sync + Debug {
         }
     }
 
+    /// [`Self::surface`] and [`Hints::cell_radius`] at each of `points`, written to `out` (as
+    /// long as `points`): from one computation where the shape has one
+    /// ([`Hints::surface_details`]: the Julia plane's orbits), else point by point.
+    fn surfaces_and_radii(&self, points: &[Vec3], base: Color, out: &mut [SurfaceDetail]) {
+        if self.surface_details(points, out) {
+            return;
+        }
+        for (&p, o) in points.iter().zip(out) {
+            *o = SurfaceDetail {
+                surface: self.surface(p, base),
+                cell_radius: self.cell_radius(p),
+            };
+        }
+    }
+
     /// Whether the surface bounds a solid, so that a ray entering it must leave through it
     /// again (refraction follows such rays inside). Open surfaces are thin sheets.
     fn encloses_volume(&self) -> bool {

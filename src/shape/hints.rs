@@ -74,8 +74,8 @@ pub trait Hints {
 
     /// The surface and cell radius at each of `points`, written to `out`, for a shape that
     /// gets both from one computation (the Julia plane: one orbit instead of two). Returns
-    /// `false`, writing nothing, for a shape without one (the default); the caller then asks
-    /// [`super::Shape::surfaces`] and [`Self::cell_radius`].
+    /// `false`, writing nothing, for a shape without one (the default). Callers ask
+    /// [`super::Shape::surfaces_and_radii`], which falls back to one point at a time.
     fn surface_details(&self, _points: &[Vec3], _out: &mut [SurfaceDetail]) -> bool {
         false
     }

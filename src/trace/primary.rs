@@ -138,10 +138,16 @@ impl PrimarySample {
 trait Keep: ShadowLog {
     /// Knowing `hint`'s answers, nothing kept yet.
     fn knowing(hint: ShadowBits) -> Self;
-    /// Bit i set: light i reached the point.
-    fn lit(&self) -> u32;
-    /// What the shadow rays found.
-    fn found(&self) -> ShadowBits;
+    /// Bit i set: light i reached the point. None, for a log that keeps nothing.
+    #[inline(always)]
+    fn lit(&self) -> u32 {
+        0
+    }
+    /// What the shadow rays found. Nothing, for a log that keeps nothing.
+    #[inline(always)]
+    fn found(&self) -> ShadowBits {
+        ShadowBits::default()
+    }
 }
 
 /// Keeps what every light that faces the point gave: the samples adaptive sampling judges.
@@ -201,14 +207,6 @@ impl Keep for Hinted {
     fn knowing(hint: ShadowBits) -> Self {
         Self(hint)
     }
-    #[inline]
-    fn lit(&self) -> u32 {
-        0
-    }
-    #[inline]
-    fn found(&self) -> ShadowBits {
-        ShadowBits::default()
-    }
 }
 
 /// Knows nothing and keeps nothing: every shadow ray is cast.
@@ -216,14 +214,6 @@ impl Keep for Unrecorded {
     #[inline(always)]
     fn knowing(_hint: ShadowBits) -> Self {
         Unrecorded
-    }
-    #[inline(always)]
-    fn lit(&self) -> u32 {
-        0
-    }
-    #[inline(always)]
-    fn found(&self) -> ShadowBits {
-        ShadowBits::default()
     }
 }
 
@@ -382,19 +372,7 @@ fn look_up_surfaces(scratch: &mut Scratch<'_>, detail: Detail) {
                 let details = &mut scratch.found_detail;
                 details.clear();
                 details.resize(points.len(), SurfaceDetail::default());
-                if !shape.surface_details(points, details) {
-                    let found = &mut scratch.found;
-                    found.clear();
-                    found.resize(points.len(), Surface::default());
-                    shape.surfaces(points, base, found);
-                    for ((detail, &surface), &p) in details.iter_mut().zip(found.iter()).zip(points)
-                    {
-                        *detail = SurfaceDetail {
-                            surface,
-                            cell_radius: shape.cell_radius(p),
-                        };
-                    }
-                }
+                shape.surfaces_and_radii(points, base, details);
                 for (&k, d) in scratch.members.iter().zip(details.iter()) {
                     scratch.surfaces[k] = Some(d.surface);
                     scratch.radii[k] = d.cell_radius;
