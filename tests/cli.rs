@@ -2,30 +2,14 @@
 
 mod common;
 
+use common::{names, whitted, whitted_40x30};
+
 use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
-
-fn whitted(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_whitted"))
-        .args(args)
-        .output()
-        .expect("run whitted")
-}
-
-/// `whitted ARGS --size 40x30 --output OUT --stats-json JSON`.
-fn whitted_40x30(args: &[&str], out: &Path, json: &Path) -> Output {
-    let mut all = args.to_vec();
-    all.extend(["--size", "40x30", "--output", out.to_str().unwrap()]);
-    all.extend(["--stats-json", json.to_str().unwrap()]);
-    whitted(&all)
-}
+use std::process::Command;
 
 /// A fresh scratch directory for one test.
 fn scratch(name: &str) -> PathBuf {
-    let dir = common::artifact_dir().join(format!("cli-{name}"));
-    let _ = std::fs::remove_dir_all(&dir);
-    std::fs::create_dir_all(&dir).unwrap();
-    dir
+    common::scratch(&format!("cli-{name}"))
 }
 
 fn text(bytes: &[u8]) -> String {
@@ -292,16 +276,6 @@ fn refused_in(dir: Option<&Path>, args: &[&str], code: i32, line: &str) {
     );
     assert_eq!(o.status.code(), Some(code), "{args:?}");
     assert_eq!(text(&o.stdout), "", "{args:?}");
-}
-
-/// The names in `dir`, sorted.
-fn names(dir: &Path) -> Vec<String> {
-    let mut names: Vec<_> = std::fs::read_dir(dir)
-        .unwrap()
-        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
-        .collect();
-    names.sort();
-    names
 }
 
 #[test]

@@ -34,10 +34,7 @@ fn whitted(args: &[&str], stdin: Option<&[u8]>, mib: Option<&str>) -> Output {
 }
 
 fn scratch(name: &str) -> PathBuf {
-    let dir = common::artifact_dir().join(format!("inputs-{name}"));
-    let _ = std::fs::remove_dir_all(&dir);
-    std::fs::create_dir_all(&dir).unwrap();
-    dir
+    common::scratch(&format!("inputs-{name}"))
 }
 
 /// Asserts that `out` failed with one line on stderr containing `want`, and returns it.

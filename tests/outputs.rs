@@ -4,44 +4,19 @@
 
 mod common;
 
+use common::{names, whitted_40x30};
+
 use std::os::unix::fs::FileTypeExt;
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
 
-fn whitted(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_whitted"))
-        .args(args)
-        .output()
-        .expect("run whitted")
-}
-
 /// A fresh scratch directory for one test.
 fn scratch(name: &str) -> PathBuf {
-    let dir = common::artifact_dir().join(format!("outputs-{name}"));
-    let _ = std::fs::remove_dir_all(&dir);
-    std::fs::create_dir_all(&dir).unwrap();
-    dir
-}
-
-fn names(dir: &Path) -> Vec<String> {
-    let mut names: Vec<String> = std::fs::read_dir(dir)
-        .unwrap()
-        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
-        .collect();
-    names.sort();
-    names
+    common::scratch(&format!("outputs-{name}"))
 }
 
 fn render_to(out: &Path, json: &Path) -> Output {
-    whitted(&[
-        "1",
-        "--size",
-        "20x15",
-        "-o",
-        out.to_str().unwrap(),
-        "--stats-json",
-        json.to_str().unwrap(),
-    ])
+    whitted_40x30(&["1"], out, json)
 }
 
 #[test]

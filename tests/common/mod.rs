@@ -1,5 +1,6 @@
 //! Shared test helpers: golden-image comparison with a stated tolerance ([`whitted::metrics`]
-//! measures the difference), the artifact directory, PNG reading and the example scenes.
+//! measures the difference), the artifact directory and fresh scratch directories in it, PNG
+//! reading, the example scenes, and running the binary.
 
 #![allow(dead_code)]
 
@@ -14,6 +15,44 @@ pub fn artifact_dir() -> PathBuf {
     let dir = target.join("snapshots");
     std::fs::create_dir_all(&dir).expect("create target/snapshots");
     dir
+}
+
+/// A fresh, empty directory `name` under [`artifact_dir`], for one test's files.
+pub fn scratch(name: &str) -> PathBuf {
+    let dir = artifact_dir().join(name);
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).unwrap();
+    dir
+}
+
+/// The names of the entries of `dir`, sorted.
+pub fn names(dir: &std::path::Path) -> Vec<String> {
+    let mut names: Vec<_> = std::fs::read_dir(dir)
+        .unwrap()
+        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+        .collect();
+    names.sort();
+    names
+}
+
+/// Runs the whitted binary on `args` and waits for it.
+pub fn whitted(args: &[&str]) -> std::process::Output {
+    std::process::Command::new(env!("CARGO_BIN_EXE_whitted"))
+        .args(args)
+        .output()
+        .expect("run whitted")
+}
+
+/// `whitted ARGS --size 40x30 --output OUT --stats-json JSON`.
+pub fn whitted_40x30(
+    args: &[&str],
+    out: &std::path::Path,
+    json: &std::path::Path,
+) -> std::process::Output {
+    let mut all = args.to_vec();
+    all.extend(["--size", "40x30", "--output", out.to_str().unwrap()]);
+    all.extend(["--stats-json", json.to_str().unwrap()]);
+    whitted(&all)
 }
 
 /// Reads a PNG as an RGB8 image.
