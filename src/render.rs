@@ -336,6 +336,11 @@ impl<'a> Renderer<'a> {
         cancel: &AtomicBool,
         on_line: impl Fn(Line, &[u8], &[u32]) + Sync,
     ) -> Result<RenderStats, RenderError> {
+        // Only adaptive sampling asks where edges are; a uniform frame of a crowd does not pay
+        // for the per-object answers.
+        if self.adaptive.is_none() {
+            return self.render_over(&*self.plan, &Anywhere, cancel, on_line);
+        }
         let eye = self.eye.projection().eye();
         let edges = PlanEdges::new(&self.plan, self.scene, eye, self.eye.tiles());
         self.render_over(&*self.plan, &edges, cancel, on_line)
