@@ -121,6 +121,7 @@ fn settings(n: u32, pattern: Pattern) -> RenderSettings {
         threads: 0,
         pattern,
     }
+    texture_filter: Default::default(),
 }
 
 fn render(scene: &Scene, config: Config, seed: u32) -> (Image, RenderStats) {

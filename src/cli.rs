@@ -444,6 +444,7 @@ pub fn run(args: &Args) -> Result<(), CliError> {
         n,
         threads: args.threads(),
         pattern: args.pattern.unwrap_or_default(),
+        texture_filter: Default::default(),
     };
     // Fail on a bad path now, not after a long render.
     for path in [&args.output, &args.stats_json, &args.sample_map]

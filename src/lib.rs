@@ -3,7 +3,7 @@
 //!
 //! Modules, from the bottom up: [`math`] (vectors, rays, boxes, Snell), [`bvh`] (a hierarchy
 //! over boxes: a scene's objects, a mesh's triangles), [`shape`] (geometry),
-//! [`material`] and [`light`] (appearance), [`camera`], [`scene`] (the world), [`stats`] (ray
+//! [`material`] and [`light`] (appearance), [`camera`], [`texture`] (point or filtered lookups and their footprints), [`scene`] (the world), [`stats`] (ray
 //! counters), [`visibility`] (the ray queries the tracer may ask, and the linear reference),
 //! [`trace`] (the recursive algorithm: Phong, shadows, reflection, refraction, fog),
 //! [`accel`] (the fast visibility: plan, light buffers, screen tiles), [`sample`] (where a
@@ -35,6 +35,7 @@ pub mod sample;
 pub mod scene;
 pub mod shape;
 pub mod stats;
+pub mod texture;
 pub mod trace;
 pub mod visibility;
 pub mod window;

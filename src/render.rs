@@ -15,6 +15,7 @@ use crate::sample::{Adaptive, Eye, Pattern, Uniform};
 use crate::scene::Scene;
 use crate::stats::RayCounts;
 use crate::trace::Tracer;
+use crate::texture::TextureFilter;
 use crate::visibility::{Linear, Visibility};
 use std::sync::atomic::{AtomicBool, AtomicU32, Ordering};
 use std::sync::{Arc, Mutex};
@@ -34,6 +35,9 @@ pub struct RenderSettings {
     /// Where in a pixel its samples lie (uniform N×N, and the finest cells of adaptive
     /// refinement); the report's grid by default.
     pub pattern: Pattern,
+    /// Whether textures are point sampled (the report's way, the default) or filtered by
+    /// each sample's footprint.
+    pub texture_filter: TextureFilter,
 }
 
 impl Default for RenderSettings {
@@ -45,6 +49,7 @@ impl Default for RenderSettings {
             n: 2,
             threads: 0,
             pattern: Pattern::Grid,
+            texture_filter: TextureFilter::None,
         }
     }
 }

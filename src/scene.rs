@@ -14,7 +14,8 @@ use crate::camera::Camera;
 use crate::light::Light;
 use crate::material::Material;
 use crate::math::{spawn_origin, spawn_ray, Color, Ray, Real, Similarity, Vec3};
-use crate::shape::Shape;
+use crate::shape::{Shape, Surface};
+use crate::texture::Footprint;
 
 /// Name the built-in scene goes by in messages.
 pub const DEFAULT_SCENE_NAME: &str = "built-in assets/scenes/default.ron";
@@ -60,6 +61,22 @@ impl Object {
     #[inline]
     pub fn size(&self) -> Real {
         self.size
+    }
+
+    /// The surface where `ray` hit the object at `t`, point `p`: at the point alone, or
+    /// averaged over `footprint` when given ([`crate::texture`]).
+    #[inline]
+    pub fn surface_at(
+        &self,
+        _ray: &Ray,
+        _t: Real,
+        p: Vec3,
+        footprint: Option<&Footprint>,
+    ) -> Surface {
+        match footprint {
+            None => self.shape.surface(p, self.material.color),
+            Some(f) => self.shape.surface_over(p, f, self.material.color),
+        }
     }
 }
 

@@ -23,6 +23,7 @@ pub use plane::{Checker, Plane};
 pub use sphere::Sphere;
 
 use crate::math::{Aabb, Color, Ray, Real, Similarity, Vec3};
+use crate::texture::Footprint;
 use std::fmt::Debug;
 use std::ops::Range;
 
@@ -100,6 +101,38 @@ pub trait Shape: Hints + Send + Sync + Debug {
         for (p, o) in points.iter().zip(out) {
             *o = self.surface(*p, base);
         }
+    }
+
+    /// The surface colour at `p` averaged over `footprint` (a box filter in the texture's own
+    /// coordinates), and the texture cell at `p` itself; `base` is the material's colour. A
+    /// footprint inside one cell of the texture gives [`Self::surface`] bit for bit. Plain
+    /// surfaces, whose colour does not vary, need not override it.
+    fn surface_over(&self, p: Vec3, _footprint: &Footprint, base: Color) -> Surface {
+        self.surface(p, base)
+    }
+
+    /// [`Self::surface_over`] at each of `points` with its footprint, written to `out` (all
+    /// three as long): the same answers as one call each, which a texture that costs a loop per
+    /// point may compute side by side.
+    fn surfaces_over(
+        &self,
+        points: &[Vec3],
+        footprints: &[Footprint],
+        base: Color,
+        out: &mut [Surface],
+    ) {
+        for ((p, f), o) in points.iter().zip(footprints).zip(out) {
+            *o = self.surface_over(*p, f, base);
+        }
+    }
+
+    /// How the unit normal turns when the hit point moves by `dp` along the surface, to first
+    /// order: the derivative ∂n/∂p applied to `dp` (the shape operator; for a sphere of radius
+    /// r, dp / r). `ray`, `t` and `p` are the hit's, as for [`Self::normal_at`]. Zero for flat
+    /// surfaces, the default. Ray differentials need it to follow a footprint through a
+    /// reflection or refraction (Igehy 1999, eq. 14–15).
+    fn normal_change(&self, _ray: &Ray, _t: Real, _p: Vec3, _dp: Vec3) -> Vec3 {
+        Vec3::ZERO
     }
 
     /// [`Self::surface`] and [`Hints::cell_radius`] at each of `points`, written to `out` (as
