@@ -120,8 +120,8 @@ fn settings(n: u32, pattern: Pattern) -> RenderSettings {
         n,
         threads: 0,
         pattern,
+        texture_filter: Default::default(),
     }
-    texture_filter: Default::default(),
 }
 
 fn render(scene: &Scene, config: Config, seed: u32) -> (Image, RenderStats) {
