@@ -1,6 +1,6 @@
 //! The pinhole camera that turns image positions into primary rays.
 
-use crate::math::{Ray, Real, Similarity, Vec3};
+use crate::math::{Differentials, Ray, Real, Similarity, Vec3};
 
 /// A pinhole camera. Pixels are square: `fov_y_deg` spans the image height, and the width
 /// follows from the aspect ratio. In a scene file every field is optional and defaults to the
@@ -91,6 +91,21 @@ impl Projection {
         Ray::new(self.eye, self.top_left + x * self.step_x + y * self.step_y)
     }
 
+    /// The differentials of the primary ray along unit `dir` for samples `spacing` pixels apart:
+    /// the change of its direction when its image position moves by `spacing` in x or in y.
+    /// The ray is v/|v| with v = top_left + x·step_x + y·step_y, so ∂d/∂x = (step_x −
+    /// d (d·step_x)) / |v|; v's component along `forward` is 1, so 1/|v| = d·forward. A
+    /// pinhole's rays all leave the eye: the origin does not change.
+    #[inline]
+    pub fn differentials(&self, dir: Vec3, spacing: Real) -> Differentials {
+        let scale = spacing * dir.dot(self.forward);
+        let turn = |step: Vec3| (step - dir * dir.dot(step)) * scale;
+        Differentials {
+            origin: [Vec3::ZERO; 2],
+            dir: [turn(self.step_x), turn(self.step_y)],
+        }
+    }
+
     /// Unit view direction.
     pub fn forward(&self) -> Vec3 {
         self.forward
@@ -118,6 +133,28 @@ mod tests {
         let bottom_right = p.ray(1000.0, 1000.0).dir;
         let at_plane = bottom_right * (-40.0 / bottom_right.z);
         assert!((at_plane - Vec3::new(10.0, -10.0, -40.0)).length() < 1e-9);
+    }
+
+    #[test]
+    fn differentials_are_the_change_of_direction_to_the_next_sample() {
+        let camera = Camera {
+            eye: Vec3::new(1.0, 2.0, 3.0),
+            look_at: Vec3::new(-4.0, 0.5, -20.0),
+            up: Vec3::new(0.1, 1.0, 0.0),
+            fov_y_deg: 50.0,
+        };
+        let p = camera.projection(640, 480);
+        for (x, y) in [(0.0, 0.0), (320.0, 240.0), (17.25, 401.5), (640.0, 480.0)] {
+            for spacing in [1.0, 0.25] {
+                let d = p.differentials(p.ray(x, y).dir, spacing);
+                let h = 1e-4;
+                let dx = (p.ray(x + h, y).dir - p.ray(x - h, y).dir) * (spacing / (2.0 * h));
+                let dy = (p.ray(x, y + h).dir - p.ray(x, y - h).dir) * (spacing / (2.0 * h));
+                assert!((d.dir[0] - dx).length() < 1e-9 * dx.length(), "{x},{y}");
+                assert!((d.dir[1] - dy).length() < 1e-9 * dy.length(), "{x},{y}");
+                assert_eq!(d.origin, [Vec3::ZERO; 2]);
+            }
+        }
     }
 
     #[test]

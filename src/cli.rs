@@ -14,6 +14,7 @@ use crate::render::{Order, RenderError, RenderSettings, RenderStats, Renderer, S
 use crate::sample::Pattern;
 use crate::scene::{default_scene, load_file, parse, Scene, SceneError, DEFAULT_SCENE_RON};
 use crate::stats::RayCounts;
+use crate::texture::TextureFilter;
 use crate::window::{self, WindowError};
 use clap::Parser;
 use std::path::{Path, PathBuf};
@@ -83,6 +84,13 @@ pub struct Args {
     /// the finest cells [default: grid]
     #[arg(long, value_enum, value_name = "PATTERN")]
     pub pattern: Option<Pattern>,
+
+    /// How textures (checkers, Julia sets, images) are sampled: none takes each sample's colour
+    /// at its point, as the report does; box averages it over the patch of surface the sample
+    /// stands for (ray differentials), which removes texture aliasing at few samples
+    /// [default: none]
+    #[arg(long, value_enum, value_name = "FILTER")]
+    pub texture_filter: Option<TextureFilter>,
 
     /// Print the default scene's RON on stdout (a starting point for your own) and exit
     #[arg(long)]
@@ -233,6 +241,7 @@ const RULES: &[Rule] = &[
             "--order",
             "--no-watch",
             "--pattern",
+            "--texture-filter",
         ]),
         why: "the benchmark renders previews at 1 sample per pixel and writes no file",
     },
@@ -272,6 +281,7 @@ const FLAGS: &[(&str, IsGiven)] = &[
     ("--preview-scale", |a| a.preview_scale.is_some()),
     ("--no-watch", |a| a.no_watch),
     ("--pattern", |a| a.pattern.is_some()),
+    ("--texture-filter", |a| a.texture_filter.is_some()),
     ("--print-default-scene", |a| a.print_default_scene),
 ];
 
@@ -444,7 +454,7 @@ pub fn run(args: &Args) -> Result<(), CliError> {
         n,
         threads: args.threads(),
         pattern: args.pattern.unwrap_or_default(),
-        texture_filter: Default::default(),
+        texture_filter: args.texture_filter.unwrap_or_default(),
     };
     // Fail on a bad path now, not after a long render.
     for path in [&args.output, &args.stats_json, &args.sample_map]
@@ -569,6 +579,10 @@ pub fn summary_line(settings: &RenderSettings, stats: &RenderStats) -> String {
             )
         }
     };
+    let sampling = match settings.texture_filter {
+        TextureFilter::None => sampling,
+        filter => format!("{sampling}, textures {}-filtered", filter.name()),
+    };
     format!(
         "rendered {}x{} at {sampling} on {} thread{} in {:.3} s: {:.2} M rays, {:.2} M rays/s",
         settings.width,
@@ -590,6 +604,7 @@ struct StatsJson {
     samples_per_pixel: f64,
     adaptive_threshold: Option<Real>,
     pattern: &'static str,
+    texture_filter: &'static str,
     threads: usize,
     seconds: f64,
     #[serde(flatten)]
@@ -606,6 +621,7 @@ fn stats_json(settings: &RenderSettings, stats: &RenderStats) -> String {
             / (settings.width as f64 * settings.height as f64).max(1.0),
         adaptive_threshold: stats.adaptive.map(|a| a.threshold),
         pattern: settings.pattern.name(),
+        texture_filter: settings.texture_filter.name(),
         threads: stats.threads,
         seconds: stats.seconds,
         rays: stats.rays,

@@ -8,9 +8,11 @@
 //! points on their surfaces without per-shape epsilon tuning.
 
 mod aabb;
+pub mod differential;
 mod similarity;
 
 pub use aabb::Aabb;
+pub use differential::Differentials;
 pub use similarity::Similarity;
 
 use std::ops::Range;

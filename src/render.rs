@@ -14,8 +14,8 @@ use crate::sample::adaptive::{self, Refinement};
 use crate::sample::{Adaptive, Eye, Pattern, Uniform};
 use crate::scene::Scene;
 use crate::stats::RayCounts;
-use crate::trace::Tracer;
 use crate::texture::TextureFilter;
+use crate::trace::Tracer;
 use crate::visibility::{Linear, Visibility};
 use std::sync::atomic::{AtomicBool, AtomicU32, Ordering};
 use std::sync::{Arc, Mutex};
@@ -382,6 +382,7 @@ impl<'a> Renderer<'a> {
             size: (self.settings.width, self.settings.height),
             pattern: self.settings.pattern,
             seed: self.seed,
+            filter: self.settings.texture_filter,
         });
         self.workers.pool.broadcast(|_| {
             let mut tracer = Tracer::new(self.scene, visibility);
@@ -442,6 +443,7 @@ impl<'a> Renderer<'a> {
             n,
             pattern: self.settings.pattern,
             seed: self.seed,
+            filter: self.settings.texture_filter,
         };
         let (lines, along) = self
             .order

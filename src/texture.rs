@@ -8,7 +8,7 @@
 use crate::math::{Real, Vec3};
 
 /// Whether textures are point sampled or filtered by the footprint of each sample.
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash, clap::ValueEnum)]
 pub enum TextureFilter {
     /// The colour at the hit point alone: the report's textures, bit for bit.
     #[default]
@@ -23,6 +23,14 @@ impl TextureFilter {
     #[inline]
     pub fn filters(self) -> bool {
         self == Self::Box
+    }
+
+    /// The name `--texture-filter` and `--stats-json` give it.
+    pub fn name(self) -> &'static str {
+        match self {
+            Self::None => "none",
+            Self::Box => "box",
+        }
     }
 }
 

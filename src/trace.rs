@@ -10,13 +10,14 @@
 
 mod primary;
 
-pub use primary::{Detail, FirstHit, PrimarySample, ShadowBits, ShadowHint, PIXEL_BATCH};
+pub use primary::{Detail, FirstHit, PrimarySample, ShadowBits, ShadowHint, Spacing, PIXEL_BATCH};
 
 use crate::light::LightSample;
-use crate::math::{reflect, refract, spawn_ray, Color, Ray, Real, Vec3};
+use crate::math::{reflect, refract, spawn_ray, Color, Differentials, Ray, Real, Vec3};
 use crate::scene::{FogView, Hit, Scene};
 use crate::shape::Surface;
 use crate::stats::RayCounts;
+use crate::texture::Footprint;
 use crate::visibility::{Candidates, InsideHit, ShadowRay, Visibility};
 
 /// `r_dot_v` to the power `shininess`, the Phong highlight. Shininess is nearly always a whole
@@ -157,14 +158,15 @@ impl<'a, V: Visibility + ?Sized> Tracer<'a, V> {
     /// `trace(ray, 0)`): a batch of one primary sample ([`Self::trace_primaries`]).
     pub fn trace(&mut self, ray: &Ray) -> Color {
         let mut color = Color::ZERO;
-        self.trace_primaries([*ray], Candidates::Any, None, Detail::Colour, |s| {
+        self.trace_primaries([*ray], Candidates::Any, None, (Detail::Colour, None), |s| {
             color = s.color
         });
         color
     }
 
-    /// The colour along `ray`, the next segment of `path`.
-    fn trace_path(&mut self, ray: &Ray, path: Path) -> Color {
+    /// The colour along `ray`, the next segment of `path`, whose differentials are `diff` when
+    /// textures are filtered.
+    fn trace_path(&mut self, ray: &Ray, path: Path, diff: Option<&Differentials>) -> Color {
         let hit = match self.media.innermost() {
             Some(medium) => {
                 let inside = self.visibility.nearest_hit_inside(
@@ -173,13 +175,13 @@ impl<'a, V: Visibility + ?Sized> Tracer<'a, V> {
                     medium.index as usize,
                     &mut self.counts,
                 );
-                return self.continue_inside(ray, inside.hit, medium.index, path);
+                return self.continue_inside(ray, inside.hit, medium.index, path, diff);
             }
             None => self
                 .visibility
                 .nearest_hit(self.scene, ray, &mut self.counts),
         };
-        self.follow(ray, hit.as_ref(), path, None, &mut Unrecorded)
+        self.follow(ray, hit.as_ref(), path, None, diff, &mut Unrecorded)
     }
 
     /// The colour along `ray`, which runs inside the solid `solid` (the innermost of the media)
@@ -190,15 +192,18 @@ impl<'a, V: Visibility + ?Sized> Tracer<'a, V> {
         hit: Option<Hit<'a>>,
         solid: u32,
         path: Path,
+        diff: Option<&Differentials>,
     ) -> Color {
         match hit {
-            Some(hit) => self.follow(ray, Some(&hit), path, None, &mut Unrecorded),
+            Some(hit) => self.follow(ray, Some(&hit), path, None, diff, &mut Unrecorded),
             // Rounding let the ray slip out of the solid: it carries on outside.
-            None => self.within(self.media.left(solid), |t| t.trace_path(ray, path)),
+            None => self.within(self.media.left(solid), |t| t.trace_path(ray, path, diff)),
         }
     }
 
     /// The colour along `ray`, which meets `hit` first: the background or fog for a miss.
+    /// `surface` is the hit's, if already looked up; `diff` the ray's differentials, if
+    /// textures are filtered.
     #[inline]
     fn follow(
         &mut self,
@@ -206,6 +211,7 @@ impl<'a, V: Visibility + ?Sized> Tracer<'a, V> {
         hit: Option<&Hit<'a>>,
         path: Path,
         surface: Option<&Surface>,
+        diff: Option<&Differentials>,
         log: &mut impl ShadowLog,
     ) -> Color {
         let scene = self.scene;
@@ -217,18 +223,24 @@ impl<'a, V: Visibility + ?Sized> Tracer<'a, V> {
             Some(fog) => path.along(fog.weighted_length(hit.point - ray.origin)),
             None => path,
         };
+        let spread = diff.map(|d| Spread::at(d, ray, hit));
         if let Some(medium) = self.media.of(hit.index) {
             if ray.dir.dot(hit.normal) > 0.0 {
                 // The far side of a solid the ray runs in: an interface, nothing of its own.
-                return self.leave(ray, hit, medium.ior, path);
+                return self.leave(ray, hit, medium.ior, path, spread.as_ref());
             }
         }
-        let m = &hit.object.material;
-        let base = surface
-            .copied()
-            .unwrap_or_else(|| hit.object.shape.surface(hit.point, m.color))
-            .color;
-        self.shade(ray, hit, base, path, log)
+        let base = match surface {
+            Some(surface) => surface.color,
+            None => {
+                let footprint = spread.as_ref().map(Spread::footprint);
+                let object = hit.object;
+                object
+                    .surface_at(ray, hit.t, hit.point, footprint.as_ref())
+                    .color
+            }
+        };
+        self.shade(ray, hit, base, path, spread.as_ref(), log)
     }
 
     /// The colour at `hit`, whose surface colour is `base`: its own light, fogged by the path
@@ -239,6 +251,7 @@ impl<'a, V: Visibility + ?Sized> Tracer<'a, V> {
         hit: &Hit<'a>,
         base: Color,
         path: Path,
+        spread: Option<&Spread>,
         log: &mut impl ShadowLog,
     ) -> Color {
         let m = &hit.object.material;
@@ -265,7 +278,7 @@ impl<'a, V: Visibility + ?Sized> Tracer<'a, V> {
             for (share, ior) in [(m.transparency, 1.0), (m.refractivity, m.refractive_index)] {
                 if worth(share, tint) {
                     let next = path.bounce(share, tint);
-                    through += share * self.transmit(ray, hit, ior, next);
+                    through += share * self.transmit(ray, hit, ior, next, spread);
                 } else if share > 0.0 {
                     self.counts.rays_cut += 1;
                 }
@@ -276,7 +289,12 @@ impl<'a, V: Visibility + ?Sized> Tracer<'a, V> {
             self.counts.reflected += 1;
             let reflected = hit.spawn_ray(reflect(ray.dir, n));
             let next = path.bounce(m.reflectivity, 1.0);
-            color += m.reflectivity * self.trace_path(&reflected, next);
+            let diff = spread.map(|s| {
+                let facing = if n == hit.normal { 1.0 } else { -1.0 };
+                let dn = s.normal_change(ray, hit).map(|v| v * facing);
+                s.incoming.reflected(ray.dir, n, s.dp, dn)
+            });
+            color += m.reflectivity * self.trace_path(&reflected, next, diff.as_ref());
         } else if m.reflectivity > 0.0 {
             self.counts.rays_cut += 1;
         }
@@ -361,19 +379,32 @@ impl<'a, V: Visibility + ?Sized> Tracer<'a, V> {
     /// index 1 (docs/scene-format.md, "Transparent solids"): exact for anything inside one
     /// glass and for index-1 solids anywhere, not for one glass inside or through another of a
     /// different index.
-    fn transmit(&mut self, ray: &Ray, hit: &Hit<'a>, ior: Real, path: Path) -> Color {
+    fn transmit(
+        &mut self,
+        ray: &Ray,
+        hit: &Hit<'a>,
+        ior: Real,
+        path: Path,
+        spread: Option<&Spread>,
+    ) -> Color {
         self.counts.refracted += 1;
         if !hit.object.shape.encloses_volume() {
-            return self.trace_path(&hit.spawn_ray(ray.dir), path);
+            let diff = spread.map(|s| s.incoming.passed(s.dp));
+            return self.trace_path(&hit.spawn_ray(ray.dir), path, diff.as_ref());
         }
         if ray.dir.dot(hit.normal) >= 0.0 {
             // Already inside, on a path that did not come in through this surface (a camera
             // placed in the glass): this hit is the way out.
-            return self.leave(ray, hit, ior, path);
+            return self.leave(ray, hit, ior, path, spread);
         }
         match refract(ray.dir, hit.normal, 1.0 / ior) {
             Some(dir) => {
                 let inside = hit.spawn_ray(dir.normalize());
+                let diff = spread.and_then(|s| {
+                    let dn = s.normal_change(ray, hit);
+                    s.incoming
+                        .refracted(ray.dir, hit.normal, 1.0 / ior, s.dp, dn)
+                });
                 let first = self.visibility.nearest_hit_inside(
                     self.scene,
                     &inside,
@@ -381,11 +412,11 @@ impl<'a, V: Visibility + ?Sized> Tracer<'a, V> {
                     &mut self.counts,
                 );
                 if !first.others_inside {
-                    return self.cross_empty(hit, inside, first, ior, path);
+                    return self.cross_empty(hit, inside, first, ior, path, diff);
                 }
                 let media = self.media.entered(Medium::new(hit.index, ior));
                 self.within(media, |t| {
-                    t.continue_inside(&inside, first.hit, hit.index as u32, path)
+                    t.continue_inside(&inside, first.hit, hit.index as u32, path, diff.as_ref())
                 })
             }
             None => Color::ZERO, // ior < 1 beyond the critical angle
@@ -402,8 +433,9 @@ impl<'a, V: Visibility + ?Sized> Tracer<'a, V> {
         first: InsideHit<'a>,
         ior: Real,
         path: Path,
+        diff: Option<Differentials>,
     ) -> Color {
-        let (mut inside, mut path, mut next) = (inside, path, Some(first));
+        let (mut inside, mut path, mut next, mut diff) = (inside, path, Some(first), diff);
         for _ in 0..MAX_INTERNAL_BOUNCES {
             let found = match next.take() {
                 Some(found) => found,
@@ -416,24 +448,32 @@ impl<'a, V: Visibility + ?Sized> Tracer<'a, V> {
             };
             let Some(far) = found.hit else {
                 // Rounding let the ray slip out through the entry point: it carries on.
-                return self.trace_path(&inside, path);
+                return self.trace_path(&inside, path, diff.as_ref());
             };
             if far.index != solid.index {
                 // Not empty after all: the general way.
                 let media = self.media.entered(Medium::new(solid.index, ior));
                 return self.within(media, |t| {
-                    t.follow(&inside, Some(&far), path, None, &mut Unrecorded)
+                    t.follow(
+                        &inside,
+                        Some(&far),
+                        path,
+                        None,
+                        diff.as_ref(),
+                        &mut Unrecorded,
+                    )
                 });
             }
             if let Some(fog) = &self.fog {
                 // As `follow` measures it, so that both ways give the same bits.
                 path = path.along(fog.weighted_length(far.point - inside.origin));
             }
-            match out_of(&inside, &far, ior) {
-                Ok(out) => return self.trace_path(&out, path),
-                Err(back) => {
+            let spread = diff.as_ref().map(|d| Spread::at(d, &inside, &far));
+            match out_of(&inside, &far, ior, spread.as_ref()) {
+                Ok((out, out_diff)) => return self.trace_path(&out, path, out_diff.as_ref()),
+                Err((back, back_diff)) => {
                     self.counts.refracted += 1;
-                    inside = back;
+                    (inside, diff) = (back, back_diff);
                 }
             }
         }
@@ -443,18 +483,25 @@ impl<'a, V: Visibility + ?Sized> Tracer<'a, V> {
     /// The colour of `ray` meeting `hit` from inside its solid, whose index against the outside
     /// is `ior`: the refracted ray out, or, while Snell's law allows no exit, the ray reflected
     /// back inside (total internal reflection, at most [`MAX_INTERNAL_BOUNCES`] times).
-    fn leave(&mut self, ray: &Ray, hit: &Hit<'a>, ior: Real, path: Path) -> Color {
-        match out_of(ray, hit, ior) {
-            Ok(out) => self.within(self.media.left(hit.index as u32), |t| {
-                t.trace_path(&out, path)
+    fn leave(
+        &mut self,
+        ray: &Ray,
+        hit: &Hit<'a>,
+        ior: Real,
+        path: Path,
+        spread: Option<&Spread>,
+    ) -> Color {
+        match out_of(ray, hit, ior, spread) {
+            Ok((out, diff)) => self.within(self.media.left(hit.index as u32), |t| {
+                t.trace_path(&out, path, diff.as_ref())
             }),
-            Err(back) => {
+            Err((back, diff)) => {
                 if self.media.bounces + 1 >= MAX_INTERNAL_BOUNCES {
                     return Color::ZERO;
                 }
                 self.counts.refracted += 1;
                 let media = self.media.reflected(Medium::new(hit.index, ior));
-                self.within(media, |t| t.trace_path(&back, path))
+                self.within(media, |t| t.trace_path(&back, path, diff.as_ref()))
             }
         }
     }
@@ -469,16 +516,65 @@ impl<'a, V: Visibility + ?Sized> Tracer<'a, V> {
     }
 }
 
+/// A ray and its differentials, when textures are filtered.
+type Onward = (Ray, Option<Differentials>);
+
 /// Where `ray` goes on at `hit`, the surface of a solid of index `ior` (against the outside) met
 /// from inside: `Ok` the refracted ray out, `Err` the ray reflected back inside where Snell's
-/// law allows no exit (total internal reflection).
+/// law allows no exit (total internal reflection); with its differentials if `spread` has the
+/// incoming ones.
 #[inline]
-fn out_of(ray: &Ray, hit: &Hit<'_>, ior: Real) -> Result<Ray, Ray> {
+fn out_of(ray: &Ray, hit: &Hit<'_>, ior: Real, spread: Option<&Spread>) -> Result<Onward, Onward> {
     let (p, n, reach) = (hit.point, hit.normal, hit.reach());
+    let dn = || spread.map(|s| (s, s.normal_change(ray, hit)));
     // The outward normal faces away from the inner ray; Snell wants the facing one.
     match refract(ray.dir, -n, ior) {
-        Some(dir) => Ok(spawn_ray(p, reach, n, dir.normalize())),
-        None => Err(spawn_ray(p, reach, n, reflect(ray.dir, n))),
+        Some(dir) => Ok((
+            spawn_ray(p, reach, n, dir.normalize()),
+            dn().and_then(|(s, dn)| s.incoming.refracted(ray.dir, -n, ior, s.dp, dn.map(|v| -v))),
+        )),
+        None => Err((
+            spawn_ray(p, reach, n, reflect(ray.dir, n)),
+            dn().map(|(s, dn)| s.incoming.reflected(ray.dir, n, s.dp, dn)),
+        )),
+    }
+}
+
+/// A ray's differentials where it met a surface: the incoming ones and the hit point's own
+/// derivatives, from which the footprint and the outgoing rays' differentials follow.
+#[derive(Clone, Copy, Debug)]
+struct Spread {
+    /// The differentials of the ray that hit.
+    incoming: Differentials,
+    /// ∂p/∂x and ∂p/∂y of the hit point ([`Differentials::at_hit`]).
+    dp: [Vec3; 2],
+}
+
+impl Spread {
+    /// The spread where `ray`, with differentials `diff`, met `hit`.
+    #[inline]
+    fn at(diff: &Differentials, ray: &Ray, hit: &Hit<'_>) -> Self {
+        Self {
+            incoming: *diff,
+            dp: diff.at_hit(ray.dir, hit.t, hit.normal),
+        }
+    }
+
+    /// The patch of surface the sample stands for.
+    #[inline]
+    fn footprint(&self) -> Footprint {
+        Footprint {
+            dpdx: self.dp[0],
+            dpdy: self.dp[1],
+        }
+    }
+
+    /// The derivatives of the outward normal at `hit`, which `ray` found.
+    #[inline]
+    fn normal_change(&self, ray: &Ray, hit: &Hit<'_>) -> [Vec3; 2] {
+        let shape = &hit.object.shape;
+        self.dp
+            .map(|dp| shape.normal_change(ray, hit.t, hit.point, dp))
     }
 }
 

@@ -287,7 +287,7 @@ fn batched_primary_samples_equal_the_reference_one_by_one() {
                     rays.iter().copied(),
                     candidates,
                     None,
-                    Detail::Colour,
+                    (Detail::Colour, None),
                     |s| {
                         sum += s.clamped().color;
                         plain.push(s);
@@ -299,7 +299,7 @@ fn batched_primary_samples_equal_the_reference_one_by_one() {
                 }
                 assert_eq!(sum, expected, "{name}: pixel ({x}, {y}), {n}x{n} samples");
                 let mut judged = Vec::new();
-                let detail = Detail::Edges;
+                let detail = (Detail::Edges, None);
                 batched.trace_primaries(rays.iter().copied(), candidates, None, detail, |s| {
                     judged.push(s)
                 });

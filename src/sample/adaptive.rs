@@ -40,7 +40,8 @@ use super::{for_each_tile_run, Eye, Pattern, PixelPattern};
 use crate::edges::EdgeOracle;
 use crate::image::{to_bytes, Line, Order};
 use crate::math::{Color, Real};
-use crate::trace::{Detail, PrimarySample, ShadowBits, ShadowHint, Tracer};
+use crate::texture::TextureFilter;
+use crate::trace::{Detail, PrimarySample, ShadowBits, ShadowHint, Spacing, Tracer};
 use crate::visibility::{Candidates, Visibility};
 use std::sync::atomic::{AtomicBool, Ordering};
 
@@ -58,34 +59,39 @@ pub struct Adaptive {
 /// One evaluated sample, its colour clamped ([`PrimarySample::clamped`]), with its cell radius.
 type Sample = PrimarySample;
 
-/// The sample at image position (`x`, `y`), taking `hint`'s shadow answers. Every sample kept
-/// is a corner of a square that is judged flat or not, so it comes with its cell radius
-/// (from the same orbit as the colour, on a Julia plane); cell centres are never kept
-/// ([`PixelSampler::centres`]).
+/// The sample at image position (`x`, `y`), taking `hint`'s shadow answers, its textures
+/// filtered over `spacing` pixels if given. Every sample kept is a corner of a square that is
+/// judged flat or not, so it comes with its cell radius (from the same orbit as the colour, on
+/// a Julia plane); cell centres are never kept ([`PixelSampler::centres`]).
 fn sample<V: Visibility + ?Sized>(
     eye: &Eye,
     tracer: &mut Tracer<'_, V>,
     hint: Option<ShadowHint>,
-    x: Real,
-    y: Real,
+    (x, y): (Real, Real),
+    spacing: Option<Real>,
 ) -> Sample {
     let mut seen = Sample::default();
-    trace_points(eye, tracer, [(x, y)], hint, Detail::Edges, |s| {
+    trace_points(eye, tracer, [(x, y)], hint, (Detail::Edges, spacing), |s| {
         seen = s.clamped()
     });
     seen
 }
 
 /// Traces the primary samples at the image positions `points` in order, in runs that lie in
-/// tiles with the same candidates, and calls `each` with each one.
+/// tiles with the same candidates, and calls `each` with each one. With a spacing (in pixels),
+/// their textures are filtered over footprints of that size.
 fn trace_points<V: Visibility + ?Sized>(
     eye: &Eye,
     tracer: &mut Tracer<'_, V>,
     points: impl IntoIterator<Item = (Real, Real)>,
     hint: Option<ShadowHint>,
-    detail: Detail,
+    (detail, spacing): (Detail, Option<Real>),
     mut each: impl FnMut(PrimarySample),
 ) {
+    let spacing = spacing.map(|pixels| Spacing {
+        projection: eye.projection(),
+        pixels,
+    });
     let tiles = eye.tiles();
     let tile_of = |&(x, y): &(Real, Real)| tiles.candidates_at(x, y);
     for_each_tile_run(
@@ -94,7 +100,8 @@ fn trace_points<V: Visibility + ?Sized>(
         usize::MAX,
         |run, candidates| {
             let rays = run.map(|(x, y)| eye.ray(x, y));
-            tracer.trace_primaries(rays, Candidates::Among(candidates), hint, detail, &mut each);
+            let how = (detail, spacing);
+            tracer.trace_primaries(rays, Candidates::Among(candidates), hint, how, &mut each);
             true
         },
     );
@@ -159,9 +166,20 @@ pub(crate) struct Refinement<'a, O: ?Sized> {
     pub pattern: Pattern,
     /// The seed of a random pattern's numbers.
     pub seed: u32,
+    /// Whether textures are filtered, each sample over the squares it is a corner of (or its
+    /// finest cell, for a cell's sample).
+    pub filter: TextureFilter,
 }
 
 impl<O: EdgeOracle + ?Sized> Refinement<'_, O> {
+    /// The spacing, in pixels, to filter a sample's textures over if they are filtered, where
+    /// the sample is one of squares `cells` finest cells a side.
+    fn spacing(&self, cells: u32) -> Option<Real> {
+        self.filter
+            .filters()
+            .then(|| cells as Real / self.n.max(1) as Real)
+    }
+
     /// Renders the band of lines (rows or columns, as `order` says) from `line0` (at most
     /// [`BAND`], fewer at the bottom or right edge), calling `on_line(line, bytes, samples)` for
     /// each in order, where `samples[i]` counts the primary samples pixel i of the line took:
@@ -237,7 +255,8 @@ impl<O: EdgeOracle + ?Sized> Refinement<'_, O> {
             let lattice_line = &mut buffers.corners[r as usize * stride..(r as usize + 1) * stride];
             let mut out = lattice_line.iter_mut();
             let corners = (0..=along).map(|p| point(line0 + r, p));
-            trace_points(self.eye, tracer, corners, None, Detail::Edges, |sample| {
+            let how = (Detail::Edges, self.spacing(self.n.max(1)));
+            trace_points(self.eye, tracer, corners, None, how, |sample| {
                 if let Some(s) = out.next() {
                     *s = sample.clamped();
                 }
@@ -287,6 +306,7 @@ impl<O: EdgeOracle + ?Sized> Refinement<'_, O> {
             },
             subpixels: &buffers.subpixels,
             hint: None,
+            filter: self.filter,
         };
         with_shadow_hint(corners, self, &mut sampler, |sampler| {
             if n.is_power_of_two() {
@@ -377,17 +397,35 @@ struct PixelSampler<'s, 't, 'a, V: ?Sized> {
     /// The shadow answers the square being refined hands on to its samples
     /// ([`with_shadow_hint`]).
     hint: Option<ShadowHint>,
+    /// Whether textures are filtered.
+    filter: TextureFilter,
 }
 
 impl<V: Visibility + ?Sized> PixelSampler<'_, '_, '_, V> {
+    /// The spacing to filter the textures of lattice point (`i`, `j`) over, if they are
+    /// filtered: the side of the largest squares it is a corner of, which its coordinates say
+    /// (the largest power of two dividing both, up to the pixel), so that a point's sample is
+    /// the same whichever square asks first. Grids that do not halve evenly have only the
+    /// pixel's corners.
+    fn spacing(&self, i: u32, j: u32) -> Option<Real> {
+        let n = self.grid.n;
+        self.filter.filters().then(|| {
+            if !n.is_power_of_two() {
+                return 1.0;
+            }
+            let level = |k: u32| if k == 0 { n } else { 1 << k.trailing_zeros() };
+            level(i).min(level(j)).min(n) as Real / n as Real
+        })
+    }
+
     /// The lattice point at the top-left corner of cell (`i`, `j`), sampled once.
     fn corner(&mut self, i: u32, j: u32) -> Sample {
         let k = j as usize * self.side + i as usize;
         if let Some(s) = self.lattice[k] {
             return s;
         }
-        let (sx, sy) = self.grid.at(i as Real, j as Real);
-        let s = sample(self.eye, self.tracer, self.hint, sx, sy);
+        let at = self.grid.at(i as Real, j as Real);
+        let s = sample(self.eye, self.tracer, self.hint, at, self.spacing(i, j));
         self.lattice[k] = Some(s);
         s
     }
@@ -406,15 +444,20 @@ impl<V: Visibility + ?Sized> PixelSampler<'_, '_, '_, V> {
             }
         }
         let todo = &todo[..count];
+        let Some(&(i0, j0)) = todo.first() else {
+            return;
+        };
+        // The points a square's quarters add all lie on one level.
+        let spacing = self.spacing(i0, j0);
+        debug_assert!(todo.iter().all(|&(i, j)| self.spacing(i, j) == spacing));
         let positions = todo.iter().map(|&(i, j)| grid.at(i as Real, j as Real));
         let (lattice, mut out) = (&mut *self.lattice, todo.iter());
-        let detail = Detail::Edges;
         trace_points(
             self.eye,
             self.tracer,
             positions,
             self.hint,
-            detail,
+            (Detail::Edges, spacing),
             |sample| {
                 if let Some(&(i, j)) = out.next() {
                     lattice[j as usize * side + i as usize] = Some(sample.clamped());
@@ -434,12 +477,13 @@ impl<V: Visibility + ?Sized> PixelSampler<'_, '_, '_, V> {
             (grid.x + ox, grid.y + oy)
         });
         let mut sum = Color::ZERO;
+        let spacing = self.filter.filters().then(|| 1.0 / grid.n as Real);
         trace_points(
             self.eye,
             self.tracer,
             positions,
             self.hint,
-            Detail::Colour,
+            (Detail::Colour, spacing),
             |s| sum += s.clamped().color,
         );
         sum / (size * size) as Real
@@ -571,7 +615,7 @@ pub(crate) fn texture_limited<V: Visibility + ?Sized>(
 ) -> Vec<bool> {
     let mut corner_row = |y: u32| -> Vec<Sample> {
         (0..=width)
-            .map(|x| sample(eye, tracer, None, x as Real, y as Real))
+            .map(|x| sample(eye, tracer, None, (x as Real, y as Real), None))
             .collect()
     };
     let mut mask = Vec::with_capacity(width as usize * height as usize);
@@ -616,7 +660,7 @@ mod tests {
             for x in (0..size).step_by(side as usize) {
                 let (x0, y0, s) = (x as Real, y as Real, side as Real);
                 let corners = [(0.0, 0.0), (s, 0.0), (0.0, s), (s, s)]
-                    .map(|(dx, dy)| sample(&eye, &mut judge, None, x0 + dx, y0 + dy));
+                    .map(|(dx, dy)| sample(&eye, &mut judge, None, (x0 + dx, y0 + dy), None));
                 let Some(hint) = shadow_hint(&corners, &edges) else {
                     continue;
                 };
@@ -629,7 +673,7 @@ mod tests {
                     let trace = |tracer: &mut Tracer<'_, Plan>, hint| {
                         let mut seen = None;
                         let points = [(sx, sy)];
-                        trace_points(&eye, tracer, points, hint, Detail::Edges, |s| {
+                        trace_points(&eye, tracer, points, hint, (Detail::Edges, None), |s| {
                             seen = Some(s)
                         });
                         seen.expect("one sample")

@@ -5,7 +5,8 @@
 use super::{for_each_tile_run, Eye, Pattern, PixelPattern};
 use crate::image::{to_bytes, Line};
 use crate::math::{Color, Real};
-use crate::trace::{Detail, Tracer, PIXEL_BATCH};
+use crate::texture::TextureFilter;
+use crate::trace::{Detail, Spacing, Tracer, PIXEL_BATCH};
 use crate::visibility::{Candidates, Visibility};
 use std::sync::atomic::{AtomicBool, Ordering};
 
@@ -18,6 +19,8 @@ pub struct Uniform {
     pub pattern: Pattern,
     /// The seed of a random pattern's numbers.
     pub seed: u32,
+    /// Whether textures are filtered by each sample's footprint, 1/N of a pixel a side.
+    pub filter: TextureFilter,
 }
 
 impl Uniform {
@@ -91,10 +94,20 @@ impl Uniform {
         let mut sums = [Color::ZERO; PIXEL_BATCH];
         let mut k = 0;
         let candidates = Candidates::Among(candidates);
-        tracer.trace_primaries(rays, candidates, None, Detail::Colour, |sample| {
-            sums[k / per_pixel] += sample.clamped().color;
-            k += 1;
+        let spacing = self.filter.filters().then(|| Spacing {
+            projection: eye.projection(),
+            pixels: 1.0 / n as Real,
         });
+        tracer.trace_primaries(
+            rays,
+            candidates,
+            None,
+            (Detail::Colour, spacing),
+            |sample| {
+                sums[k / per_pixel] += sample.clamped().color;
+                k += 1;
+            },
+        );
         for (px, sum) in out.chunks_exact_mut(3).zip(&sums) {
             px.copy_from_slice(&to_bytes(*sum / per_pixel as Real));
         }

@@ -9,9 +9,11 @@
 //! alone.
 
 use super::{Path, ShadowLog, Tracer, Unrecorded};
-use crate::math::{Color, Ray, Real, Vec3};
+use crate::camera::Projection;
+use crate::math::{Color, Differentials, Ray, Real, Vec3};
 use crate::scene::Hit;
 use crate::shape::{Surface, SurfaceDetail};
+use crate::texture::Footprint;
 use crate::visibility::{Candidates, Visibility};
 
 /// Most primary samples traced as one batch: a whole pixel up to 8×8, or a run of neighbouring
@@ -89,6 +91,17 @@ pub struct ShadowHint {
     pub object: u32,
     /// The lights whose answer is known.
     pub bits: ShadowBits,
+}
+
+/// How far apart the samples of a batch lie, for filtering textures by their footprints: the
+/// projection that made their rays and the spacing in pixels (1/N for N×N, a square's side in
+/// adaptive sampling). A batch given none point samples its textures.
+#[derive(Clone, Copy, Debug)]
+pub struct Spacing<'p> {
+    /// The camera's projection for the image the rays are in.
+    pub projection: &'p Projection,
+    /// The distance between neighbouring samples, in pixels.
+    pub pixels: Real,
 }
 
 /// What a batch of primary samples must find out besides their colours, the objects and texture
@@ -222,12 +235,17 @@ impl Keep for Unrecorded {
 #[derive(Default)]
 pub(super) struct Scratch<'a> {
     rays: Vec<Ray>,
+    /// The rays' differentials, when the batch filters its textures.
+    diffs: Vec<Differentials>,
+    /// The footprints of the samples that hit something (any value for a miss).
+    footprints: Vec<Footprint>,
     hits: Vec<Option<Hit<'a>>>,
     surfaces: Vec<Option<Surface>>,
     radii: Vec<Real>,
     /// The samples of the batch on the object being looked up, and their points.
     members: Vec<usize>,
     points: Vec<Vec3>,
+    member_footprints: Vec<Footprint>,
     found: Vec<Surface>,
     found_detail: Vec<SurfaceDetail>,
 }
@@ -235,24 +253,23 @@ pub(super) struct Scratch<'a> {
 impl<'a, V: Visibility + ?Sized> Tracer<'a, V> {
     /// Traces the primary `rays` in order, [`PIXEL_BATCH`] at a time, and calls `each` with
     /// each one's [`PrimarySample`]. The rays can hit only the `candidates`; samples that hit
-    /// `hint`'s object take its shadow answers; `detail` says what else they find out.
+    /// `hint`'s object take its shadow answers; `detail` says what else they find out. With a
+    /// `spacing`, textures are filtered by each sample's footprint, and a texture's cells no
+    /// longer limit how far a sample's colour holds (its cell radius is infinite).
     pub fn trace_primaries(
         &mut self,
         rays: impl IntoIterator<Item = Ray>,
         candidates: Candidates<'_>,
         hint: Option<ShadowHint>,
-        detail: Detail,
+        (detail, spacing): (Detail, Option<Spacing<'_>>),
         each: impl FnMut(PrimarySample),
     ) {
         let rays = rays.into_iter();
+        let how = (detail, spacing);
         match (detail, hint) {
-            (Detail::Edges, _) => self.batches::<KeepAll>(rays, candidates, hint, detail, each),
-            (Detail::Colour, Some(_)) => {
-                self.batches::<Hinted>(rays, candidates, hint, detail, each)
-            }
-            (Detail::Colour, None) => {
-                self.batches::<Unrecorded>(rays, candidates, hint, detail, each)
-            }
+            (Detail::Edges, _) => self.batches::<KeepAll>(rays, candidates, hint, how, each),
+            (Detail::Colour, Some(_)) => self.batches::<Hinted>(rays, candidates, hint, how, each),
+            (Detail::Colour, None) => self.batches::<Unrecorded>(rays, candidates, hint, how, each),
         }
     }
 
@@ -263,7 +280,7 @@ impl<'a, V: Visibility + ?Sized> Tracer<'a, V> {
         rays: impl Iterator<Item = Ray>,
         candidates: Candidates<'_>,
         hint: Option<ShadowHint>,
-        detail: Detail,
+        (detail, spacing): (Detail, Option<Spacing<'_>>),
         mut each: impl FnMut(PrimarySample),
     ) {
         let mut scratch = std::mem::take(&mut self.scratch);
@@ -272,6 +289,10 @@ impl<'a, V: Visibility + ?Sized> Tracer<'a, V> {
             scratch.rays.clear();
             scratch.rays.extend(rays.by_ref().take(PIXEL_BATCH));
             self.find_hits(&mut scratch, candidates);
+            scratch.diffs.clear();
+            if let Some(spacing) = spacing {
+                scratch.find_footprints(spacing);
+            }
             look_up_surfaces(&mut scratch, detail);
             for k in 0..scratch.rays.len() {
                 each(self.shade_sample::<K>(&scratch, k, hint));
@@ -313,7 +334,8 @@ impl<'a, V: Visibility + ?Sized> Tracer<'a, V> {
             .map_or(ShadowBits::default(), |h| h.bits);
         let mut shadows = K::knowing(hint);
         self.counts.primary += 1;
-        let color = self.follow(ray, hit, Path::EYE, surface, &mut shadows);
+        let diff = scratch.diffs.get(k);
+        let color = self.follow(ray, hit, Path::EYE, surface, diff, &mut shadows);
         PrimarySample {
             color,
             first: FirstHit {
@@ -328,16 +350,43 @@ impl<'a, V: Visibility + ?Sized> Tracer<'a, V> {
     }
 }
 
+impl Scratch<'_> {
+    /// The differentials of the batch's rays for samples `spacing` apart, and the footprints
+    /// of those that hit something.
+    fn find_footprints(&mut self, spacing: Spacing<'_>) {
+        let (projection, pixels) = (spacing.projection, spacing.pixels);
+        self.diffs.clear();
+        self.diffs.extend(
+            self.rays
+                .iter()
+                .map(|r| projection.differentials(r.dir, pixels)),
+        );
+        self.footprints.clear();
+        let rays = self.rays.iter().zip(&self.diffs).zip(&self.hits);
+        self.footprints
+            .extend(rays.map(|((ray, diff), hit)| match hit {
+                Some(hit) => {
+                    let [dpdx, dpdy] = diff.at_hit(ray.dir, hit.t, hit.normal);
+                    Footprint { dpdx, dpdy }
+                }
+                None => Footprint::POINT,
+            }));
+    }
+}
+
 /// The surfaces (and cell radii if `detail` asks) of the samples in `scratch` that hit
-/// something, those on one object looked up together.
+/// something, those on one object looked up together: point sampled, or filtered by the
+/// footprints if the batch found them ([`Scratch::find_footprints`]).
 #[inline]
 fn look_up_surfaces(scratch: &mut Scratch<'_>, detail: Detail) {
     let count = scratch.rays.len();
+    let filtered = !scratch.diffs.is_empty();
     scratch.surfaces.clear();
     scratch.surfaces.resize(count, None);
     scratch.radii.clear();
     if detail == Detail::Edges {
-        // Misses have no texture: nothing can hide between them.
+        // Misses have no texture: nothing can hide between them. Nor can anything where
+        // textures are filtered: a sample's colour is its footprint's average already.
         scratch.radii.resize(count, Real::INFINITY);
     }
     for first in 0..count {
@@ -347,17 +396,44 @@ fn look_up_surfaces(scratch: &mut Scratch<'_>, detail: Detail) {
         if scratch.surfaces[first].is_some() {
             continue;
         }
+        let object = hit.object;
+        if object.is_textured() {
+            // Image textures are looked up sample by sample, from each one's ray.
+            for k in first..count {
+                let Some(o) = scratch.hits[k].as_ref().filter(|o| o.index == hit.index) else {
+                    continue;
+                };
+                let footprint = filtered.then(|| &scratch.footprints[k]);
+                let ray = &scratch.rays[k];
+                scratch.surfaces[k] = Some(object.surface_at(ray, o.t, o.point, footprint));
+            }
+            continue;
+        }
         // Every sample from here on that hit the same object.
         scratch.members.clear();
         scratch.points.clear();
+        scratch.member_footprints.clear();
         for (k, other) in scratch.hits.iter().enumerate().skip(first) {
             if let Some(o) = other.as_ref().filter(|o| o.index == hit.index) {
                 scratch.members.push(k);
                 scratch.points.push(o.point);
+                if filtered {
+                    scratch.member_footprints.push(scratch.footprints[k]);
+                }
             }
         }
-        let (shape, base) = (&hit.object.shape, hit.object.material.color);
+        let (shape, base) = (&object.shape, object.material.color);
         let points = &scratch.points;
+        if filtered {
+            let found = &mut scratch.found;
+            found.clear();
+            found.resize(points.len(), Surface::default());
+            shape.surfaces_over(points, &scratch.member_footprints, base, found);
+            for (&k, &surface) in scratch.members.iter().zip(found.iter()) {
+                scratch.surfaces[k] = Some(surface);
+            }
+            continue;
+        }
         match detail {
             Detail::Colour => {
                 let found = &mut scratch.found;

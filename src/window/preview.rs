@@ -95,6 +95,8 @@ pub fn render_preview(
         height: ph,
         n: 1,
         threads: settings.threads,
+        // Filtered over the preview's own pixels, as the image will be over its samples.
+        texture_filter: settings.texture_filter,
         // The grid's one sample, the pixel centre, whatever the pattern: a random one would
         // shimmer while the camera moves.
         ..RenderSettings::default()
