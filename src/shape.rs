@@ -126,6 +126,15 @@ pub trait Shape: Hints + Send + Sync + Debug {
         }
     }
 
+    /// The normal of the plane the surface actually lies in where `ray` hit it at `t`, point
+    /// `p`, whose shading normal ([`Self::normal_at`]) is `shading`: the same but for a smooth
+    /// mesh, whose shading normals are interpolated across flat triangles. Footprints lie in
+    /// this plane, since that is where neighbouring rays meet the surface.
+    #[inline]
+    fn geometric_normal(&self, _ray: &Ray, _t: Real, _p: Vec3, shading: Vec3) -> Vec3 {
+        shading
+    }
+
     /// How the unit normal turns when the hit point moves by `dp` along the surface, to first
     /// order: the derivative ∂n/∂p applied to `dp` (the shape operator; for a sphere of radius
     /// r, dp / r). `ray`, `t` and `p` are the hit's, as for [`Self::normal_at`]. Zero for flat

@@ -554,9 +554,11 @@ impl Spread {
     /// The spread where `ray`, with differentials `diff`, met `hit`.
     #[inline]
     fn at(diff: &Differentials, ray: &Ray, hit: &Hit<'_>) -> Self {
+        let shape = &hit.object.shape;
+        let plane = shape.geometric_normal(ray, hit.t, hit.point, hit.normal);
         Self {
             incoming: *diff,
-            dp: diff.at_hit(ray.dir, hit.t, hit.normal),
+            dp: diff.at_hit(ray.dir, hit.t, plane),
         }
     }
 

@@ -121,6 +121,21 @@ impl Shape for Cone {
         self.to_world(Vec3::new(q.x, r * self.radius / self.height, q.z).normalize())
     }
 
+    /// The derivative of [`Self::normal`]'s normalise(m), m = (x, r·R/H, z): with
+    /// ∂r = (x ∂x + z ∂z)/r, ∂m = (∂x, ∂r·R/H, ∂z) and ∂n = (∂m − n (n·∂m)) / |m|.
+    fn normal_change(&self, _ray: &Ray, _t: Real, p: Vec3, dp: Vec3) -> Vec3 {
+        let (q, dq) = (self.to_local(p - self.base), self.to_local(dp));
+        let r = (q.x * q.x + q.z * q.z).sqrt();
+        if r == 0.0 {
+            return Vec3::ZERO; // the apex has no derivative
+        }
+        let k = self.radius / self.height;
+        let m = Vec3::new(q.x, r * k, q.z);
+        let dm = Vec3::new(dq.x, (q.x * dq.x + q.z * dq.z) / r * k, dq.z);
+        let (len, n) = (m.length(), m.normalize());
+        self.to_world((dm - n * n.dot(dm)) / len)
+    }
+
     fn transformed(&self, by: &Similarity) -> Box<dyn Shape> {
         let frame = self.frame.map(|v| by.vector(v));
         Box::new(Self {

@@ -265,6 +265,51 @@ impl Shape for Mesh {
         }
     }
 
+    fn geometric_normal(&self, ray: &Ray, t: Real, _p: Vec3, shading: Vec3) -> Vec3 {
+        if self.normals.is_empty() {
+            return shading;
+        }
+        let slack = 4.0 * Real::EPSILON * t.abs() + Real::MIN_POSITIVE;
+        match self.nearest(ray, (t - slack).max(0.0)..t + slack) {
+            Some((_, i, _)) => face_normal(&self.triangles[i]),
+            None => shading,
+        }
+    }
+
+    /// The smooth normal normalise(Σ wᵢ nᵢ) changes with the barycentric weights: a move
+    /// dp = ∂w₁ e₁ + ∂w₂ e₂ in the triangle's plane (e₁ = b − a, e₂ = c − a, ∂w₀ = −∂w₁ − ∂w₂)
+    /// solved from its Gram system, then ∂n = (∂m − n (n·∂m)) / |m|. Flat triangles, and
+    /// smooth normals that [`Self::normal_at`] replaced by the face's, do not turn.
+    fn normal_change(&self, ray: &Ray, t: Real, _p: Vec3, dp: Vec3) -> Vec3 {
+        if self.normals.is_empty() {
+            return Vec3::ZERO;
+        }
+        let slack = 4.0 * Real::EPSILON * t.abs() + Real::MIN_POSITIVE;
+        let Some((_, i, weights)) = self.nearest(ray, (t - slack).max(0.0)..t + slack) else {
+            return Vec3::ZERO;
+        };
+        let [a, b, c] = self.triangles[i];
+        let corners = self.normals[i];
+        let m = corners[0] * weights[0] + corners[1] * weights[1] + corners[2] * weights[2];
+        let Some(n) = m.try_normalize() else {
+            return Vec3::ZERO;
+        };
+        if n.dot(face_normal(&self.triangles[i])) <= 0.0 {
+            return Vec3::ZERO;
+        }
+        let (e1, e2) = (b - a, c - a);
+        let (g11, g12, g22) = (e1.dot(e1), e1.dot(e2), e2.dot(e2));
+        let det = g11 * g22 - g12 * g12;
+        if det == 0.0 {
+            return Vec3::ZERO;
+        }
+        let (r1, r2) = (dp.dot(e1), dp.dot(e2));
+        let dw1 = (g22 * r1 - g12 * r2) / det;
+        let dw2 = (g11 * r2 - g12 * r1) / det;
+        let dm = corners[1] * dw1 + corners[2] * dw2 - corners[0] * (dw1 + dw2);
+        (dm - n * n.dot(dm)) / m.length()
+    }
+
     fn bounds(&self) -> Aabb {
         self.bounds
     }

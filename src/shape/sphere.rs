@@ -45,6 +45,11 @@ impl Shape for Sphere {
         (p - self.center) / self.radius
     }
 
+    /// The normal (p − c)/r is linear in p.
+    fn normal_change(&self, _ray: &Ray, _t: Real, _p: Vec3, dp: Vec3) -> Vec3 {
+        dp / self.radius
+    }
+
     fn bounds(&self) -> Aabb {
         let r = Vec3::splat(self.radius);
         Aabb {

@@ -366,7 +366,9 @@ impl Scratch<'_> {
         self.footprints
             .extend(rays.map(|((ray, diff), hit)| match hit {
                 Some(hit) => {
-                    let [dpdx, dpdy] = diff.at_hit(ray.dir, hit.t, hit.normal);
+                    let shape = &hit.object.shape;
+                    let plane = shape.geometric_normal(ray, hit.t, hit.point, hit.normal);
+                    let [dpdx, dpdy] = diff.at_hit(ray.dir, hit.t, plane);
                     Footprint { dpdx, dpdy }
                 }
                 None => Footprint::POINT,
