@@ -470,8 +470,10 @@ impl<'a, V: Visibility + ?Sized> Tracer<'a, V> {
             }
             let spread = diff.as_ref().map(|d| Spread::at(d, &inside, &far));
             match out_of(&inside, &far, ior, spread.as_ref()) {
-                Ok((out, out_diff)) => return self.trace_path(&out, path, out_diff.as_ref()),
-                Err((back, back_diff)) => {
+                (Exit::Out, out, out_diff) => {
+                    return self.trace_path(&out, path, out_diff.as_ref())
+                }
+                (Exit::Back, back, back_diff) => {
                     self.counts.refracted += 1;
                     (inside, diff) = (back, back_diff);
                 }
@@ -492,10 +494,10 @@ impl<'a, V: Visibility + ?Sized> Tracer<'a, V> {
         spread: Option<&Spread>,
     ) -> Color {
         match out_of(ray, hit, ior, spread) {
-            Ok((out, diff)) => self.within(self.media.left(hit.index as u32), |t| {
+            (Exit::Out, out, diff) => self.within(self.media.left(hit.index as u32), |t| {
                 t.trace_path(&out, path, diff.as_ref())
             }),
-            Err((back, diff)) => {
+            (Exit::Back, back, diff) => {
                 if self.media.bounces + 1 >= MAX_INTERNAL_BOUNCES {
                     return Color::ZERO;
                 }
@@ -516,27 +518,38 @@ impl<'a, V: Visibility + ?Sized> Tracer<'a, V> {
     }
 }
 
-/// A ray and its differentials, when textures are filtered.
-type Onward = (Ray, Option<Differentials>);
+/// Which way a ray goes on at the surface of the solid it runs in.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+enum Exit {
+    /// Refracted out.
+    Out,
+    /// Reflected back inside: Snell's law allows no exit (total internal reflection).
+    Back,
+}
 
 /// Where `ray` goes on at `hit`, the surface of a solid of index `ior` (against the outside) met
-/// from inside: `Ok` the refracted ray out, `Err` the ray reflected back inside where Snell's
-/// law allows no exit (total internal reflection); with its differentials if `spread` has the
-/// incoming ones.
+/// from inside: which way, the ray, and its differentials if `spread` has the incoming ones.
 #[inline]
-fn out_of(ray: &Ray, hit: &Hit<'_>, ior: Real, spread: Option<&Spread>) -> Result<Onward, Onward> {
+fn out_of(
+    ray: &Ray,
+    hit: &Hit<'_>,
+    ior: Real,
+    spread: Option<&Spread>,
+) -> (Exit, Ray, Option<Differentials>) {
     let (p, n, reach) = (hit.point, hit.normal, hit.reach());
     let dn = || spread.map(|s| (s, s.normal_change(ray, hit)));
     // The outward normal faces away from the inner ray; Snell wants the facing one.
     match refract(ray.dir, -n, ior) {
-        Some(dir) => Ok((
+        Some(dir) => (
+            Exit::Out,
             spawn_ray(p, reach, n, dir.normalize()),
             dn().and_then(|(s, dn)| s.incoming.refracted(ray.dir, -n, ior, s.dp, dn.map(|v| -v))),
-        )),
-        None => Err((
+        ),
+        None => (
+            Exit::Back,
             spawn_ray(p, reach, n, reflect(ray.dir, n)),
             dn().map(|(s, dn)| s.incoming.reflected(ray.dir, n, s.dp, dn)),
-        )),
+        ),
     }
 }
 
