@@ -407,7 +407,9 @@ fn look_up_surfaces(scratch: &mut Scratch<'_>, detail: Detail) {
                 };
                 let footprint = filtered.then(|| &scratch.footprints[k]);
                 let ray = &scratch.rays[k];
-                scratch.surfaces[k] = Some(object.surface_at(ray, o.t, o.point, footprint));
+                let surface = object.surface_at(ray, o.t, o.point, footprint);
+                let cell = if filtered { 0 } else { surface.cell };
+                scratch.surfaces[k] = Some(Surface { cell, ..surface });
             }
             continue;
         }
@@ -432,7 +434,9 @@ fn look_up_surfaces(scratch: &mut Scratch<'_>, detail: Detail) {
             found.resize(points.len(), Surface::default());
             shape.surfaces_over(points, &scratch.member_footprints, base, found);
             for (&k, &surface) in scratch.members.iter().zip(found.iter()) {
-                scratch.surfaces[k] = Some(surface);
+                // No texture cells: a filtered sample's colour is its footprint's average,
+                // so adaptive sampling has no cell boundary to refine along.
+                scratch.surfaces[k] = Some(Surface { cell: 0, ..surface });
             }
             continue;
         }
