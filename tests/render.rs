@@ -340,6 +340,63 @@ fn batched_primary_samples_equal_the_reference_one_by_one() {
     }
 }
 
+/// With textures filtered, batches through the plan give exactly the colours of each sample
+/// traced alone (a batch of one) through the reference visibility: the footprints, and the
+/// filtered lookups of several samples on one object at once, are those of one sample alone.
+#[test]
+fn filtered_batches_equal_the_reference_one_by_one() {
+    use whitted::accel::Plan;
+    use whitted::sample::Eye;
+    use whitted::trace::{Detail, Spacing, Tracer};
+    use whitted::visibility::{Candidates, Linear};
+    let (width, height) = (48, 36);
+    for (name, scene) in common::example_scenes() {
+        let eye = Eye::new(&scene, &scene.camera, (width, height));
+        let plan = Plan::new(&scene);
+        let mut batched = Tracer::new(&scene, &plan);
+        let mut alone = Tracer::new(&scene, &Linear);
+        for y in 0..height {
+            for x in 0..width {
+                let candidates = Candidates::Among(eye.tiles().pixel_candidates(x, y));
+                let n = 1 + (x + 2 * y) % 4;
+                let spacing = Some(Spacing {
+                    projection: eye.projection(),
+                    pixels: 1.0 / n as Real,
+                });
+                let rays: Vec<_> = (0..n * n)
+                    .map(|k| {
+                        let sx = x as Real + ((k % n) as Real + 0.5) / n as Real;
+                        let sy = y as Real + ((k / n) as Real + 0.5) / n as Real;
+                        eye.ray(sx, sy)
+                    })
+                    .collect();
+                for detail in [Detail::Colour, Detail::Edges] {
+                    let mut got = Vec::new();
+                    let how = (detail, spacing);
+                    batched.trace_primaries(rays.iter().copied(), candidates, None, how, |s| {
+                        got.push(s)
+                    });
+                    for (ray, got) in rays.iter().zip(&got) {
+                        let mut want = None;
+                        alone.trace_primaries([*ray], Candidates::Any, None, how, |s| {
+                            want = Some(s)
+                        });
+                        let want = want.expect("one sample");
+                        let at = format!("{name}: pixel ({x}, {y}), {n}x{n}, {detail:?}");
+                        assert_eq!(got.color, want.color, "{at}");
+                        assert_eq!(got.first, want.first, "{at}");
+                        // Filtered samples have no texture cells to refine along.
+                        assert_eq!(got.first.cell, 0, "{at}");
+                        if detail == Detail::Edges {
+                            assert!(got.cell_radius.is_infinite(), "{at}");
+                        }
+                    }
+                }
+            }
+        }
+    }
+}
+
 /// Two checkered walls side by side across the view at z = −100, meeting at x = 0 (image
 /// column 20 of 40): the left one's squares are far larger than a pixel there, the right one's
 /// far smaller.
