@@ -14,6 +14,7 @@ use std::process::Command;
 use std::time::{Duration, Instant};
 use whitted::render::{Image, RenderSettings, Renderer};
 use whitted::scene::default_scene;
+use whitted::texture::TextureFilter;
 use x11::{screenshot, send_close_request, start_xvfb, wait_screenshot, wait_title};
 use x11rb::protocol::xproto::Window;
 use x11rb::rust_connection::RustConnection;
@@ -246,6 +247,48 @@ fn dragging_orbits_and_r_refines_back_to_exactly_the_headless_image() {
     // The summary is for the start-up render only.
     let rest = exit.unread;
     assert!(!rest.iter().any(|l| l.starts_with("rendered")), "{rest:?}");
+}
+
+#[test]
+#[cfg_attr(no_xvfb, ignore = "needs Xvfb and xdotool (see build.rs)")]
+fn with_filtered_textures_previews_and_refinement_end_at_the_headless_filtered_image() {
+    let x = start_xvfb();
+    let scene = default_scene();
+    let settings = RenderSettings {
+        width: 200,
+        height: 150,
+        n: 2,
+        threads: 0,
+        texture_filter: TextureFilter::Box,
+        ..RenderSettings::default()
+    };
+    let render = |settings| {
+        Renderer::with_camera(&scene, &scene.camera, settings)
+            .unwrap()
+            .render(|_| {})
+            .unwrap()
+            .0
+    };
+    let expected = render(settings);
+    let point = render(RenderSettings {
+        texture_filter: TextureFilter::None,
+        ..settings
+    });
+    // Not vacuous: filtering changes the default scene's checker and Julia set.
+    assert!(differing(&expected, &point) > 0.01);
+    let args = ["2", "--size", "200x150", "--texture-filter", "box"];
+    let mut run = x11::Running::start(&x, &args, None);
+    let window = run.window(&x);
+    run.wait_for_line("rendered");
+    let conn = x.connect();
+    wait_screenshot(&conn, window, "first frame", |s| *s == expected);
+    // Orbit (filtered previews, then refinement), then back: exactly the headless image.
+    x.drag(window, 1, None, (60, 75), (100, 80), 8);
+    wait_settled(&conn, window, "orbit", |s| differing(s, &expected) > 0.2);
+    wait_title(&conn, window, done);
+    x.key(window, "r");
+    wait_screenshot(&conn, window, "reset", |s| *s == expected);
+    escape_exits_cleanly(&x, window, run);
 }
 
 #[test]
