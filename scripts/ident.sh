@@ -29,10 +29,11 @@ cases=(
     "2 --order columns" "4 --adaptive --order columns"
 )
 
-# The stats file without its wall time, one key a line, so that diff names the counter.
+# The stats file without its wall time, one key a line, so that diff names the counter. The
+# texture filter is a setting both binaries were given alike (an old one does not name it).
 counters() {
     python3 -c 'import json,sys
-d=json.load(open(sys.argv[1])); d.pop("seconds",None)
+d=json.load(open(sys.argv[1])); d.pop("seconds",None); d.pop("texture_filter",None)
 def flat(p,v):
     if isinstance(v,dict):
         for k in sorted(v): flat(p+"."+k,v[k])
