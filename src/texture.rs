@@ -4,6 +4,15 @@
 //! SIGGRAPH 1999). Point sampling aliases wherever a texture's detail is finer than the
 //! samples; a filtered lookup turns that detail into its average, which is what many samples
 //! would converge to.
+//!
+//! Image textures ([`ImageTexture`]) are looked up by a shape's texture coordinates
+//! ([`Uv`], from [`crate::shape::Shape::texture_uv`]): the nearest texel when point sampled,
+//! a trilinear mip-map look-up over the footprint's extent in texels when filtered.
+
+mod mipmap;
+pub mod srgb;
+
+pub use mipmap::{ImageTexture, TextureError, MAX_SIDE, MAX_TEXELS};
 
 use crate::math::{Real, Vec3};
 
@@ -61,5 +70,61 @@ impl Footprint {
         0.5 * (self.dpdx + self.dpdy)
             .length()
             .max((self.dpdx - self.dpdy).length())
+    }
+}
+
+/// How a texture coordinate outside [0, 1] finds its texel.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum Wrap {
+    /// The texture tiles: u and u + 1 are the same place (a sphere's longitude, a tiled
+    /// plane).
+    #[default]
+    Repeat,
+    /// The edge texel carries on (a sphere's latitude: past a pole is not the other pole).
+    Clamp,
+}
+
+/// A surface point's texture coordinates, and how they change over its [`Footprint`].
+///
+/// (u, v) = (0, 0) is the image's top-left corner and (1, 1) its bottom-right: u runs along
+/// the image's rows, v down its columns, as the file stores them.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct Uv {
+    /// Along the image's width.
+    pub u: Real,
+    /// Down the image's height.
+    pub v: Real,
+    /// (du/dx, dv/dx): the change for the footprint's `dpdx`; zero when point sampled.
+    pub dx: [Real; 2],
+    /// (du/dy, dv/dy): the change for the footprint's `dpdy`; zero when point sampled.
+    pub dy: [Real; 2],
+    /// How v wraps (u always repeats).
+    pub v_wrap: Wrap,
+}
+
+impl Uv {
+    /// The coordinates (u, v), with no footprint, v repeating.
+    #[inline]
+    pub fn at(u: Real, v: Real) -> Self {
+        Self {
+            u,
+            v,
+            ..Self::default()
+        }
+    }
+
+    /// The same coordinates with their changes over a footprint's two axes.
+    #[inline]
+    pub fn with_changes(self, dx: [Real; 2], dy: [Real; 2]) -> Self {
+        Self { dx, dy, ..self }
+    }
+
+    /// The same coordinates with v clamped at 0 and 1 rather than repeated.
+    #[inline]
+    pub fn clamped_v(self) -> Self {
+        Self {
+            v_wrap: Wrap::Clamp,
+            ..self
+        }
     }
 }

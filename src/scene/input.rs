@@ -1,5 +1,5 @@
-//! Reading the files a scene is made of (the scene file, standard input, OBJ meshes) with a
-//! bound: a regular file or standard input, no larger than [`max_input_bytes`]. A device, a
+//! Reading the files a scene is made of (the scene file, standard input, OBJ meshes, image
+//! textures) with a bound: a regular file or standard input, no larger than [`max_input_bytes`]. A device, a
 //! FIFO or a socket named as a scene or mesh is refused without being opened, so that
 //! `/dev/zero` cannot fill memory and a FIFO cannot hold a reload for ever.
 
@@ -25,6 +25,26 @@ pub fn max_input_bytes() -> u64 {
 
 /// The text of the regular file at `path` (links followed), if it is no larger than `limit`.
 pub fn read_file(path: &Path, limit: u64) -> std::io::Result<String> {
+    read_bounded(open_regular(path, limit)?, limit)
+}
+
+/// The bytes of the regular file at `path` (links followed), if it is no larger than `limit`:
+/// [`read_file`] for binary files (image textures).
+pub fn read_bytes(path: &Path, limit: u64) -> std::io::Result<Vec<u8>> {
+    let mut bytes = Vec::new();
+    // The length was checked, but the file may grow between the check and the read.
+    open_regular(path, limit)?
+        .take(limit.saturating_add(1))
+        .read_to_end(&mut bytes)?;
+    if bytes.len() as u64 > limit {
+        return Err(too_large(limit));
+    }
+    Ok(bytes)
+}
+
+/// The file at `path` opened for reading, if it is a regular file (or a directory, whose read
+/// then fails) no larger than `limit`; a device, FIFO or socket is refused unopened.
+fn open_regular(path: &Path, limit: u64) -> std::io::Result<std::fs::File> {
     let meta = std::fs::metadata(path)?;
     // A directory opens, and then its read fails with the system's own words.
     if !meta.is_file() && !meta.is_dir() {
@@ -36,7 +56,7 @@ pub fn read_file(path: &Path, limit: u64) -> std::io::Result<String> {
     if meta.len() > limit {
         return Err(too_large(limit));
     }
-    read_bounded(std::fs::File::open(path)?, limit)
+    std::fs::File::open(path)
 }
 
 /// All of `reader` as text, if it is no longer than `limit` bytes: the rest is never read. A
@@ -86,5 +106,8 @@ mod tests {
         assert!(read_bounded(&b"(objects: [])"[..], 12).is_err());
         let bom = "\u{feff}(objects: [])";
         assert_eq!(read_bounded(bom.as_bytes(), 100).unwrap(), "(objects: [])");
+        // Binary files are refused the same way.
+        let err = read_bytes(Path::new("/dev/zero"), 1 << 20).unwrap_err();
+        assert!(err.to_string().contains("not a regular file"), "{err}");
     }
 }
