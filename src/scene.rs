@@ -15,7 +15,8 @@ use crate::light::Light;
 use crate::material::Material;
 use crate::math::{spawn_origin, spawn_ray, Color, Ray, Real, Similarity, Vec3};
 use crate::shape::{Shape, Surface};
-use crate::texture::Footprint;
+use crate::texture::{Footprint, ImageTexture};
+use std::sync::Arc;
 
 /// Name the built-in scene goes by in messages.
 pub const DEFAULT_SCENE_NAME: &str = "built-in assets/scenes/default.ron";
@@ -36,6 +37,9 @@ pub struct Object {
     pub shape: Box<dyn Shape>,
     /// How it looks.
     pub material: Material,
+    /// An image whose colour replaces the material's `color` point by point, through the
+    /// shape's [`Shape::texture_uv`]; shared with the other objects that name its file.
+    texture: Option<Arc<ImageTexture>>,
     /// The largest side of the shape's bounds, which the spawn offset of a ray leaving it
     /// follows ([`crate::math::spawn_offset`]): kept here so a hit reads it without a call.
     size: Real,
@@ -54,6 +58,37 @@ impl Object {
             size: (bounds.max - bounds.min).max_element(),
             shape,
             material,
+            texture: None,
+        }
+    }
+
+    /// The same object with `texture` as its colour: the shape should have texture
+    /// coordinates ([`Shape::texture_uv`]), or the material's colour stays (scene files
+    /// refuse a texture on shapes without them).
+    pub fn with_texture(mut self, texture: Arc<ImageTexture>) -> Self {
+        self.texture = Some(texture);
+        self
+    }
+
+    /// The image texture, if the object has one.
+    #[inline]
+    pub fn texture(&self) -> Option<&Arc<ImageTexture>> {
+        self.texture.as_ref()
+    }
+
+    /// Whether the object's colour comes from an image texture: then its surface must be
+    /// asked of [`Self::surface_at`] (which knows the ray, as a mesh's texture coordinates
+    /// need), not of the shape's batch look-ups ([`Shape::surfaces`]), which see only points.
+    #[inline]
+    pub fn is_textured(&self) -> bool {
+        self.texture.is_some()
+    }
+
+    /// The object moved by `by`: its shape moved, the same material and texture.
+    pub fn transformed(&self, by: &Similarity) -> Self {
+        Self {
+            texture: self.texture.clone(),
+            ..Self::boxed(self.shape.transformed(by), self.material.clone())
         }
     }
 
@@ -64,15 +99,30 @@ impl Object {
     }
 
     /// The surface where `ray` hit the object at `t`, point `p`: at the point alone, or
-    /// averaged over `footprint` when given ([`crate::texture`]).
+    /// averaged over `footprint` when given ([`crate::texture`]). An image texture's colour
+    /// is its nearest texel, or its trilinear look-up over the footprint; its cell is 0 (an
+    /// image has no cells: adaptive sampling follows its colours).
     #[inline]
     pub fn surface_at(
         &self,
-        _ray: &Ray,
-        _t: Real,
+        ray: &Ray,
+        t: Real,
         p: Vec3,
         footprint: Option<&Footprint>,
     ) -> Surface {
+        if let Some(texture) = &self.texture {
+            // No coordinates there (a mesh's triangle not found again): the material's colour.
+            if let Some(uv) = self.shape.texture_uv(ray, t, p, footprint) {
+                return Surface {
+                    color: texture.sample(&uv, footprint.is_some()),
+                    cell: 0,
+                };
+            }
+            return Surface {
+                color: self.material.color,
+                cell: 0,
+            };
+        }
         match footprint {
             None => self.shape.surface(p, self.material.color),
             Some(f) => self.shape.surface_over(p, f, self.material.color),
@@ -269,11 +319,7 @@ impl Scene {
             max_depth: self.max_depth,
             fog: self.fog.as_ref().map(|fog| fog.transformed(by)),
             lights: self.lights.iter().map(|l| l.transformed(by)).collect(),
-            objects: self
-                .objects
-                .iter()
-                .map(|o| Object::boxed(o.shape.transformed(by), o.material.clone()))
-                .collect(),
+            objects: self.objects.iter().map(|o| o.transformed(by)).collect(),
         }
     }
 

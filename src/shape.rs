@@ -23,7 +23,7 @@ pub use plane::{Checker, Plane};
 pub use sphere::Sphere;
 
 use crate::math::{Aabb, Color, Ray, Real, Similarity, Vec3};
-use crate::texture::Footprint;
+use crate::texture::{Footprint, Uv};
 use std::fmt::Debug;
 use std::ops::Range;
 
@@ -148,6 +148,21 @@ pub trait Shape: Hints + Send + Sync + Debug {
                 cell_radius: self.cell_radius(p),
             };
         }
+    }
+
+    /// The image-texture coordinates where `ray` hit the surface at `t`, point `p`
+    /// ([`crate::texture::Uv`]: (0, 0) the image's top-left corner), and with a `footprint`
+    /// their changes over its two axes; `None` for a surface that has none (the default), on
+    /// which a scene refuses a texture. Moving the surface ([`Self::transformed`]) moves its
+    /// coordinates with it.
+    fn texture_uv(
+        &self,
+        _ray: &Ray,
+        _t: Real,
+        _p: Vec3,
+        _footprint: Option<&Footprint>,
+    ) -> Option<Uv> {
+        None
     }
 
     /// Whether the surface bounds a solid, so that a ray entering it must leave through it

@@ -1,6 +1,6 @@
 //! Triangle meshes from Wavefront OBJ files, read with `tobj`: what a scene's
 //! `Mesh(path: ...)` loads ([`crate::shape::Mesh`]). Polygons are split into triangles, and
-//! vertex normals are kept when every corner has one.
+//! vertex normals and texture coordinates are each kept when every corner has one.
 
 use crate::math::{Real, Similarity, Vec3};
 use crate::shape::Mesh;
@@ -172,11 +172,15 @@ pub fn load(path: &Path, transform: &Similarity, max_magnitude: Real) -> Result<
     let mut triangles = Vec::new();
     let mut normals = Vec::new();
     let mut smooth = true;
+    let mut uvs = Vec::new();
+    let mut textured = true;
     for model in &models {
         let m = &model.mesh;
         let point = |i: u32| vertex(&m.positions, i);
         let has_normals = m.normals.len() == m.positions.len();
         smooth &= has_normals;
+        let has_uvs = m.texcoords.len() / 2 == m.positions.len() / 3 && !m.positions.is_empty();
+        textured &= has_uvs;
         for corners in m.indices.chunks_exact(3) {
             let t = [point(corners[0]), point(corners[1]), point(corners[2])]
                 .map(|p| transform.point(p));
@@ -194,7 +198,25 @@ pub fn load(path: &Path, transform: &Similarity, max_magnitude: Real) -> Result<
                 let normal = |i: u32| transform.vector(vertex(&m.normals, i));
                 normals.push([normal(corners[0]), normal(corners[1]), normal(corners[2])]);
             }
+            if has_uvs {
+                // OBJ's v runs up the image (OpenGL's convention); a texture's runs down.
+                let uv = |i: u32| {
+                    let k = 2 * i as usize;
+                    [m.texcoords[k] as Real, 1.0 - m.texcoords[k + 1] as Real]
+                };
+                uvs.push([uv(corners[0]), uv(corners[1]), uv(corners[2])]);
+            }
         }
     }
-    Mesh::new(triangles, smooth.then_some(normals)).map_err(|e| invalid(format!("the mesh {e}")))
+    if let Some(bad) = uvs.iter().flatten().flatten().find(|c| !c.is_finite()) {
+        return Err(invalid(format!(
+            "a texture coordinate (vt) is {bad}: it must be finite"
+        )));
+    }
+    Mesh::with_uvs(
+        triangles,
+        smooth.then_some(normals),
+        textured.then_some(uvs),
+    )
+    .map_err(|e| invalid(format!("the mesh {e}")))
 }

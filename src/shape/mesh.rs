@@ -11,6 +11,7 @@
 use super::{Hints, Reentry, Shape};
 use crate::bvh::Bvh;
 use crate::math::{Aabb, Ray, Real, Similarity, Vec3};
+use crate::texture::{Footprint, Uv};
 use std::collections::HashMap;
 use std::ops::Range;
 
@@ -25,7 +26,7 @@ pub enum MeshError {
     TooLarge(usize),
 }
 
-/// A triangle mesh with an optional normal per corner.
+/// A triangle mesh with an optional normal and optional texture coordinates per corner.
 #[derive(Clone, Debug)]
 pub struct Mesh {
     /// The corners of each triangle, counter-clockwise seen from outside, in the hierarchy's
@@ -33,6 +34,9 @@ pub struct Mesh {
     triangles: Vec<[Vec3; 3]>,
     /// Unit normals at the corners of each triangle, for smooth shading; empty for flat.
     normals: Vec<[Vec3; 3]>,
+    /// Texture coordinates (u, v) at the corners of each triangle, in image terms (v = 0 at
+    /// the image's top: the OBJ file's `vt` v turned over); empty for none.
+    uvs: Vec<[[Real; 2]; 3]>,
     hierarchy: Bvh,
     bounds: Aabb,
     /// Whether every edge is shared by exactly two triangles: the mesh bounds a solid.
@@ -108,6 +112,16 @@ impl Mesh {
         triangles: Vec<[Vec3; 3]>,
         normals: Option<Vec<[Vec3; 3]>>,
     ) -> Result<Self, MeshError> {
+        Self::with_uvs(triangles, normals, None)
+    }
+
+    /// [`Self::new`], with texture coordinates (u, v) at the corners of each triangle, in
+    /// image terms ((0, 0) the top-left corner, [`crate::texture::Uv`]), or none.
+    pub fn with_uvs(
+        triangles: Vec<[Vec3; 3]>,
+        normals: Option<Vec<[Vec3; 3]>>,
+        uvs: Option<Vec<[[Real; 2]; 3]>>,
+    ) -> Result<Self, MeshError> {
         let area = |t: &[Vec3; 3]| (t[1] - t[0]).cross(t[2] - t[0]).length();
         let keep: Vec<usize> = (0..triangles.len())
             .filter(|&i| area(&triangles[i]) > 0.0)
@@ -135,12 +149,16 @@ impl Mesh {
                 })
                 .collect()
         });
+        let uvs = uvs.map_or_else(Vec::new, |uvs| {
+            order.iter().map(|&k| uvs[keep[k as usize]]).collect()
+        });
         let bounds = sorted
             .iter()
             .fold(Aabb::EMPTY, |b, t| b.union(&Aabb::from_points(*t)));
         Ok(Self {
             triangles: sorted,
             normals,
+            uvs,
             hierarchy,
             bounds,
             closed,
@@ -166,6 +184,20 @@ impl Mesh {
     /// Whether the file's normals shade it smoothly.
     pub fn is_smooth(&self) -> bool {
         !self.normals.is_empty()
+    }
+
+    /// Whether the mesh has texture coordinates, so that it can carry an image texture.
+    pub fn has_uvs(&self) -> bool {
+        !self.uvs.is_empty()
+    }
+
+    /// The triangle `ray` hit at `t` and the hit's barycentric weights: the ray searched again
+    /// within a few ulps of `t`, which finds the triangle hit there (or, through an edge, its
+    /// neighbour, which agrees with it along the edge).
+    fn triangle_at(&self, ray: &Ray, t: Real) -> Option<(usize, [Real; 3])> {
+        let slack = 4.0 * Real::EPSILON * t.abs() + Real::MIN_POSITIVE;
+        self.nearest(ray, (t - slack).max(0.0)..t + slack)
+            .map(|(_, i, weights)| (i, weights))
     }
 
     /// The nearest hit of `ray` within `t_range`: its `t`, triangle and barycentric weights.
@@ -243,11 +275,10 @@ impl Shape for Mesh {
         face_normal(&self.triangles[nearest])
     }
 
-    /// The ray is searched again within a few ulps of its hit, which finds the triangle hit
-    /// there (or, through an edge, its neighbour, whose normal meets it along the edge).
+    /// The normal of the triangle hit ([`Self::triangle_at`]), interpolated for smooth
+    /// shading.
     fn normal_at(&self, ray: &Ray, t: Real, p: Vec3) -> Vec3 {
-        let slack = 4.0 * Real::EPSILON * t.abs() + Real::MIN_POSITIVE;
-        let Some((_, i, weights)) = self.nearest(ray, (t - slack).max(0.0)..t + slack) else {
+        let Some((i, weights)) = self.triangle_at(ray, t) else {
             return self.normal(p);
         };
         let flat = face_normal(&self.triangles[i]);
@@ -285,11 +316,52 @@ impl Shape for Mesh {
                 .map(|n| n.map(|v| by.vector(v)))
                 .collect()
         });
-        match Mesh::new(triangles, normals) {
+        // Texture coordinates belong to the corners, wherever they are moved.
+        let uvs = self.has_uvs().then(|| self.uvs.clone());
+        match Mesh::with_uvs(triangles, normals, uvs) {
             Ok(mesh) => Box::new(mesh),
             // A similarity keeps every area positive; only underflow could lose them all.
             Err(_) => Box::new(self.clone()),
         }
+    }
+
+    /// The corners' coordinates weighted by the hit's barycentrics, on the triangle hit
+    /// ([`Self::triangle_at`]). The changes are the triangle's uv gradient applied to the
+    /// footprint's offsets: an offset d on the triangle's plane is a·e₁ + b·e₂ over its edges
+    /// from corner 0 (least squares, which drops the part of d off the plane), and moves uv by
+    /// a·Δuv₁ + b·Δuv₂. v repeats, u too.
+    fn texture_uv(
+        &self,
+        ray: &Ray,
+        t: Real,
+        _p: Vec3,
+        footprint: Option<&Footprint>,
+    ) -> Option<Uv> {
+        if !self.has_uvs() {
+            return None;
+        }
+        let (i, w) = self.triangle_at(ray, t)?;
+        let c = &self.uvs[i];
+        let uv = Uv::at(
+            c[0][0] * w[0] + c[1][0] * w[1] + c[2][0] * w[2],
+            c[0][1] * w[0] + c[1][1] * w[1] + c[2][1] * w[2],
+        );
+        let Some(footprint) = footprint else {
+            return Some(uv);
+        };
+        let [p0, p1, p2] = self.triangles[i];
+        let (e1, e2) = (p1 - p0, p2 - p0);
+        let (a11, a12, a22) = (e1.dot(e1), e1.dot(e2), e2.dot(e2));
+        // Positive for a triangle with area, which the mesh keeps only.
+        let det = a11 * a22 - a12 * a12;
+        let delta = |k: usize| [c[k][0] - c[0][0], c[k][1] - c[0][1]];
+        let (d1, d2) = (delta(1), delta(2));
+        let change = |d: Vec3| {
+            let (b1, b2) = (d.dot(e1), d.dot(e2));
+            let (a, b) = ((a22 * b1 - a12 * b2) / det, (a11 * b2 - a12 * b1) / det);
+            [a * d1[0] + b * d2[0], a * d1[1] + b * d2[1]]
+        };
+        Some(uv.with_changes(change(footprint.dpdx), change(footprint.dpdy)))
     }
 
     fn occludes(&self, ray: &Ray, t_max: Real) -> bool {

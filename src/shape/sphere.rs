@@ -1,7 +1,9 @@
-//! Sphere given by centre and radius.
+//! Sphere given by centre and radius, with equirectangular texture coordinates.
 
 use super::{Hints, Reentry, Shape};
+use crate::math::consts::{PI, TAU};
 use crate::math::{Aabb, Ray, Real, Similarity, Vec3};
+use crate::texture::{Footprint, Uv};
 use std::ops::Range;
 
 /// A sphere.
@@ -11,12 +13,20 @@ pub struct Sphere {
     pub center: Vec3,
     /// Radius, positive.
     pub radius: Real,
+    /// The texture's axes: the images of world x, y and z under the rotations the sphere has
+    /// been moved by (world axes at first). Its poles lie along the second, its longitude 0
+    /// (the image's middle column) along the third.
+    axes: [Vec3; 3],
 }
 
 impl Sphere {
-    /// A sphere at `center` with `radius`.
+    /// A sphere at `center` with `radius`, its texture's poles on the world's y axis.
     pub fn new(center: Vec3, radius: Real) -> Self {
-        Self { center, radius }
+        Self {
+            center,
+            radius,
+            axes: [Vec3::X, Vec3::Y, Vec3::Z],
+        }
     }
 }
 
@@ -54,7 +64,45 @@ impl Shape for Sphere {
     }
 
     fn transformed(&self, by: &Similarity) -> Box<dyn Shape> {
-        Box::new(Self::new(by.point(self.center), by.length(self.radius)))
+        Box::new(Self {
+            axes: self.axes.map(|a| by.vector(a)),
+            ..Self::new(by.point(self.center), by.length(self.radius))
+        })
+    }
+
+    /// Longitude and latitude about the texture's y axis (the world's, unless the sphere was
+    /// turned): u = ½ + atan2(x, z) / 2π, so that the image's middle faces +z and, seen from
+    /// outside, its left runs to its right as u grows (not mirrored); v = polar angle / π, 0 at
+    /// the top (+y) pole, and clamped there: past a pole is not the other pole. The changes
+    /// follow by the chain rule: du = (z·dx − x·dz) / (2π(x² + z²)),
+    /// dv = −dy / (π·√(x² + z²)), which have no seam where u jumps from 1 to 0 and grow
+    /// without bound at the poles (the look-up then averages the whole image).
+    fn texture_uv(
+        &self,
+        _ray: &Ray,
+        _t: Real,
+        p: Vec3,
+        footprint: Option<&Footprint>,
+    ) -> Option<Uv> {
+        let [x_axis, y_axis, z_axis] = self.axes;
+        let local = |w: Vec3| {
+            let w = w / self.radius;
+            (w.dot(x_axis), w.dot(y_axis), w.dot(z_axis))
+        };
+        let (x, y, z) = local(p - self.center);
+        let uv = Uv::at(0.5 + x.atan2(z) / TAU, y.clamp(-1.0, 1.0).acos() / PI).clamped_v();
+        let Some(footprint) = footprint else {
+            return Some(uv);
+        };
+        let around = x * x + z * z;
+        let change = |dp: Vec3| {
+            let (dx, dy, dz) = local(dp);
+            [
+                (z * dx - x * dz) / (TAU * around),
+                -dy / (PI * around.sqrt()),
+            ]
+        };
+        Some(uv.with_changes(change(footprint.dpdx), change(footprint.dpdy)))
     }
 }
 
