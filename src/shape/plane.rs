@@ -129,6 +129,25 @@ impl Shape for Plane {
         Box::new(self.moved(by))
     }
 
+    /// (s, 1 − t): the image spans the quad once, its left edge along a→d and its top along
+    /// d→c, so that it reads unmirrored from the front face (s and t run counter-clockwise,
+    /// while an image's rows run down). The changes are dp·s_axis and −dp·t_axis.
+    fn texture_uv(
+        &self,
+        _ray: &Ray,
+        _t: Real,
+        p: Vec3,
+        footprint: Option<&crate::texture::Footprint>,
+    ) -> Option<crate::texture::Uv> {
+        let (s, t) = self.st(p);
+        let uv = crate::texture::Uv::at(s, 1.0 - t);
+        let change = |dp: Vec3| [dp.dot(self.s_axis), -dp.dot(self.t_axis)];
+        Some(match footprint {
+            Some(f) => uv.with_changes(change(f.dpdx), change(f.dpdy)),
+            None => uv,
+        })
+    }
+
     fn surface(&self, p: Vec3, base: Color) -> Surface {
         let Some(checker) = &self.checker else {
             return Surface {
