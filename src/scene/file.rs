@@ -10,11 +10,13 @@ use crate::light::Light;
 use crate::material::Material;
 use crate::math::{Color, Real, Similarity, Vec3};
 use crate::shape::{Checker, Cone, Cuboid, JuliaPlane, Plane, Shape, Sphere};
+use crate::texture::ImageTexture;
 use serde::de::{self, Deserializer, MapAccess, Visitor};
 use serde::Deserialize;
-use std::collections::BTreeMap;
+use std::collections::{BTreeMap, HashMap};
 use std::fmt;
-use std::path::Path;
+use std::path::{Path, PathBuf};
+use std::sync::Arc;
 
 /// Deepest recursion a scene may ask for; the stack and the image gain nothing beyond it.
 pub const MAX_DEPTH_LIMIT: u32 = 64;
@@ -126,6 +128,9 @@ enum LightDef {
 struct ObjectDef {
     shape: ShapeDef,
     material: MaterialRef,
+    /// An image file whose colour replaces the material's, relative to the scene file.
+    #[serde(default)]
+    texture: Option<String>,
 }
 
 #[derive(Debug, Deserialize)]
@@ -465,6 +470,8 @@ fn build(f: SceneFile, dir: &Path) -> Checked<Scene> {
             ))
         })
         .collect::<Checked<BTreeMap<_, _>>>()?;
+    // A file named by several objects is decoded once, and its texels shared.
+    let mut textures = Textures::default();
     let objects = f
         .objects
         .into_iter()
@@ -481,10 +488,26 @@ fn build(f: SceneFile, dir: &Path) -> Checked<Scene> {
                 })?,
                 MaterialRef::Inline(m) => check_material(&format_args!("{path}.material"), *m)?,
             };
-            Ok(Object::boxed(
-                check_shape(&format_args!("{path}.shape"), o.shape, dir)?,
-                material,
-            ))
+            // The shape is checked before the texture's file is read: that may be large.
+            if o.texture.is_some() {
+                texturable(&format_args!("{path}.texture"), &o.shape)?;
+            }
+            let shape = check_shape(&format_args!("{path}.shape"), o.shape, dir)?;
+            let object = Object::boxed(shape.shape, material);
+            let Some(file) = o.texture else {
+                return Ok(object);
+            };
+            let at = format!("{path}.texture");
+            if !shape.has_uvs {
+                return Err(invalid(
+                    at,
+                    format!(
+                        "the mesh {} has no texture coordinates (a `vt` at every face corner), which a texture needs",
+                        shape.file.as_deref().unwrap_or("file"),
+                    ),
+                ));
+            }
+            Ok(object.with_texture(textures.load(&at, &dir.join(file))?))
         })
         .collect::<Checked<Vec<_>>>()?;
     Ok(Scene {
@@ -596,7 +619,59 @@ fn check_transform(path: &dyn fmt::Display, t: &TransformDef) -> Checked<Similar
     Ok(Similarity::translation(translate).after(&rotation.after(&Similarity::scaling(scale))))
 }
 
-fn check_shape(path: &dyn fmt::Display, shape: ShapeDef, dir: &Path) -> Checked<Box<dyn Shape>> {
+/// The textures a scene's objects name, each file loaded once.
+#[derive(Default)]
+struct Textures {
+    loaded: HashMap<PathBuf, Arc<ImageTexture>>,
+}
+
+impl Textures {
+    /// The texture in `file` (for the field at `at`): loaded the first time it is named,
+    /// shared after. Files are told apart by their canonical paths where they have one, so
+    /// that `a.png` and `./a.png` are one texture.
+    fn load(&mut self, at: &str, file: &Path) -> Checked<Arc<ImageTexture>> {
+        let key = std::fs::canonicalize(file).unwrap_or_else(|_| file.to_owned());
+        if let Some(texture) = self.loaded.get(&key) {
+            return Ok(texture.clone());
+        }
+        let texture = Arc::new(ImageTexture::load(file).map_err(|e| invalid(at, e.to_string()))?);
+        self.loaded.insert(key, texture.clone());
+        Ok(texture)
+    }
+}
+
+/// Refuses a texture on a shape without texture coordinates, before its file is read: the
+/// cone, the box and the Julia plane have none, and a checker already colours a plane.
+fn texturable(at: &dyn fmt::Display, shape: &ShapeDef) -> Checked<()> {
+    let without = |kind: &str| {
+        Err(invalid(
+            at,
+            format!("a {kind} has no texture coordinates: a texture goes on a Sphere, a Plane or a Mesh with `vt` coordinates"),
+        ))
+    };
+    match shape {
+        ShapeDef::Sphere { .. } | ShapeDef::Mesh { .. } => Ok(()),
+        ShapeDef::Plane { checker: None, .. } => Ok(()),
+        ShapeDef::Plane { .. } => Err(invalid(
+            at,
+            "a Plane with a checker cannot also have a texture: both would colour it (leave one out)",
+        )),
+        ShapeDef::Cone { .. } => without("Cone"),
+        ShapeDef::Box { .. } => without("Box"),
+        ShapeDef::Julia { .. } => without("Julia plane (its colour is the set's)"),
+    }
+}
+
+/// A checked shape, and what a texture on it needs to know.
+struct CheckedShape {
+    shape: Box<dyn Shape>,
+    /// Whether it has texture coordinates: a mesh only if its file gave them.
+    has_uvs: bool,
+    /// A mesh's file, as errors name it.
+    file: Option<String>,
+}
+
+fn check_shape(path: &dyn fmt::Display, shape: ShapeDef, dir: &Path) -> Checked<CheckedShape> {
     // Paths name the variant, as the parser's do: objects[2].shape.Sphere.radius.
     let kind = match &shape {
         ShapeDef::Sphere { .. } => "Sphere",
@@ -607,41 +682,51 @@ fn check_shape(path: &dyn fmt::Display, shape: ShapeDef, dir: &Path) -> Checked<
         ShapeDef::Mesh { .. } => "Mesh",
     };
     let at = &format_args!("{path}.{kind}");
+    let plain = |shape: Box<dyn Shape>| CheckedShape {
+        shape,
+        has_uvs: true,
+        file: None,
+    };
     Ok(match shape {
-        ShapeDef::Sphere { center, radius } => Box::new(Sphere::new(
+        ShapeDef::Sphere { center, radius } => plain(Box::new(Sphere::new(
             finite_vec(&format_args!("{at}.center"), center)?,
             positive(&format_args!("{at}.radius"), radius)?,
-        )),
-        ShapeDef::Plane { corners, checker } => Box::new(check_plane(at, corners, checker)?),
+        ))),
+        ShapeDef::Plane { corners, checker } => plain(Box::new(check_plane(at, corners, checker)?)),
         ShapeDef::Cone {
             base,
             radius,
             height,
-        } => Box::new(Cone::new(
+        } => plain(Box::new(Cone::new(
             finite_vec(&format_args!("{at}.base"), base)?,
             positive(&format_args!("{at}.radius"), radius)?,
             positive(&format_args!("{at}.height"), height)?,
-        )),
+        ))),
         ShapeDef::Box {
             min,
             max,
             rotation_y_deg,
-        } => Box::new(check_box(at, min, max, rotation_y_deg)?),
+        } => plain(Box::new(check_box(at, min, max, rotation_y_deg)?)),
         ShapeDef::Mesh {
             path: file,
             transform,
         } => {
             let by = check_transform(&format_args!("{at}.transform"), &transform)?;
-            let mesh = super::obj::load(&dir.join(&file), &by, MAX_MAGNITUDE)
+            let joined = dir.join(&file);
+            let mesh = super::obj::load(&joined, &by, MAX_MAGNITUDE)
                 .map_err(|e| invalid(format!("{at}.path"), e.to_string()))?;
-            Box::new(mesh)
+            CheckedShape {
+                has_uvs: mesh.has_uvs(),
+                file: Some(joined.display().to_string()),
+                shape: Box::new(mesh),
+            }
         }
         ShapeDef::Julia {
             corners,
             c,
             r,
             max_iterations,
-        } => Box::new(check_julia(at, corners, c, r, max_iterations)?),
+        } => plain(Box::new(check_julia(at, corners, c, r, max_iterations)?)),
     })
 }
 
