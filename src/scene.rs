@@ -364,3 +364,182 @@ impl Scene {
         hit
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::math::consts::{PI, TAU};
+    use crate::shape::{Plane, Sphere};
+
+    /// An 8 × 4 texture whose texel (x, y) holds (x, y, 0) / 1000: each says where it is.
+    fn coordinates() -> Arc<ImageTexture> {
+        let texels = (0..4)
+            .flat_map(|y| (0..8).map(move |x| [x as f32 / 1000.0, y as f32 / 1000.0, 0.0]))
+            .collect();
+        Arc::new(ImageTexture::from_linear(8, 4, texels))
+    }
+
+    fn texel_of(c: Color) -> (usize, usize) {
+        (
+            (c.x * 1000.0).round() as usize,
+            (c.y * 1000.0).round() as usize,
+        )
+    }
+
+    /// The texel `object` shows where `ray` meets it.
+    fn seen(object: &Object, ray: &Ray) -> (usize, usize) {
+        let t = object
+            .shape
+            .intersect(ray, 0.0..Real::INFINITY)
+            .expect("a hit");
+        texel_of(object.surface_at(ray, t, ray.at(t), None).color)
+    }
+
+    fn floor() -> Object {
+        let corners = [(-10.0, 0.0), (10.0, 0.0), (10.0, -20.0), (-10.0, -20.0)]
+            .map(|(x, z)| Vec3::new(x, -1.0, z));
+        let [a, b, c, d] = corners;
+        Object::new(Plane::new(a, b, c, d), Material::default()).with_texture(coordinates())
+    }
+
+    /// The ray straight down onto the floor's point at image coordinates (u, v): u runs along
+    /// a→b (x), v from d back to a (the image's top at the far edge).
+    fn onto_floor(u: Real, v: Real) -> Ray {
+        let p = Vec3::new(-10.0 + 20.0 * u, -1.0, -20.0 + 20.0 * v);
+        Ray::new(p + 5.0 * Vec3::Y, -Vec3::Y)
+    }
+
+    #[test]
+    fn a_textured_plane_shows_the_texel_at_each_known_uv() {
+        let floor = floor();
+        assert!(floor.is_textured());
+        for y in 0..4 {
+            for x in 0..8 {
+                let ray = onto_floor((x as Real + 0.5) / 8.0, (y as Real + 0.5) / 4.0);
+                assert_eq!(seen(&floor, &ray), (x, y));
+            }
+        }
+        // Seen from above with the far edge up, the image's left is at −x, its top far away:
+        // not mirrored.
+        assert_eq!(seen(&floor, &onto_floor(0.01, 0.01)), (0, 0));
+        assert_eq!(seen(&floor, &onto_floor(0.99, 0.99)), (7, 3));
+    }
+
+    /// The ray from outside onto the sphere's point at longitude/latitude coordinates (u, v).
+    fn onto_sphere(sphere: &Sphere, u: Real, v: Real) -> Ray {
+        let (phi, theta) = ((u - 0.5) * TAU, v * PI);
+        let d = Vec3::new(
+            theta.sin() * phi.sin(),
+            theta.cos(),
+            theta.sin() * phi.cos(),
+        );
+        Ray::new(sphere.center + 3.0 * sphere.radius * d, -d)
+    }
+
+    #[test]
+    fn a_textured_sphere_shows_the_texel_at_each_known_longitude_and_latitude() {
+        let sphere = Sphere::new(Vec3::new(1.0, 2.0, -30.0), 5.0);
+        let object = Object::new(sphere.clone(), Material::default()).with_texture(coordinates());
+        for y in 0..4 {
+            for x in 0..8 {
+                let ray = onto_sphere(&sphere, (x as Real + 0.5) / 8.0, (y as Real + 0.5) / 4.0);
+                assert_eq!(seen(&object, &ray), (x, y), "texel ({x}, {y})");
+            }
+        }
+        // The image's middle faces +z; seen from +z, its right half is to the right (+x) and
+        // its top is up: not mirrored.
+        let front = |x: Real, y: Real| {
+            let origin = sphere.center + Vec3::new(x, y, 20.0);
+            seen(&object, &Ray::new(origin, -Vec3::Z))
+        };
+        assert_eq!(front(0.5, 0.5), (4, 1));
+        assert_eq!(front(-0.5, 0.5), (3, 1));
+        assert_eq!(front(0.5, -0.5), (4, 2));
+        // The poles clamp: the top row at the top, the bottom row at the bottom.
+        let down = Ray::new(sphere.center + 20.0 * Vec3::Y, -Vec3::Y);
+        assert_eq!(seen(&object, &down).1, 0);
+        let up = Ray::new(sphere.center - 20.0 * Vec3::Y, Vec3::Y);
+        assert_eq!(seen(&object, &up).1, 3);
+    }
+
+    #[test]
+    fn moved_objects_keep_their_texture_coordinates() {
+        let by = Similarity::translation(Vec3::new(3.0, -7.0, 11.0))
+            .after(&Similarity::rotation(Vec3::new(0.3, 1.0, -0.2), 0.9))
+            .after(&Similarity::scaling(2.5));
+        let sphere = Sphere::new(Vec3::new(1.0, 2.0, -30.0), 5.0);
+        let objects = [
+            (
+                Object::new(sphere.clone(), Material::default()).with_texture(coordinates()),
+                (0..32)
+                    .map(|k| {
+                        onto_sphere(
+                            &sphere,
+                            (k % 8) as Real / 8.0 + 0.06,
+                            0.1 + (k / 8) as Real / 4.5,
+                        )
+                    })
+                    .collect::<Vec<_>>(),
+            ),
+            (
+                floor(),
+                (0..32)
+                    .map(|k| onto_floor((k % 8) as Real / 8.0 + 0.06, 0.1 + (k / 8) as Real / 4.5))
+                    .collect(),
+            ),
+        ];
+        for (object, rays) in objects {
+            let moved = object.transformed(&by);
+            assert!(moved.is_textured());
+            for ray in rays {
+                let there = Ray::new(by.point(ray.origin), by.vector(ray.dir));
+                assert_eq!(seen(&moved, &there), seen(&object, &ray), "{ray:?}");
+            }
+        }
+    }
+
+    /// uv at `p` and at `p + h·dp`, against the changes `texture_uv` gives over `dp`.
+    fn changes_match_differences(
+        shape: &dyn Shape,
+        ray: &Ray,
+        dp: Vec3,
+        project: impl Fn(Vec3) -> Vec3,
+    ) {
+        let t = shape.intersect(ray, 0.0..Real::INFINITY).unwrap();
+        let p = ray.at(t);
+        let footprint = Footprint {
+            dpdx: dp,
+            dpdy: 0.5 * dp.cross(shape.normal(p)),
+        };
+        let uv = shape.texture_uv(ray, t, p, Some(&footprint)).unwrap();
+        for (offset, change) in [(footprint.dpdx, uv.dx), (footprint.dpdy, uv.dy)] {
+            let h = 1e-5;
+            let q = project(p + h * offset);
+            let ray_q = Ray::new(q + shape.normal(q), -shape.normal(q));
+            let near = shape.texture_uv(&ray_q, 1.0, q, None).unwrap();
+            for k in 0..2 {
+                let difference = ([near.u, near.v][k] - [uv.u, uv.v][k]) / h;
+                assert!(
+                    (difference - change[k]).abs() < 1e-4 * (1.0 + change[k].abs()),
+                    "{k}: {difference} vs {change:?}"
+                );
+            }
+        }
+    }
+
+    #[test]
+    fn footprint_changes_are_the_derivatives_of_the_coordinates() {
+        let sphere = Sphere::new(Vec3::new(1.0, 2.0, -30.0), 5.0);
+        let centre = sphere.center;
+        for (u, v) in [(0.3, 0.4), (0.01, 0.7), (0.99, 0.2), (0.5, 0.5)] {
+            let ray = onto_sphere(&sphere, u, v);
+            let on_sphere = |q: Vec3| centre + 5.0 * (q - centre).normalize();
+            let n = -ray.dir;
+            let tangent = n.cross(Vec3::new(0.3, 0.8, 0.1)).normalize() * 0.2;
+            changes_match_differences(&sphere, &ray, tangent, on_sphere);
+        }
+        let floor = floor();
+        let ray = onto_floor(0.3, 0.6);
+        changes_match_differences(floor.shape.as_ref(), &ray, Vec3::new(0.4, 0.0, -0.1), |q| q);
+    }
+}
