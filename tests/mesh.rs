@@ -350,3 +350,71 @@ fn the_mesh_scene_matches_its_golden_image() {
     let image = render_image(&scene, settings).unwrap();
     common::check_snapshot("mesh_200", &image, 50.0, 8);
 }
+
+/// A unit square at z = −5 from two triangles, its `vt` the corners' (x, y) (OBJ's v runs up).
+const SQUARE_WITH_VT: &str = "v 0 0 -5\nv 1 0 -5\nv 1 1 -5\nv 0 1 -5\n\
+    vt 0 0\nvt 1 0\nvt 1 1\nvt 0 1\nf 1/1 2/2 3/3\nf 1/1 3/3 4/4\n";
+
+#[test]
+fn a_mesh_interpolates_its_vt_and_keeps_them_when_moved() {
+    let dir = scratch("uv");
+    std::fs::write(dir.join("square.obj"), SQUARE_WITH_VT).unwrap();
+    let mesh =
+        whitted::scene::obj::load(&dir.join("square.obj"), &Similarity::IDENTITY, 1e150).unwrap();
+    assert!(mesh.has_uvs());
+    let by = Similarity::translation(Vec3::new(3.0, -7.0, 11.0))
+        .after(&Similarity::rotation(Vec3::new(0.3, 1.0, -0.2), 0.9))
+        .after(&Similarity::scaling(2.5));
+    let moved = mesh.transformed(&by);
+    for (x, y) in [(0.25, 0.5), (0.7, 0.1), (0.1, 0.9), (0.5, 0.5)] {
+        let ray = Ray::new(Vec3::new(x, y, 0.0), -Vec3::Z);
+        let t = mesh.intersect(&ray, 0.0..Real::INFINITY).unwrap();
+        let footprint = whitted::texture::Footprint {
+            dpdx: Vec3::new(0.01, 0.0, 0.0),
+            dpdy: Vec3::new(0.0, 0.02, 0.0),
+        };
+        let uv = mesh
+            .texture_uv(&ray, t, ray.at(t), Some(&footprint))
+            .unwrap();
+        // u is x; v, an image's, runs down: 1 − y.
+        assert!(
+            (uv.u - x).abs() < 1e-12 && (uv.v - (1.0 - y)).abs() < 1e-12,
+            "{uv:?}"
+        );
+        // The uv gradient: x moves u, y moves v the other way.
+        let close = |a: [Real; 2], b: [Real; 2]| (a[0] - b[0]).abs() + (a[1] - b[1]).abs() < 1e-12;
+        assert!(
+            close(uv.dx, [0.01, 0.0]) && close(uv.dy, [0.0, -0.02]),
+            "{uv:?}"
+        );
+        let there = Ray::new(by.point(ray.origin), by.vector(ray.dir));
+        let t = moved.intersect(&there, 0.0..Real::INFINITY).unwrap();
+        let uv_moved = moved.texture_uv(&there, t, there.at(t), None).unwrap();
+        assert!((uv_moved.u - uv.u).abs() < 1e-9 && (uv_moved.v - uv.v).abs() < 1e-9);
+    }
+    // A mesh without vt has no coordinates; a texture on it is refused, naming the file.
+    assert!(knot()
+        .texture_uv(&Ray::new(Vec3::ZERO, -Vec3::Z), 1.0, Vec3::ZERO, None)
+        .is_none());
+    std::fs::write(dir.join("tiny.ppm"), b"P6\n1 1\n255\n\x80\x80\x80").unwrap();
+    let knot_path = Path::new(env!("CARGO_MANIFEST_DIR")).join("assets/meshes/torus-knot.obj");
+    for (obj, ok) in [(dir.join("square.obj"), true), (knot_path, false)] {
+        let text = format!(
+            "(objects: [(shape: Mesh(path: \"{}\"), material: (), texture: \"tiny.ppm\")])",
+            obj.display()
+        );
+        std::fs::write(dir.join("s.ron"), text).unwrap();
+        match load_file(&dir.join("s.ron")) {
+            Ok(scene) => assert!(ok && scene.objects[0].is_textured()),
+            Err(e) => {
+                let e = e.to_string();
+                assert!(!ok, "{e}");
+                assert!(
+                    e.contains("objects[0].texture: the mesh ")
+                        && e.contains("torus-knot.obj has no texture coordinates"),
+                    "{e}"
+                );
+            }
+        }
+    }
+}

@@ -23,7 +23,7 @@ fn small(samples: u32) -> RenderSettings {
     }
 }
 
-const EXAMPLES: [&str; 7] = [
+const EXAMPLES: [&str; 8] = [
     "default",
     "minimal",
     "spotlight",
@@ -31,6 +31,7 @@ const EXAMPLES: [&str; 7] = [
     "julia",
     "thin",
     "many-spheres",
+    "textured",
 ];
 
 #[test]
@@ -462,4 +463,154 @@ fn sizes_whose_squares_overflow_are_refused() {
         "big.ron",
     );
     assert!(scene.is_ok(), "{:?}", scene.err());
+}
+
+/// A scene in `dir` with `objects`, loaded (its files relative to `dir`).
+fn load_in(dir: &Path, objects: &str) -> Result<whitted::scene::Scene, SceneError> {
+    let scene = dir.join("scene.ron");
+    std::fs::write(&scene, format!("(objects: [{objects}])")).unwrap();
+    load_file(&scene)
+}
+
+/// A 2 × 1 PPM: black, white.
+const TINY_PPM: &[u8] = b"P6\n2 1\n255\n\x00\x00\x00\xff\xff\xff";
+
+#[test]
+fn textures_load_relative_to_the_scene_once_per_file_and_go_only_on_spheres_planes_and_meshes() {
+    let dir = common::scratch("scene-textures");
+    std::fs::create_dir_all(dir.join("maps")).unwrap();
+    std::fs::write(dir.join("maps/tiny.ppm"), TINY_PPM).unwrap();
+    let sphere = |file: &str| {
+        format!(
+            "(shape: Sphere(center: (0, 0, -60), radius: 8), material: (), texture: \"{file}\")"
+        )
+    };
+    let plane = "Plane(corners: [(-1, -1, -5), (1, -1, -5), (1, 1, -5), (-1, 1, -5)])";
+    let scene = load_in(
+        &dir,
+        &format!(
+            "{}, {}, (shape: {plane}, material: (), texture: \"maps/tiny.ppm\"), (shape: {plane}, material: ())",
+            sphere("maps/tiny.ppm"),
+            sphere("./maps/../maps/tiny.ppm")
+        ),
+    )
+    .unwrap_or_else(|e| panic!("{e}"));
+    let textures: Vec<_> = scene.objects.iter().map(|o| o.texture()).collect();
+    assert!(textures[..3].iter().all(|t| t.is_some()) && textures[3].is_none());
+    let first = textures[0].unwrap();
+    assert_eq!((first.width(), first.height()), (2, 1));
+    // One file, however it is spelled: one texture in memory.
+    assert!(std::sync::Arc::ptr_eq(first, textures[1].unwrap()));
+    assert!(std::sync::Arc::ptr_eq(first, textures[2].unwrap()));
+
+    // Shapes without texture coordinates, and a checkered plane, are refused by name.
+    let refused = [
+        ("Cone(base: (0, -5, -60), radius: 3, height: 6)", "a Cone has no texture coordinates"),
+        ("Box(min: (0, 0, -61), max: (1, 1, -60))", "a Box has no texture coordinates"),
+        (
+            "Julia(corners: [(-1, -1, -5), (1, -1, -5), (1, 1, -5), (-1, 1, -5)])",
+            "a Julia plane",
+        ),
+        (
+            "Plane(corners: [(-1, -1, -5), (1, -1, -5), (1, 1, -5), (-1, 1, -5)], checker: (size: 1, colors: [(0, 0, 0), (1, 1, 1)]))",
+            "a Plane with a checker cannot also have a texture",
+        ),
+    ];
+    for (shape, words) in refused {
+        let objects = format!("(shape: Sphere(center: (0, 0, -60), radius: 1), material: ()), (shape: {shape}, material: (), texture: \"maps/tiny.ppm\")");
+        let err = load_in(&dir, &objects).unwrap_err().to_string();
+        assert!(
+            err.contains("objects[1].texture: ") && err.contains(words),
+            "{err}"
+        );
+    }
+}
+
+#[test]
+fn texture_files_that_are_missing_not_images_or_too_large_are_refused_with_their_paths() {
+    let dir = common::scratch("scene-texture-errors");
+    std::fs::write(dir.join("notes.png"), "these are notes, not pixels").unwrap();
+    // A PPM header for 65536 × 65536 texels (16 GiB as floats): refused from the header, the
+    // pixels never read nor allocated.
+    std::fs::write(dir.join("huge.ppm"), b"P6\n65536 65536\n255\n\x00\x00\x00").unwrap();
+    // A PNG header (IHDR, CRC right) for 9000 × 9000 = 8.1e7 texels: over the 2^26 bound.
+    let mut png = b"\x89PNG\r\n\x1a\n".to_vec();
+    let mut ihdr = b"IHDR".to_vec();
+    ihdr.extend_from_slice(&9000u32.to_be_bytes());
+    ihdr.extend_from_slice(&9000u32.to_be_bytes());
+    ihdr.extend_from_slice(&[8, 2, 0, 0, 0]);
+    png.extend_from_slice(&13u32.to_be_bytes());
+    png.extend_from_slice(&ihdr);
+    png.extend_from_slice(&crc32(&ihdr).to_be_bytes());
+    // The decoder reads the header up to the first image data chunk: an empty one.
+    png.extend_from_slice(&0u32.to_be_bytes());
+    png.extend_from_slice(b"IDAT");
+    png.extend_from_slice(&crc32(b"IDAT").to_be_bytes());
+    std::fs::write(dir.join("wide.png"), png).unwrap();
+    let cases = [
+        (
+            "wood.png",
+            vec![
+                "objects[0].texture: cannot read texture \"",
+                "wood.png\"",
+                "No such file",
+            ],
+        ),
+        (
+            "notes.png",
+            vec![
+                "objects[0].texture: texture \"",
+                "notes.png\" is not a PNG or PNM image",
+            ],
+        ),
+        (
+            "huge.ppm",
+            vec![
+                "huge.ppm\" is 65536 × 65536 texels",
+                "1 to 65535 on each side",
+            ],
+        ),
+        (
+            "wide.png",
+            vec![
+                "wide.png\" is 9000 × 9000 texels",
+                "at most 67108864 texels",
+            ],
+        ),
+    ];
+    for (file, words) in cases {
+        let objects = format!(
+            "(shape: Sphere(center: (0, 0, -60), radius: 8), material: (), texture: \"{file}\")"
+        );
+        let err = load_in(&dir, &objects).unwrap_err();
+        assert!(matches!(err, SceneError::Invalid { .. }), "{err}");
+        let err = err.to_string();
+        for w in words {
+            assert!(err.contains(w), "{err} lacks {w:?}");
+        }
+    }
+    // A device is refused unread, as scene files are.
+    let err = load_in(
+        &dir,
+        "(shape: Sphere(center: (0, 0, -60), radius: 8), material: (), texture: \"/dev/zero\")",
+    )
+    .unwrap_err()
+    .to_string();
+    assert!(err.contains("not a regular file"), "{err}");
+}
+
+/// The CRC-32 of PNG chunks (ISO 3309), bit by bit: a test needs one header.
+fn crc32(bytes: &[u8]) -> u32 {
+    let mut crc = !0u32;
+    for &b in bytes {
+        crc ^= b as u32;
+        for _ in 0..8 {
+            crc = if crc & 1 != 0 {
+                (crc >> 1) ^ 0xEDB8_8320
+            } else {
+                crc >> 1
+            };
+        }
+    }
+    !crc
 }
