@@ -275,8 +275,8 @@ impl Shape for Mesh {
         face_normal(&self.triangles[nearest])
     }
 
-    /// The normal of the triangle hit ([`Self::triangle_at`]), interpolated for smooth
-    /// shading.
+    /// The normal of the triangle hit (the ray searched again about `t`), interpolated for
+    /// smooth shading.
     fn normal_at(&self, ray: &Ray, t: Real, p: Vec3) -> Vec3 {
         let Some((i, weights)) = self.triangle_at(ray, t) else {
             return self.normal(p);
@@ -325,11 +325,11 @@ impl Shape for Mesh {
         }
     }
 
-    /// The corners' coordinates weighted by the hit's barycentrics, on the triangle hit
-    /// ([`Self::triangle_at`]). The changes are the triangle's uv gradient applied to the
-    /// footprint's offsets: an offset d on the triangle's plane is a·e₁ + b·e₂ over its edges
-    /// from corner 0 (least squares, which drops the part of d off the plane), and moves uv by
-    /// a·Δuv₁ + b·Δuv₂. v repeats, u too.
+    /// The corners' coordinates weighted by the hit's barycentrics, on the triangle hit (the
+    /// ray searched again about `t`, as for the normal). The changes are the triangle's uv
+    /// gradient applied to the footprint's offsets: an offset d on the triangle's plane is
+    /// a·e₁ + b·e₂ over its edges from corner 0 (least squares, which drops the part of d off
+    /// the plane), and moves uv by a·Δuv₁ + b·Δuv₂. u and v both repeat.
     fn texture_uv(
         &self,
         ray: &Ray,
