@@ -98,13 +98,6 @@ impl Object {
         self.size
     }
 
-    /// Whether the object's colour comes from an image texture, which [`Self::surface_at`]
-    /// looks up from the hit's ray (the primary batch then asks sample by sample).
-    #[inline]
-    pub fn is_textured(&self) -> bool {
-        false
-    }
-
     /// The surface where `ray` hit the object at `t`, point `p`: at the point alone, or
     /// averaged over `footprint` when given ([`crate::texture`]). An image texture's colour
     /// is its nearest texel, or its trilinear look-up over the footprint; its cell is 0 (an
