@@ -9,7 +9,15 @@ use whitted::metrics::compare;
 use whitted::render::{render_image, RenderSettings};
 use whitted::scene::{load_file, Scene};
 
-const SCENES: [&str; 6] = ["default", "glass", "spotlight", "thin", "julia", "minimal"];
+const SCENES: [&str; 7] = [
+    "default",
+    "glass",
+    "spotlight",
+    "thin",
+    "julia",
+    "minimal",
+    "textured",
+];
 
 fn scene(name: &str) -> Scene {
     let path = Path::new(env!("CARGO_MANIFEST_DIR")).join(format!("assets/scenes/{name}.ron"));
@@ -30,6 +38,14 @@ fn settings() -> RenderSettings {
         n: 2,
         threads: 0,
         ..RenderSettings::default()
+    }
+}
+
+/// [`settings`] with textures filtered: footprints scale, move and turn with the scene.
+fn filtered() -> RenderSettings {
+    RenderSettings {
+        texture_filter: whitted::texture::TextureFilter::Box,
+        ..settings()
     }
 }
 
@@ -79,11 +95,16 @@ const SCALED_PIXELS_DIFFERING: f64 = 5e-4;
 #[test]
 fn every_example_scene_renders_the_same_moved_scaled_and_turned() {
     let mut failures = Vec::new();
-    for name in SCENES {
+    let cases = SCENES
+        .iter()
+        .map(|&name| (name, settings(), ""))
+        .chain(["default", "textured"].map(|name| (name, filtered(), " filtered")));
+    for (name, settings, how) in cases {
         let home = scene(name);
-        let reference = render_image(&home, settings()).unwrap();
+        let reference = render_image(&home, settings).unwrap();
         for (label, by, bound) in moves() {
-            let image = render_image(&home.transformed(&by), settings()).unwrap();
+            let label = format!("{label}{how}");
+            let image = render_image(&home.transformed(&by), settings).unwrap();
             let e = compare(&image, &reference).unwrap();
             println!(
                 "{name:>9}, {label:<32} PSNR {:>6.1} dB, max channel difference {:>3.0}/255, {:.2}% of pixels differ (bound {bound} dB)",
