@@ -3,7 +3,13 @@
 
 use super::{Flat, Hints, Plane, Shape, Surface, SurfaceDetail};
 use crate::math::{Aabb, Color, Ray, Real, Similarity, Vec3};
+use crate::texture::Footprint;
 use std::ops::Range;
+
+/// The most texture samples per axis that a filtered look-up ([`Shape::surface_over`]) takes:
+/// a footprint far wider than the escape bands costs up to this squared orbits instead of one.
+/// A benchmark may try others through [`JuliaPlane::surface_over_capped`].
+pub const MAX_FILTER_SAMPLES: u32 = 4;
 
 /// A [`Plane`] coloured by a Julia set: the hit's s,t map linearly onto [−r, r] × [−r, r] of the
 /// complex plane, z ← z² + c iterates until |z| > r or `max_iterations`, and the count picks a
@@ -176,6 +182,74 @@ impl JuliaPlane {
     }
 }
 
+impl JuliaPlane {
+    /// [`Shape::surface_over`] with at most `cap` texture samples per axis (at least one)
+    /// instead of [`MAX_FILTER_SAMPLES`].
+    pub fn surface_over_capped(&self, p: Vec3, footprint: &Footprint, cap: u32) -> Surface {
+        self.filtered(p, footprint, self.surface_with_radius(p), cap)
+    }
+
+    /// The surface over `footprint` given the point sample and cell radius at its centre
+    /// (`centre`, from [`Self::surfaces_with_radius`]): the point sample where the footprint
+    /// fits within the cell radius, else the mean colour of K×K texture samples.
+    fn filtered(&self, p: Vec3, footprint: &Footprint, centre: SurfaceDetail, cap: u32) -> Surface {
+        let radius = footprint.radius();
+        // Within the cell radius no escape count differs from the centre's (to first order),
+        // so the average is the point sample. A zero footprint covers nothing; a NaN or
+        // infinite one gives no area the orbits could sample (an infinite patch has no finite
+        // sample positions), so these are the point sample too.
+        if !(radius >= centre.cell_radius && radius > 0.0 && radius.is_finite()) {
+            return centre.surface;
+        }
+        let k = samples_per_axis(radius / centre.cell_radius, cap);
+        Surface {
+            color: self.mean_over(p, footprint, k),
+            cell: centre.surface.cell,
+        }
+    }
+
+    /// The mean of the escape-count colours at the centres of a k×k grid of strata over the
+    /// patch `p + a·dpdx + b·dpdy`, a, b ∈ [−½, ½]: a box filter of the report's colours, not a
+    /// smooth colouring. Orbits only, eight side by side ([`Self::escape_times`]) then four,
+    /// then one by one, as [`Shape::surfaces`] runs them.
+    fn mean_over(&self, p: Vec3, footprint: &Footprint, k: u32) -> Color {
+        let total = k * k;
+        let at = |n: u32| {
+            let offset = |i: u32| (i as Real + 0.5) / k as Real - 0.5;
+            p + offset(n % k) * footprint.dpdx + offset(n / k) * footprint.dpdy
+        };
+        let mut sum = Color::ZERO;
+        let mut n = 0;
+        while n + 8 <= total {
+            for s in self.cells::<8>(std::array::from_fn(|l| at(n + l as u32))) {
+                sum += s.color;
+            }
+            n += 8;
+        }
+        if n + 4 <= total {
+            for s in self.cells::<4>(std::array::from_fn(|l| at(n + l as u32))) {
+                sum += s.color;
+            }
+            n += 4;
+        }
+        for m in n..total {
+            sum += self.cell(self.escape_times([self.start(at(m))])[0]).color;
+        }
+        sum / total as Real
+    }
+}
+
+/// Texture samples per axis for a footprint `ratio` times the cell radius (at least 1): two
+/// just over it, one more for each doubling, at most `cap` (and at least one). The cell radius
+/// is the distance to the nearest change of count, not the width of a band, so a large ratio
+/// says the patch may hold many bands, or that its centre lies close to one edge; the cap keeps
+/// the second, common next to every edge, from costing more than a few orbits.
+fn samples_per_axis(ratio: Real, cap: u32) -> u32 {
+    // log2 of ∞ (a zero cell radius: on an edge) saturates in the cast.
+    let k = (2.0 + ratio.log2().floor()).max(2.0) as u32;
+    k.min(cap).max(1)
+}
+
 /// `out[k] = one(points[k])` for every point, `N` at a time through `many` (whose lanes answer
 /// as `one` does, only side by side); the points left over (fewer than `N`) go to `rest`.
 fn in_lanes<T: Copy, const N: usize>(
@@ -260,6 +334,40 @@ impl Shape for JuliaPlane {
             |p| self.cells::<8>(p),
             |points, out| in_fours(points, out, |p| self.cells(p), |p| self.surface(p, base)),
         );
+    }
+
+    /// The point sample where the footprint fits within the cell radius at `p`
+    /// ([`Hints::cell_radius`]: no count changes there, to first order), bit for bit; else the
+    /// mean of the escape-count colours over the footprint from K×K texture samples (orbits,
+    /// no rays), K from 2 up to [`MAX_FILTER_SAMPLES`] as the footprint outgrows the cell
+    /// radius. The cell is the count at `p`.
+    fn surface_over(&self, p: Vec3, footprint: &Footprint, _base: Color) -> Surface {
+        self.surface_over_capped(p, footprint, MAX_FILTER_SAMPLES)
+    }
+
+    /// The centres' orbits four at a time ([`JuliaPlane::surfaces_with_radius`]); then only
+    /// the footprints wider than their cell radii take texture samples.
+    fn surfaces_over(
+        &self,
+        points: &[Vec3],
+        footprints: &[Footprint],
+        _base: Color,
+        out: &mut [Surface],
+    ) {
+        let mut centres = [SurfaceDetail::default(); 4];
+        let groups = points.chunks(4).zip(footprints.chunks(4));
+        for ((points, footprints), out) in groups.zip(out.chunks_mut(4)) {
+            let centres = &mut centres[..points.len()];
+            in_fours(
+                points,
+                centres,
+                |p| self.surfaces_with_radius(p),
+                |p| self.surface_with_radius(p),
+            );
+            for (((p, f), c), o) in points.iter().zip(footprints).zip(centres).zip(out) {
+                *o = self.filtered(*p, f, *c, MAX_FILTER_SAMPLES);
+            }
+        }
     }
 }
 
@@ -446,5 +554,166 @@ mod tests {
         let ray = Ray::new(Vec3::ZERO, -Vec3::Z);
         assert_eq!(j.intersect(&ray, 0.0..Real::INFINITY), Some(5.0));
         assert_eq!(j.normal(Vec3::ZERO), Vec3::Z);
+    }
+
+    /// Points spread over the set, where the counts vary.
+    fn spread(n: usize) -> Vec<Vec3> {
+        (0..n)
+            .map(|k| {
+                let a = k as Real * 0.618_033_988_75;
+                Vec3::new((a * 7.0).sin() * 0.9, (a * 3.0).cos() * 0.9, -5.0)
+            })
+            .collect()
+    }
+
+    /// A footprint of two unequal, oblique sides in the quad's plane, about `size` long.
+    fn footprint(size: Real, k: usize) -> Footprint {
+        let angle = k as Real * 0.7;
+        let (c, s) = (angle.cos(), angle.sin());
+        Footprint {
+            dpdx: size * Vec3::new(c, s, 0.0),
+            dpdy: 0.6 * size * Vec3::new(-s + 0.3 * c, c + 0.3 * s, 0.0),
+        }
+    }
+
+    // u64 from f64 is no cast, but from f32 (the `f32` feature) it is.
+    #[allow(clippy::unnecessary_cast)]
+    fn bits(s: Surface) -> ([u64; 3], u32) {
+        (s.color.to_array().map(|c| c.to_bits() as u64), s.cell)
+    }
+
+    #[test]
+    fn a_footprint_within_the_cell_radius_is_the_point_sample() {
+        let j = julia();
+        let mut inside = 0;
+        for (k, p) in spread(300).into_iter().enumerate() {
+            let point = j.surface(p, Color::ONE);
+            let r = j.cell_radius(p);
+            assert_eq!(
+                bits(j.surface_over(p, &Footprint::POINT, Color::ONE)),
+                bits(point)
+            );
+            for f in [
+                Footprint::POINT,
+                Footprint {
+                    dpdx: Vec3::NAN,
+                    dpdy: Vec3::X,
+                },
+                Footprint {
+                    dpdx: Vec3::INFINITY,
+                    dpdy: Vec3::Y,
+                },
+            ] {
+                assert_eq!(bits(j.surface_over(p, &f, Color::ONE)), bits(point));
+            }
+            if r.is_finite() && r > 0.0 {
+                inside += 1;
+                // Scaled so that its radius (half the longer diagonal) is 0.9 r.
+                let f = footprint(1.0, k);
+                let f = f.scaled(0.9 * r / f.radius());
+                assert_eq!(bits(j.surface_over(p, &f, Color::ONE)), bits(point));
+            }
+        }
+        assert!(inside > 250, "{inside}");
+    }
+
+    #[test]
+    fn samples_per_axis_grow_with_the_footprint_up_to_the_cap() {
+        assert_eq!(samples_per_axis(1.0, 4), 2);
+        assert_eq!(samples_per_axis(1.9, 4), 2);
+        assert_eq!(samples_per_axis(2.0, 4), 3);
+        assert_eq!(samples_per_axis(4.0, 4), 4);
+        assert_eq!(samples_per_axis(1e9, 4), 4);
+        assert_eq!(samples_per_axis(Real::INFINITY, 6), 6);
+        assert_eq!(samples_per_axis(1e9, 1), 1);
+        assert_eq!(samples_per_axis(1e9, 0), 1);
+        // Just over the cell radius: 4 orbits; far over: the cap's square.
+        let j = julia();
+        let p = spread(1)[0];
+        let r = j.cell_radius(p);
+        let f = footprint(1.0, 0);
+        let wide = j.surface_over(p, &f.scaled(1e3 * r / f.radius()), Color::ONE);
+        assert_eq!(wide.cell, j.surface(p, Color::ONE).cell);
+        assert_eq!(
+            bits(wide),
+            bits(Surface {
+                color: j.mean_over(p, &f.scaled(1e3 * r / f.radius()), MAX_FILTER_SAMPLES),
+                cell: wide.cell
+            })
+        );
+    }
+
+    #[test]
+    fn batches_over_footprints_answer_as_one_at_a_time() {
+        let j = julia();
+        let points = spread(23);
+        // Footprints inside the cell radius, zero, just over it and far over it, mixed.
+        let footprints: Vec<Footprint> = points
+            .iter()
+            .enumerate()
+            .map(|(k, &p)| {
+                let r = j.cell_radius(p);
+                let f = footprint(1.0, k);
+                match k % 4 {
+                    0 => f.scaled(0.5 * r / f.radius()),
+                    1 => Footprint::POINT,
+                    2 => f.scaled(1.5 * r / f.radius()),
+                    _ => f.scaled(0.3),
+                }
+            })
+            .collect();
+        let mut filtered = 0;
+        for len in 0..=points.len() {
+            let mut out = vec![Surface::default(); len];
+            j.surfaces_over(&points[..len], &footprints[..len], Color::ONE, &mut out);
+            for ((p, f), o) in points.iter().zip(&footprints).zip(&out) {
+                let one = j.surface_over(*p, f, Color::ONE);
+                assert_eq!(bits(*o), bits(one), "batch of {len}");
+                filtered += usize::from(one != j.surface(*p, Color::ONE));
+            }
+        }
+        // Not vacuous: a fair share of the answers are averages.
+        assert!(
+            filtered >= 30,
+            "only {filtered} answers differ from the point sample"
+        );
+    }
+
+    /// SplitMix64: a tiny seeded generator for the brute force's jitter.
+    fn splitmix(state: &mut u64) -> Real {
+        *state = state.wrapping_add(0x9e37_79b9_7f4a_7c15);
+        let mut z = *state;
+        z = (z ^ (z >> 30)).wrapping_mul(0xbf58_476d_1ce4_e5b9);
+        z = (z ^ (z >> 27)).wrapping_mul(0x94d0_49bb_1331_11eb);
+        ((z ^ (z >> 31)) >> 11) as Real / (1u64 << 53) as Real
+    }
+
+    #[test]
+    fn the_filtered_colour_converges_to_the_box_average_as_k_grows() {
+        let j = julia();
+        let points = spread(60);
+        let mut rng = 7;
+        let ks = [1, 2, 4, 8, 16];
+        let mut errors = [0.0 as Real; 5];
+        for (n, &p) in points.iter().enumerate() {
+            let f = footprint(0.04, n);
+            // The brute force: 64×64 jittered point samples over the same parallelogram.
+            let mut sum = Color::ZERO;
+            for a in 0..64 {
+                for b in 0..64 {
+                    let a = (a as Real + splitmix(&mut rng)) / 64.0 - 0.5;
+                    let b = (b as Real + splitmix(&mut rng)) / 64.0 - 0.5;
+                    sum += j.surface(p + a * f.dpdx + b * f.dpdy, Color::ONE).color;
+                }
+            }
+            let want = sum / 4096.0;
+            for (e, &k) in errors.iter_mut().zip(&ks) {
+                *e += (j.mean_over(p, &f, k) - want).abs().max_element() / points.len() as Real;
+            }
+        }
+        eprintln!("mean error against 64×64 for K = {ks:?}: {errors:?}");
+        assert!(errors.windows(2).all(|w| w[1] < w[0]), "{errors:?}");
+        assert!(errors[4] < 0.25 * errors[1], "{errors:?}");
+        assert!(errors[4] < 0.01, "{errors:?}");
     }
 }
