@@ -716,4 +716,53 @@ mod tests {
         assert!(errors[4] < 0.25 * errors[1], "{errors:?}");
         assert!(errors[4] < 0.01, "{errors:?}");
     }
+
+    /// What a filtered look-up costs against a point one, on footprints just over and far over
+    /// the cell radius: `cargo test --lib shape::julia::tests::filtered_lookup_cost --
+    /// --ignored --nocapture` (timings, so not part of the suite).
+    #[test]
+    #[ignore]
+    fn filtered_lookup_cost() {
+        use std::hint::black_box;
+        use std::time::Instant;
+        let j = julia();
+        let points = spread(4096);
+        let time = |name: &str, f: &dyn Fn(Vec3, usize) -> Surface| {
+            let start = Instant::now();
+            let mut sum = Color::ZERO;
+            for _ in 0..5 {
+                for (k, &p) in points.iter().enumerate() {
+                    sum += black_box(f(black_box(p), k)).color;
+                }
+            }
+            let ns = start.elapsed().as_nanos() as f64 / (5 * points.len()) as f64;
+            eprintln!("{name}: {ns:.0} ns per look-up ({sum})");
+        };
+        time("point (surface)", &|p, _| j.surface(p, Color::ONE));
+        time("surface_with_radius", &|p, _| {
+            j.surface_with_radius(p).surface
+        });
+        for scale in [0.001, 0.01, 0.05] {
+            let fs: Vec<Footprint> = (0..points.len()).map(|k| footprint(scale, k)).collect();
+            let filtered = points
+                .iter()
+                .zip(&fs)
+                .filter(|(p, f)| f.radius() >= j.cell_radius(**p))
+                .count();
+            for cap in [2, 4, 6] {
+                time(
+                    &format!("footprint {scale}, cap {cap} ({filtered} of 4096 filtered)"),
+                    &|p, k| j.surface_over_capped(p, &fs[k], cap),
+                );
+            }
+            let start = Instant::now();
+            let mut out = vec![Surface::default(); points.len()];
+            for _ in 0..5 {
+                j.surfaces_over(&points, &fs, Color::ONE, &mut out);
+                black_box(&out);
+            }
+            let ns = start.elapsed().as_nanos() as f64 / (5 * points.len()) as f64;
+            eprintln!("footprint {scale}, surfaces_over (cap {MAX_FILTER_SAMPLES}): {ns:.0} ns");
+        }
+    }
 }
