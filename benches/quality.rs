@@ -1,36 +1,64 @@
 //! The quality benchmark, run time against image error: `cargo bench --bench quality`.
 //!
-//! For the default scene and two scenes with thin features and hard shadows (`thin.ron`,
-//! `spotlight.ron`), at 1000×1000 (`WHITTED_QUALITY_SIZE=300 WHITTED_QUALITY_ROUNDS=1` for a
-//! quick run):
-//! - a converged truth that favours no sample pattern: the mean of two independent 16×16
-//!   renders (256 samples per pixel), one jittered and one Sobol', with seeds no measured
-//!   render uses; their mutual RMSE bounds the reference's own error and is printed (for two
-//!   independent unbiased estimates the mean's error is about half of it). Both are cached
-//!   under `target/quality/cache/`, keyed by the scene text, the size and this executable's own
-//!   bytes (any change to the renderer rebuilds the benchmark and so the reference);
+//! For the default scene, two scenes with thin features and hard shadows (`thin.ron`,
+//! `spotlight.ron`) and one of fine texture (`textures.ron`: a checkerboard running to the
+//! horizon at a grazing angle, its squares shrinking from a few pixels to far below one, and a
+//! mirror sphere that shows it again), at 1000×1000 (`WHITTED_QUALITY_SIZE=200
+//! WHITTED_QUALITY_ROUNDS=1` for a quick run):
+//! - a converged truth that favours no sample pattern and no texture lookup: the mean of two
+//!   independent 16×16 renders (256 samples per pixel), one jittered and one Sobol', both with
+//!   point sampled textures, with seeds no measured render uses; their mutual RMSE bounds the
+//!   reference's own error and is printed (for two independent unbiased estimates the mean's
+//!   error is about half of it). Both are cached under `target/quality/cache/`, keyed by the
+//!   scene text, the size and this executable's own bytes (any change to the renderer rebuilds
+//!   the benchmark and so the reference);
 //! - uniform N = 1, 2, 3, 4, 6, 8 with each sample pattern (`mode` is `uniform` for the
 //!   report's grid, else the pattern's name), adaptive sampling on the grid at several
 //!   thresholds and finest grids (`adaptive`), and a few adaptive points with the random
-//!   patterns (`adaptive-jittered`, `adaptive-sobol`), each timed as the median of 3 rounds
-//!   (`WHITTED_QUALITY_ROUNDS`; one render of every configuration per round, so that a slow
-//!   spell of the machine falls on all of them alike) and compared with the reference;
+//!   patterns (`adaptive-jittered`, `adaptive-sobol`), all with point sampled textures;
+//! - the filtered series, the grid with textures box-filtered over each sample's ray
+//!   differential footprint (`--texture-filter box`): `uniform-filtered` at the same N and
+//!   `adaptive-filtered` at thresholds 0.005, 0.01, 0.02, 0.05 × finest grids 2, 4, 8, each
+//!   with a point sampled twin among the rows above;
+//! - every configuration timed as the median of 3 rounds (`WHITTED_QUALITY_ROUNDS`; one render
+//!   of every configuration per round, so that a slow spell of the machine falls on all of them
+//!   alike) and compared with the reference;
 //! - for each uniform point from N = 2 up, whether an adaptive point beats it in both time and
 //!   RMSE, and if not, the best adaptive point within its time;
 //! - how much of uniform N×N's error lies in pixels with pattern detail finer than the pixel,
 //!   and the floor that puts on the samples of any grid-like sampler at uniform 4×4's RMSE;
 //! - each pattern against the grid at 16 samples per pixel, the fastest configuration that
 //!   reaches uniform 4×4's RMSE and worst pixel, and how far each pattern falls behind the grid
-//!   at equal samples, against the reference's error.
+//!   at equal samples, against the reference's error;
+//! - the texture filtering targets (issue 29), a short table each with the measured numbers
+//!   and PASS or MISS:
+//!   - filtered uniform 2×2 against point uniform 4×4: RMSE, worst pixel and 99.9th percentile
+//!     no worse, time at most 30% of its;
+//!   - the best filtered adaptive point (the fastest whose RMSE and 99.9th percentile are no
+//!     worse than point uniform 8×8's, else the one of least RMSE) against point uniform 8×8:
+//!     RMSE and 99.9th percentile no worse, time at most 10% of its on the texture scene and
+//!     15% elsewhere (a target set for the default scene; `thin` and `spotlight` are held to
+//!     it too);
+//!   - filtered against point uniform at each N: RMSE no worse by more than the reference's
+//!     error bound (its halves' mutual RMSE); this is the check for `thin` and `spotlight`,
+//!     whose filtering should change little, and is made on every scene;
+//!   - the filter's bias: one filtered uniform 16×16 render (not in the rounds or the tables
+//!     above) against the truth, RMSE at most twice the truth's error bound (twice its halves'
+//!     mutual RMSE);
+//!   - the filter's cost: filtered time over point time at each configuration measured both
+//!     ways (the medians over the rounds; no target).
 //!
 //! It prints a summary, and writes under `target/quality/` for each scene `<scene>.md` (every
-//! table: all configurations, the patterns by N, each pattern's RMSE against the grid's, and the
-//! comparisons above), `<scene>.csv` and `<scene>.svg` (error against time on log–log axes, one
-//! line per mode, the Pareto front marked; SVG, so that the viewer draws the text and no font
-//! ships with the benchmark). The last line names the directory.
+//! table: all configurations, the patterns by N, each pattern's RMSE against the grid's, the
+//! comparisons above and the texture filtering targets), `<scene>.csv` and `<scene>.svg` (error
+//! against time on log–log axes, one line per mode, the filtered modes dashed with hollow
+//! markers in their point sampled twins' colours, the Pareto front marked; SVG, so that the
+//! viewer draws the text and no font ships with the benchmark). The last line names the
+//! directory.
 
 mod common;
 
+use plotters::element::DashedPathElement;
 use plotters::prelude::*;
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
@@ -39,11 +67,13 @@ use whitted::metrics::{compare, median, split_error, Digest, ErrorSplit, ImageEr
 use whitted::render::{Image, RenderSettings, RenderStats, Renderer};
 use whitted::sample::Pattern;
 use whitted::scene::{parse, Scene};
+use whitted::texture::TextureFilter;
 
-const SCENES: [(&str, &str); 3] = [
+const SCENES: [(&str, &str); 4] = [
     ("default", include_str!("../assets/scenes/default.ron")),
     ("thin", include_str!("../assets/scenes/thin.ron")),
     ("spotlight", include_str!("../assets/scenes/spotlight.ron")),
+    ("textures", include_str!("../assets/scenes/textures.ron")),
 ];
 
 const UNIFORM: [u32; 6] = [1, 2, 3, 4, 6, 8];
@@ -52,32 +82,54 @@ const ADAPTIVE_FINEST: [u32; 6] = [2, 3, 4, 5, 8, 10];
 /// Adaptive points with the random patterns: enough to see whether they move the front.
 const PATTERN_ADAPTIVE_THRESHOLDS: [Real; 3] = [0.005, 0.02, 0.05];
 const PATTERN_ADAPTIVE_FINEST: [u32; 2] = [4, 8];
+/// The adaptive points with box-filtered textures (`adaptive-filtered`), all among the point
+/// sampled ones, so that each has a point sampled twin; the uniform ones are [`UNIFORM`].
+const FILTERED_ADAPTIVE_THRESHOLDS: [Real; 4] = [0.005, 0.01, 0.02, 0.05];
+const FILTERED_ADAPTIVE_FINEST: [u32; 3] = [2, 4, 8];
+/// N of the one filtered render that measures the filter's bias against the truth.
+const BIAS_N: u32 = 16;
 /// N of the reference's two renders, and their patterns and seeds: the measured renders use
 /// seed 0, so none shares the reference's random numbers.
 const REFERENCE_N: u32 = 16;
 const REFERENCE_RENDERS: [(Pattern, u32); 2] = [(Pattern::Jittered, 1), (Pattern::Sobol, 2)];
 
-/// One configuration: N, the pattern, and the threshold if adaptive.
+/// One configuration: N, the pattern, the threshold if adaptive, and the texture filter.
 #[derive(Clone, Copy, Debug)]
 struct Config {
     n: u32,
     pattern: Pattern,
     adaptive: Option<Real>,
+    filter: TextureFilter,
 }
 
 impl Config {
+    /// Point sampled textures, as the report has them.
+    fn point(n: u32, pattern: Pattern, adaptive: Option<Real>) -> Self {
+        Self {
+            n,
+            pattern,
+            adaptive,
+            filter: TextureFilter::None,
+        }
+    }
+
     /// The `mode` column: `uniform` and `adaptive` for the report's grid, the pattern's name
-    /// otherwise (`rotated`, `adaptive-sobol`, ...).
+    /// otherwise (`rotated`, `adaptive-sobol`, ...), and `uniform-filtered` and
+    /// `adaptive-filtered` for the grid with box-filtered textures (the only pattern measured
+    /// filtered).
     fn mode(&self) -> &'static str {
-        match (self.pattern, self.adaptive.is_some()) {
-            (Pattern::Grid, false) => "uniform",
-            (Pattern::Grid, true) => "adaptive",
-            (Pattern::Rotated, false) => "rotated",
-            (Pattern::Rotated, true) => "adaptive-rotated",
-            (Pattern::Jittered, false) => "jittered",
-            (Pattern::Jittered, true) => "adaptive-jittered",
-            (Pattern::Sobol, false) => "sobol",
-            (Pattern::Sobol, true) => "adaptive-sobol",
+        match (self.pattern, self.adaptive.is_some(), self.filter.filters()) {
+            (Pattern::Grid, false, false) => "uniform",
+            (Pattern::Grid, true, false) => "adaptive",
+            (Pattern::Grid, false, true) => "uniform-filtered",
+            (Pattern::Grid, true, true) => "adaptive-filtered",
+            (Pattern::Rotated, false, false) => "rotated",
+            (Pattern::Rotated, true, false) => "adaptive-rotated",
+            (Pattern::Jittered, false, false) => "jittered",
+            (Pattern::Jittered, true, false) => "adaptive-jittered",
+            (Pattern::Sobol, false, false) => "sobol",
+            (Pattern::Sobol, true, false) => "adaptive-sobol",
+            (_, _, true) => unreachable!("only the grid is measured with filtered textures"),
         }
     }
 }
@@ -97,6 +149,8 @@ struct Row {
     /// The threshold for adaptive rows, empty for uniform ones.
     param: String,
     n: u32,
+    /// The texture filter (also in `mode`).
+    filter: TextureFilter,
     seconds: f64,
     samples_per_pixel: f64,
     rays_per_pixel: f64,
@@ -113,19 +167,19 @@ fn out_dir() -> PathBuf {
     dir
 }
 
-fn settings(n: u32, pattern: Pattern) -> RenderSettings {
+fn settings(n: u32, pattern: Pattern, texture_filter: TextureFilter) -> RenderSettings {
     RenderSettings {
         width: side(),
         height: side(),
         n,
         threads: 0,
         pattern,
-        texture_filter: Default::default(),
+        texture_filter,
     }
 }
 
 fn render(scene: &Scene, config: Config, seed: u32) -> (Image, RenderStats) {
-    let mut renderer = Renderer::new(scene, settings(config.n, config.pattern))
+    let mut renderer = Renderer::new(scene, settings(config.n, config.pattern, config.filter))
         .expect("settings")
         .seed(seed);
     if let Some(t) = config.adaptive {
@@ -166,11 +220,8 @@ fn reference(name: &str, text: &str, scene: &Scene) -> (Image, ImageError) {
             return image;
         }
         let start = std::time::Instant::now();
-        let config = Config {
-            n: REFERENCE_N,
-            pattern,
-            adaptive: None,
-        };
+        // Point sampled, so that the truth favours neither texture lookup.
+        let config = Config::point(REFERENCE_N, pattern, None);
         let (image, _) = render(scene, config, seed);
         whitted::output::write_png(&path, &image).expect("write reference");
         println!(
@@ -231,6 +282,7 @@ fn measure(
                 mode: config.mode(),
                 param: config.adaptive.map(|t| format!("{t}")).unwrap_or_default(),
                 n: config.n,
+                filter: config.filter,
                 seconds: 0.0,
                 samples_per_pixel: stats.rays.primary as f64 / pixels,
                 rays_per_pixel: stats.rays.total() as f64 / pixels,
@@ -363,7 +415,7 @@ fn fastest_at_uniform_4x4(rows: &[Row], grid: &Row) -> Vec<String> {
 fn worst_pattern_excess(rows: &[Row], mutual: &ImageError) -> Option<String> {
     let (excess, r) = rows
         .iter()
-        .filter(|r| r.param.is_empty() && r.mode != "uniform")
+        .filter(|r| r.param.is_empty() && r.mode != "uniform" && !r.filter.filters())
         .filter_map(|r| {
             Some((
                 r.error.rmse - uniform_row(rows, "uniform", r.n)?.error.rmse,
@@ -378,6 +430,294 @@ fn worst_pattern_excess(rows: &[Row], mutual: &ImageError) -> Option<String> {
         mutual.rmse / 2.0,
         mutual.rmse,
     ))
+}
+
+/// The share of uniform 8×8's time the best filtered adaptive point may take: 10% on the
+/// texture scene, 15% elsewhere (the target is set for the default scene; on `thin` and
+/// `spotlight` it is shown against the same 15%).
+fn adaptive_time_target(scene: &str) -> f64 {
+    if scene == "textures" {
+        0.10
+    } else {
+        0.15
+    }
+}
+
+fn verdict(ok: bool) -> &'static str {
+    if ok {
+        "PASS"
+    } else {
+        "MISS"
+    }
+}
+
+/// A row's configuration as the target tables name it: `uniform-filtered 2x2`,
+/// `adaptive-filtered 4x4 at 0.01`.
+fn label(r: &Row) -> String {
+    if r.param.is_empty() {
+        format!("{0} {1}x{1}", r.mode, r.n)
+    } else {
+        format!("{0} {1}x{1} at {2}", r.mode, r.n, r.param)
+    }
+}
+
+/// One target table: a heading, the Markdown table, and how many of its checks passed.
+struct Target {
+    heading: String,
+    table: String,
+    passed: usize,
+    checks: usize,
+}
+
+impl Target {
+    fn new(heading: String, header: &str) -> Self {
+        let columns = header.matches('|').count() - 1;
+        Self {
+            heading,
+            table: format!("{header}\n|{}\n", "---|".repeat(columns)),
+            passed: 0,
+            checks: 0,
+        }
+    }
+
+    /// A row of cells; `ok`, if given, is counted and ends the row as PASS or MISS.
+    fn row(&mut self, cells: &[String], ok: Option<bool>) {
+        let _ = write!(self.table, "| {} |", cells.join(" | "));
+        if let Some(ok) = ok {
+            self.checks += 1;
+            self.passed += usize::from(ok);
+            let _ = write!(self.table, " {} |", verdict(ok));
+        }
+        self.table.push('\n');
+    }
+}
+
+/// A measure of two rows, `a` to meet `b`'s (`a ≤ share·b`) as a target row's cells.
+fn measure_row(name: &str, a: f64, b: f64, share: f64, digits: usize) -> ([String; 4], bool) {
+    let target = if share == 1.0 {
+        "≤".to_owned()
+    } else {
+        format!("≤ {:.0}% ({:.0}%)", 100.0 * share, 100.0 * a / b)
+    };
+    (
+        [
+            name.to_owned(),
+            format!("{a:.digits$}"),
+            format!("{b:.digits$}"),
+            target,
+        ],
+        a <= share * b,
+    )
+}
+
+/// Filtered uniform 2×2 against point uniform 4×4: RMSE, worst pixel and 99.9th percentile
+/// no worse, in at most 30% of the time.
+fn target_uniform_2x2(rows: &[Row]) -> Option<Target> {
+    let f = uniform_row(rows, "uniform-filtered", 2)?;
+    let p = uniform_row(rows, "uniform", 4)?;
+    let mut t = Target::new(
+        "filtered uniform 2x2 against point uniform 4x4".to_owned(),
+        "| measure | uniform-filtered 2x2 | uniform 4x4 | target | result |",
+    );
+    for (name, a, b, share, digits) in [
+        ("RMSE", f.error.rmse, p.error.rmse, 1.0, 6),
+        ("worst pixel", f.error.max_err, p.error.max_err, 1.0, 4),
+        (
+            "99.9th percentile",
+            f.error.p999_err,
+            p.error.p999_err,
+            1.0,
+            4,
+        ),
+        ("time (s)", f.seconds, p.seconds, 0.30, 4),
+    ] {
+        let (cells, ok) = measure_row(name, a, b, share, digits);
+        t.row(&cells, Some(ok));
+    }
+    Some(t)
+}
+
+/// The best filtered adaptive point against point uniform 8×8: the fastest whose RMSE and
+/// 99.9th percentile are no worse, or, if none is, the one with the least RMSE; in at most
+/// [`adaptive_time_target`] of the time.
+fn target_adaptive(scene: &str, rows: &[Row]) -> Option<Target> {
+    let p = uniform_row(rows, "uniform", 8)?;
+    let candidates = || rows.iter().filter(|r| r.mode == "adaptive-filtered");
+    let good = |r: &&Row| r.error.rmse <= p.error.rmse && r.error.p999_err <= p.error.p999_err;
+    let (best, note) = match candidates()
+        .filter(good)
+        .min_by(|a, b| a.seconds.total_cmp(&b.seconds))
+    {
+        Some(r) => (r, "the fastest at its RMSE and 99.9th percentile"),
+        None => (
+            candidates().min_by(|a, b| a.error.rmse.total_cmp(&b.error.rmse))?,
+            "none reaches its RMSE and 99.9th percentile: the least RMSE",
+        ),
+    };
+    let mut t = Target::new(
+        format!(
+            "best filtered adaptive point against point uniform 8x8: {} ({note})",
+            label(best)
+        ),
+        "| measure | adaptive-filtered | uniform 8x8 | target | result |",
+    );
+    for (name, a, b, share, digits) in [
+        ("RMSE", best.error.rmse, p.error.rmse, 1.0, 6),
+        (
+            "99.9th percentile",
+            best.error.p999_err,
+            p.error.p999_err,
+            1.0,
+            4,
+        ),
+        (
+            "time (s)",
+            best.seconds,
+            p.seconds,
+            adaptive_time_target(scene),
+            4,
+        ),
+    ] {
+        let (cells, ok) = measure_row(name, a, b, share, digits);
+        t.row(&cells, Some(ok));
+    }
+    let e = &best.error;
+    t.row(
+        &[
+            "worst pixel (not a target)".to_owned(),
+            format!("{:.4}", e.max_err),
+            format!("{:.4}", p.error.max_err),
+            String::new(),
+            String::new(),
+        ],
+        None,
+    );
+    Some(t)
+}
+
+/// Filtered uniform N×N against point uniform N×N at each N: no worse by more than the
+/// reference's own error, whose bound is `mutual`'s RMSE.
+fn target_no_worse(rows: &[Row], mutual: &ImageError) -> Target {
+    let mut t = Target::new(
+        format!(
+            "filtered against point at equal N: RMSE no worse by more than the reference's error bound ({:.6}, the mutual RMSE of its halves)",
+            mutual.rmse
+        ),
+        "| N×N | point RMSE | filtered RMSE | filtered − point | result |",
+    );
+    for n in UNIFORM {
+        let (Some(p), Some(f)) = (
+            uniform_row(rows, "uniform", n),
+            uniform_row(rows, "uniform-filtered", n),
+        ) else {
+            continue;
+        };
+        let excess = f.error.rmse - p.error.rmse;
+        t.row(
+            &[
+                format!("{n}×{n}"),
+                format!("{:.6}", p.error.rmse),
+                format!("{:.6}", f.error.rmse),
+                format!("{excess:+.6}"),
+            ],
+            Some(excess <= mutual.rmse),
+        );
+    }
+    t
+}
+
+/// The filter's bias: filtered uniform [`BIAS_N`]×[`BIAS_N`] (`bias`, its error against the
+/// truth and its time) against twice the truth's error bound, `mutual`'s RMSE.
+fn target_bias(bias: &(ImageError, f64), mutual: &ImageError) -> Target {
+    let (e, seconds) = bias;
+    let mut t = Target::new(
+        format!(
+            "bias: filtered uniform {BIAS_N}x{BIAS_N} ({seconds:.2} s, rendered once) against the truth"
+        ),
+        &format!("| measure | filtered {BIAS_N}x{BIAS_N} | bound | target | result |"),
+    );
+    let bound = 2.0 * mutual.rmse;
+    t.row(
+        &[
+            "RMSE".to_owned(),
+            format!("{:.6}", e.rmse),
+            format!("{bound:.6}"),
+            format!(
+                "≤ 2 × the truth's error bound (the mutual RMSE of its halves, {:.6})",
+                mutual.rmse
+            ),
+        ],
+        Some(e.rmse <= bound),
+    );
+    t.row(
+        &[
+            "worst pixel, 99.9th percentile (not targets)".to_owned(),
+            format!("{:.4}, {:.4}", e.max_err, e.p999_err),
+            format!("{:.4}, {:.4}", mutual.max_err, mutual.p999_err),
+            "the halves' own".to_owned(),
+            String::new(),
+        ],
+        None,
+    );
+    t
+}
+
+/// What filtering costs: at the same configuration, filtered time over point time (each a
+/// median over the rounds), uniform at each N and adaptive at each filtered point.
+fn filter_cost(rows: &[Row]) -> Target {
+    let mut t = Target::new(
+        "cost: filtered time / point time at the same configuration".to_owned(),
+        "| configuration (point mode) | point (s) | filtered (s) | filtered / point |",
+    );
+    for f in rows.iter().filter(|r| r.filter.filters()) {
+        let point_mode = if f.param.is_empty() {
+            "uniform"
+        } else {
+            "adaptive"
+        };
+        let Some(p) = rows
+            .iter()
+            .find(|r| r.mode == point_mode && r.n == f.n && r.param == f.param)
+        else {
+            continue;
+        };
+        t.row(
+            &[
+                label(p),
+                format!("{:.4}", p.seconds),
+                format!("{:.4}", f.seconds),
+                format!("{:.3}", f.seconds / p.seconds),
+            ],
+            None,
+        );
+    }
+    t
+}
+
+/// Every texture filtering target of one scene.
+fn targets(
+    scene: &str,
+    rows: &[Row],
+    mutual: &ImageError,
+    bias: &(ImageError, f64),
+) -> Vec<Target> {
+    let mut v: Vec<Target> = [target_uniform_2x2(rows), target_adaptive(scene, rows)]
+        .into_iter()
+        .flatten()
+        .collect();
+    v.push(target_no_worse(rows, mutual));
+    v.push(target_bias(bias, mutual));
+    v.push(filter_cost(rows));
+    v
+}
+
+/// The targets as Markdown: a subsection each.
+fn targets_markdown(targets: &[Target]) -> String {
+    let mut s = String::new();
+    for t in targets {
+        let _ = write!(s, "\n### {}\n\n{}", t.heading, t.table);
+    }
+    s
 }
 
 /// Rows no other row beats in both time and RMSE.
@@ -462,7 +802,7 @@ fn csv(rows: &[Row]) -> String {
 
 fn chart(name: &str, rows: &[Row], path: &Path) -> Result<(), Box<dyn std::error::Error>> {
     let front = pareto(rows);
-    let root = SVGBackend::new(path, (900, 640)).into_drawing_area();
+    let root = SVGBackend::new(path, (900, 760)).into_drawing_area();
     root.fill(&WHITE)?;
     let (t_min, t_max) = rows.iter().fold((f64::MAX, 0.0f64), |(a, b), r| {
         (a.min(r.seconds), b.max(r.seconds))
@@ -492,7 +832,9 @@ fn chart(name: &str, rows: &[Row], path: &Path) -> Result<(), Box<dyn std::error
         .y_desc("RMSE")
         .label_style(("sans-serif", 14))
         .draw()?;
-    let series: Vec<(String, Vec<&Row>, RGBColor)> = {
+    // Each series: its label, its rows, its colour, and whether it is filtered (dashed, with
+    // hollow markers, in its point sampled twin's colour).
+    let series: Vec<(String, Vec<&Row>, RGBColor, bool)> = {
         let by_mode = |mode: &str| rows.iter().filter(|r| r.mode == mode).collect::<Vec<_>>();
         // The grid's rows are the "uniform" mode, each other pattern's its own.
         let uniform = [
@@ -503,7 +845,9 @@ fn chart(name: &str, rows: &[Row], path: &Path) -> Result<(), Box<dyn std::error
         ];
         let mut v: Vec<_> = uniform
             .into_iter()
-            .map(|(name, mode, color)| (format!("uniform NxN, {name}"), by_mode(mode), color))
+            .map(|(name, mode, color)| {
+                (format!("uniform NxN, {name}"), by_mode(mode), color, false)
+            })
             .collect();
         let shades = [
             (
@@ -523,42 +867,76 @@ fn chart(name: &str, rows: &[Row], path: &Path) -> Result<(), Box<dyn std::error
                         .filter(|r| r.mode == mode && r.n == finest)
                         .collect(),
                     color,
+                    false,
                 ));
             }
         }
-        for (k, &finest) in ADAPTIVE_FINEST.iter().enumerate() {
-            let color = [
+        let adaptive_color = |finest: u32| {
+            let k = ADAPTIVE_FINEST
+                .iter()
+                .position(|&f| f == finest)
+                .unwrap_or(0);
+            [
                 RGBColor(150, 60, 170),
                 RGBColor(200, 160, 20),
                 RGBColor(220, 90, 30),
                 RGBColor(120, 120, 120),
                 RGBColor(30, 160, 70),
                 RGBColor(20, 170, 190),
-            ][k % 6];
+            ][k % 6]
+        };
+        let adaptive = |mode: &'static str, finest: u32| {
+            rows.iter()
+                .filter(|r| r.mode == mode && r.n == finest)
+                .collect::<Vec<_>>()
+        };
+        for finest in ADAPTIVE_FINEST {
             v.push((
                 format!("adaptive, finest {finest}x{finest}"),
-                rows.iter()
-                    .filter(|r| r.mode == "adaptive" && r.n == finest)
-                    .collect(),
-                color,
+                adaptive("adaptive", finest),
+                adaptive_color(finest),
+                false,
+            ));
+        }
+        v.push((
+            "uniform NxN, grid, filtered".to_owned(),
+            by_mode("uniform-filtered"),
+            uniform[0].2,
+            true,
+        ));
+        for finest in FILTERED_ADAPTIVE_FINEST {
+            v.push((
+                format!("adaptive-filtered, finest {finest}x{finest}"),
+                adaptive("adaptive-filtered", finest),
+                adaptive_color(finest),
+                true,
             ));
         }
         v
     };
-    for (label, points, color) in series {
+    for (label, points, color, filtered) in series {
         let mut points = points;
         points.sort_by(|a, b| a.seconds.total_cmp(&b.seconds));
         let line: Vec<(f64, f64)> = points
             .iter()
             .map(|r| (r.seconds, r.error.rmse.max(1e-5)))
             .collect();
-        chart
-            .draw_series(LineSeries::new(line.clone(), color.stroke_width(2)))?
-            .label(label)
-            .legend(move |(x, y)| {
-                PathElement::new(vec![(x, y), (x + 20, y)], color.stroke_width(2))
-            });
-        chart.draw_series(line.iter().map(|&p| Circle::new(p, 4, color.filled())))?;
+        let style = color.stroke_width(2);
+        if filtered {
+            chart
+                .draw_series(DashedLineSeries::new(line.clone(), 8, 5, style))?
+                .label(label)
+                .legend(move |(x, y)| {
+                    DashedPathElement::new(vec![(x, y), (x + 20, y)], 5, 3, style)
+                });
+            chart.draw_series(line.iter().map(|&p| Circle::new(p, 4, style)))?;
+        } else {
+            chart
+                .draw_series(LineSeries::new(line.clone(), style))?
+                .label(label)
+                .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], style));
+            chart.draw_series(line.iter().map(|&p| Circle::new(p, 4, color.filled())))?;
+        }
     }
     let front_points: Vec<(f64, f64)> = rows
         .iter()
@@ -588,27 +966,35 @@ fn chart(name: &str, rows: &[Row], path: &Path) -> Result<(), Box<dyn std::error
 fn configs() -> Vec<Config> {
     let mut configs = Vec::new();
     for pattern in Pattern::ALL {
-        configs.extend(UNIFORM.iter().map(|&n| Config {
-            n,
-            pattern,
-            adaptive: None,
-        }));
+        configs.extend(UNIFORM.iter().map(|&n| Config::point(n, pattern, None)));
     }
     for finest in ADAPTIVE_FINEST {
-        configs.extend(ADAPTIVE_THRESHOLDS.iter().map(|&t| Config {
-            n: finest,
-            pattern: Pattern::Grid,
-            adaptive: Some(t),
-        }));
+        configs.extend(
+            ADAPTIVE_THRESHOLDS
+                .iter()
+                .map(|&t| Config::point(finest, Pattern::Grid, Some(t))),
+        );
     }
     for pattern in [Pattern::Jittered, Pattern::Sobol] {
         for finest in PATTERN_ADAPTIVE_FINEST {
-            configs.extend(PATTERN_ADAPTIVE_THRESHOLDS.iter().map(|&t| Config {
-                n: finest,
-                pattern,
-                adaptive: Some(t),
-            }));
+            configs.extend(
+                PATTERN_ADAPTIVE_THRESHOLDS
+                    .iter()
+                    .map(|&t| Config::point(finest, pattern, Some(t))),
+            );
         }
+    }
+    let filtered = |n, adaptive| Config {
+        filter: TextureFilter::Box,
+        ..Config::point(n, Pattern::Grid, adaptive)
+    };
+    configs.extend(UNIFORM.iter().map(|&n| filtered(n, None)));
+    for finest in FILTERED_ADAPTIVE_FINEST {
+        configs.extend(
+            FILTERED_ADAPTIVE_THRESHOLDS
+                .iter()
+                .map(|&t| filtered(finest, Some(t))),
+        );
     }
     configs
 }
@@ -683,7 +1069,13 @@ fn excess_table(rows: &[Row], mutual: &ImageError) -> String {
 }
 
 /// Everything measured on one scene, as a Markdown page.
-fn markdown(name: &str, rows: &[Row], mutual: &ImageError, findings: &[String]) -> String {
+fn markdown(
+    name: &str,
+    rows: &[Row],
+    mutual: &ImageError,
+    findings: &[String],
+    targets: &[Target],
+) -> String {
     let mut s = format!(
         "# Quality: {name}, {0}x{0}\n\nRMSE against the converged truth (the mean of two independent {1}x{1} renders, whose mutual RMSE {2:.6}, worst pixel {3:.4}, 99.9th percentile {4:.4}, bounds its own error); times are medians of {5} rounds.\n\n## Every configuration\n\n",
         side(),
@@ -707,7 +1099,20 @@ fn markdown(name: &str, rows: &[Row], mutual: &ImageError, findings: &[String]) 
     for line in findings {
         let _ = writeln!(s, "- {}", line.trim_start());
     }
+    let (passed, checks) = tally(targets);
+    let _ = writeln!(
+        s,
+        "\n## Texture filtering: targets ({passed} of {checks} PASS)\n\nFiltered is the grid with `--texture-filter box`; point is the grid with point sampled textures; the truth is point sampled."
+    );
+    s.push_str(&targets_markdown(targets));
     s
+}
+
+/// How many of the targets' checks passed, of how many.
+fn tally(targets: &[Target]) -> (usize, usize) {
+    targets
+        .iter()
+        .fold((0, 0), |(p, c), t| (p + t.passed, c + t.checks))
 }
 
 /// Prints every configuration of one scene, `*` marking the Pareto front.
@@ -732,7 +1137,7 @@ fn run_scene(dir: &Path, name: &str, text: &str) {
     let scene = parse(text, name).expect("example scenes are valid");
     println!("== {name}, {0}x{0}", side());
     let (reference, mutual) = reference(name, text, &scene);
-    let mask = Renderer::new(&scene, settings(16, Pattern::Grid))
+    let mask = Renderer::new(&scene, settings(16, Pattern::Grid, TextureFilter::None))
         .expect("settings")
         .pattern_limited_pixels();
     let share = mask.iter().filter(|&&m| m).count() as f64 / mask.len().max(1) as f64;
@@ -752,8 +1157,32 @@ fn run_scene(dir: &Path, name: &str, text: &str) {
     for line in &findings {
         println!("  {line}");
     }
+    let bias = {
+        let config = Config {
+            filter: TextureFilter::Box,
+            ..Config::point(BIAS_N, Pattern::Grid, None)
+        };
+        let (image, stats) = render(&scene, config, 0);
+        (
+            compare(&image, &reference).expect("same size"),
+            stats.seconds,
+        )
+    };
+    let targets = targets(name, &rows, &mutual, &bias);
+    let (passed, checks) = tally(&targets);
+    println!("  texture filtering targets: {passed} of {checks} PASS");
+    for t in &targets {
+        println!("  {}", t.heading);
+        for line in t.table.lines() {
+            println!("    {line}");
+        }
+    }
     let md_path = dir.join(format!("{name}.md"));
-    std::fs::write(&md_path, markdown(name, &rows, &mutual, &findings)).expect("write markdown");
+    std::fs::write(
+        &md_path,
+        markdown(name, &rows, &mutual, &findings, &targets),
+    )
+    .expect("write markdown");
     let csv_path = dir.join(format!("{name}.csv"));
     std::fs::write(&csv_path, csv(&rows)).expect("write csv");
     let svg_path = dir.join(format!("{name}.svg"));
