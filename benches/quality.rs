@@ -66,7 +66,7 @@ use whitted::math::Real;
 use whitted::metrics::{compare, median, split_error, Digest, ErrorSplit, ImageError};
 use whitted::render::{Image, RenderSettings, RenderStats, Renderer};
 use whitted::sample::Pattern;
-use whitted::scene::{parse, Scene};
+use whitted::scene::{parse_in, Scene};
 use whitted::texture::TextureFilter;
 
 const SCENES: [(&str, &str); 4] = [
@@ -1134,7 +1134,9 @@ fn print_rows(rows: &[Row]) {
 /// Measures one scene, prints its rows and findings, and writes its Markdown, CSV and chart
 /// into `dir`.
 fn run_scene(dir: &Path, name: &str, text: &str) {
-    let scene = parse(text, name).expect("example scenes are valid");
+    // Textures are named relative to the scene files' directory.
+    let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("assets/scenes");
+    let scene = parse_in(text, name, &dir).expect("example scenes are valid");
     println!("== {name}, {0}x{0}", side());
     let (reference, mutual) = reference(name, text, &scene);
     let mask = Renderer::new(&scene, settings(16, Pattern::Grid, TextureFilter::None))
