@@ -1135,8 +1135,8 @@ fn print_rows(rows: &[Row]) {
 /// into `dir`.
 fn run_scene(dir: &Path, name: &str, text: &str) {
     // Textures are named relative to the scene files' directory.
-    let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("assets/scenes");
-    let scene = parse_in(text, name, &dir).expect("example scenes are valid");
+    let scenes = Path::new(env!("CARGO_MANIFEST_DIR")).join("assets/scenes");
+    let scene = parse_in(text, name, &scenes).expect("example scenes are valid");
     println!("== {name}, {0}x{0}", side());
     let (reference, mutual) = reference(name, text, &scene);
     let mask = Renderer::new(&scene, settings(16, Pattern::Grid, TextureFilter::None))
