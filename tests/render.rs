@@ -28,6 +28,24 @@ fn default_scene_matches_its_golden_image() {
     common::check_snapshot("default_250", &image, 50.0, 8);
 }
 
+/// The golden image of the texture scene (a checker floor to the horizon, a mirror ball, a
+/// planet texture) with filtered textures: 240×180, 2×2 samples, the default scene's tolerance.
+/// Filtering off, the same scene must differ from it where the floor aliases.
+#[test]
+fn filtered_textures_match_their_golden_image() {
+    let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("assets/scenes/textures.ron");
+    let scene = whitted::scene::load_file(&path).unwrap();
+    let filtered = RenderSettings {
+        texture_filter: whitted::texture::TextureFilter::Box,
+        ..settings(240, 180, 2, 0)
+    };
+    let image = render_image(&scene, filtered).unwrap();
+    common::check_snapshot("textures_filtered_240", &image, 50.0, 8);
+    let point = render_image(&scene, settings(240, 180, 2, 0)).unwrap();
+    let e = whitted::metrics::compare(&image, &point).unwrap();
+    assert!(e.frac_differing > 0.05, "{e:?}");
+}
+
 /// The camera inside a sphere of pure ambient colour (0.25, 0.5, 0.75): every sample sees
 /// exactly that colour, 8-bit (64, 128, 191).
 fn ambient_enclosure() -> Scene {
