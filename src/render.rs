@@ -361,6 +361,16 @@ impl<'a> Renderer<'a> {
         })
     }
 
+    /// The texture filter the samplers use: the settings', unless no object's colour varies
+    /// over its surface, when filtering would change nothing and its differentials are skipped.
+    fn texture_filter(&self) -> TextureFilter {
+        match self.settings.texture_filter {
+            TextureFilter::None => TextureFilter::None,
+            filter if self.scene.objects.iter().any(|o| o.varies()) => filter,
+            _ => TextureFilter::None,
+        }
+    }
+
     /// Renders every line on the workers, asking `visibility` what rays meet and `edges` where
     /// adaptive sampling may take a square as flat.
     fn render_over<V: Visibility, O: EdgeOracle>(
@@ -382,7 +392,7 @@ impl<'a> Renderer<'a> {
             size: (self.settings.width, self.settings.height),
             pattern: self.settings.pattern,
             seed: self.seed,
-            filter: self.settings.texture_filter,
+            filter: self.texture_filter(),
         });
         self.workers.pool.broadcast(|_| {
             let mut tracer = Tracer::new(self.scene, visibility);
@@ -443,7 +453,7 @@ impl<'a> Renderer<'a> {
             n,
             pattern: self.settings.pattern,
             seed: self.seed,
-            filter: self.settings.texture_filter,
+            filter: self.texture_filter(),
         };
         let (lines, along) = self
             .order

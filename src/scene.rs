@@ -43,6 +43,9 @@ pub struct Object {
     /// The largest side of the shape's bounds, which the spawn offset of a ray leaving it
     /// follows ([`crate::math::spawn_offset`]): kept here so a hit reads it without a call.
     size: Real,
+    /// Whether its colour varies over the surface (an image texture, or the shape's own:
+    /// [`Shape::varies`]), so that filtering can change it: kept for the same reason.
+    varies: bool,
 }
 
 impl Object {
@@ -56,6 +59,7 @@ impl Object {
         let bounds = shape.bounds();
         Self {
             size: (bounds.max - bounds.min).max_element(),
+            varies: shape.varies(),
             shape,
             material,
             texture: None,
@@ -67,6 +71,7 @@ impl Object {
     /// refuse a texture on shapes without them).
     pub fn with_texture(mut self, texture: Arc<ImageTexture>) -> Self {
         self.texture = Some(texture);
+        self.varies = true;
         self
     }
 
@@ -74,6 +79,13 @@ impl Object {
     #[inline]
     pub fn texture(&self) -> Option<&Arc<ImageTexture>> {
         self.texture.as_ref()
+    }
+
+    /// Whether the object's colour varies over its surface: a filtered look-up can differ from
+    /// the point sample only where this holds.
+    #[inline]
+    pub fn varies(&self) -> bool {
+        self.varies
     }
 
     /// Whether the object's colour comes from an image texture: then its surface must be
@@ -88,6 +100,7 @@ impl Object {
     pub fn transformed(&self, by: &Similarity) -> Self {
         Self {
             texture: self.texture.clone(),
+            varies: self.varies,
             ..Self::boxed(self.shape.transformed(by), self.material.clone())
         }
     }

@@ -174,6 +174,13 @@ pub trait Shape: Hints + Send + Sync + Debug {
         None
     }
 
+    /// Whether the surface colour varies over the surface (a checker, the Julia set), so that
+    /// [`Self::surface_over`] can differ from [`Self::surface`]. False, the default, lets a
+    /// filtered render skip the footprints of plain surfaces, and of scenes that have none.
+    fn varies(&self) -> bool {
+        false
+    }
+
     /// Whether the surface bounds a solid, so that a ray entering it must leave through it
     /// again (refraction follows such rays inside). Open surfaces are thin sheets.
     fn encloses_volume(&self) -> bool {

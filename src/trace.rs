@@ -223,7 +223,17 @@ impl<'a, V: Visibility + ?Sized> Tracer<'a, V> {
             Some(fog) => path.along(fog.weighted_length(hit.point - ray.origin)),
             None => path,
         };
-        let spread = diff.map(|d| Spread::at(d, ray, hit));
+        // Differentials go on only where something needs them: a texture here, or the rays
+        // this hit sends on (a hit without either ends its path's differentials).
+        let m = &hit.object.material;
+        let spread = diff
+            .filter(|_| {
+                (hit.object.varies() && surface.is_none())
+                    || m.reflectivity > 0.0
+                    || m.transmits()
+                    || self.media.len > 0
+            })
+            .map(|d| Spread::at(d, ray, hit));
         if let Some(medium) = self.media.of(hit.index) {
             if ray.dir.dot(hit.normal) > 0.0 {
                 // The far side of a solid the ray runs in: an interface, nothing of its own.

@@ -59,6 +59,10 @@ impl Shape for Probe {
     fn encloses_volume(&self) -> bool {
         self.inner.encloses_volume()
     }
+    /// As a texture would: so that the tracer hands it footprints.
+    fn varies(&self) -> bool {
+        true
+    }
     fn transformed(&self, by: &Similarity) -> Box<dyn Shape> {
         Box::new(Probe {
             inner: self.inner.transformed(by),

@@ -303,6 +303,10 @@ impl Shape for JuliaPlane {
         false
     }
 
+    fn varies(&self) -> bool {
+        true
+    }
+
     fn normal(&self, p: Vec3) -> Vec3 {
         self.plane.normal(p)
     }

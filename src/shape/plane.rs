@@ -118,6 +118,10 @@ impl Shape for Plane {
         false
     }
 
+    fn varies(&self) -> bool {
+        self.checker.is_some()
+    }
+
     fn normal(&self, _p: Vec3) -> Vec3 {
         self.normal
     }

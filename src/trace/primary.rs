@@ -365,13 +365,14 @@ impl Scratch<'_> {
         let rays = self.rays.iter().zip(&self.diffs).zip(&self.hits);
         self.footprints
             .extend(rays.map(|((ray, diff), hit)| match hit {
-                Some(hit) => {
+                // Plain surfaces look the same over any footprint: none is needed.
+                Some(hit) if hit.object.varies() => {
                     let shape = &hit.object.shape;
                     let plane = shape.geometric_normal(ray, hit.t, hit.point, hit.normal);
                     let [dpdx, dpdy] = diff.at_hit(ray.dir, hit.t, plane);
                     Footprint { dpdx, dpdy }
                 }
-                None => Footprint::POINT,
+                _ => Footprint::POINT,
             }));
     }
 }
@@ -399,6 +400,8 @@ fn look_up_surfaces(scratch: &mut Scratch<'_>, detail: Detail) {
             continue;
         }
         let object = hit.object;
+        // A plain surface filtered is its point sample.
+        let filtered = filtered && object.varies();
         if object.is_textured() {
             // Image textures are looked up sample by sample, from each one's ray.
             for k in first..count {
