@@ -17,7 +17,7 @@ mod sphere;
 pub use cone::Cone;
 pub use cuboid::Cuboid;
 pub use hints::{Flat, Hints, Reentry};
-pub use julia::JuliaPlane;
+pub use julia::{JuliaPlane, MAX_FILTER_SAMPLES};
 pub use mesh::{Mesh, MeshError};
 pub use plane::{Checker, Plane};
 pub use sphere::Sphere;
