@@ -289,6 +289,41 @@ fn unknown_material_names_are_refused_naming_the_known_ones() {
     assert_says(&m, &["materials.red.shininess"]);
 }
 
+/// Issue 30: a material defined twice is refused (a map would keep the last silently), and a
+/// huge name from the file is quoted shortened, with its length, so the message stays a line.
+#[test]
+fn duplicate_material_names_are_refused_and_long_names_are_quoted_short() {
+    let m = refuse_scene(
+        r#"(materials: {"glass": (color: (1, 0, 0)), "glass": (color: (0, 1, 0))},
+            objects: [(shape: Sphere(center: (0, 0, -9), radius: 1), material: "glass")])"#,
+    );
+    assert_says(
+        &m,
+        &[
+            "bad.ron:",
+            "materials",
+            "material \"glass\" is defined twice",
+        ],
+    );
+    let long = "n".repeat(1_000_000);
+    let m = refuse_scene(&format!(
+        r#"(materials: {{"{long}": ()}},
+            objects: [(shape: Sphere(center: (0, 0, -9), radius: 1), material: "{long}x")])"#
+    ));
+    assert_says(
+        &m,
+        &["unknown material", "… (1000001 bytes)", "… (1000000 bytes)"],
+    );
+    assert!(m.len() < 400, "{} bytes", m.len());
+    let many: Vec<String> = (0..100).map(|i| format!(r#""m{i}": ()"#)).collect();
+    let m = refuse_scene(&format!(
+        r#"(materials: {{{}}},
+            objects: [(shape: Sphere(center: (0, 0, -9), radius: 1), material: "other")])"#,
+        many.join(", ")
+    ));
+    assert_says(&m, &["m0", "(100 in all)"]);
+}
+
 #[test]
 fn degenerate_quads_are_refused() {
     let quad = |corners: &str| {

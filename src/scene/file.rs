@@ -95,7 +95,7 @@ struct SceneFile {
     fog: Option<Fog>,
     #[serde(default)]
     lights: Vec<LightDef>,
-    #[serde(default)]
+    #[serde(default, deserialize_with = "unique_names")]
     materials: BTreeMap<String, Material>,
     objects: Vec<ObjectDef>,
 }
@@ -466,7 +466,7 @@ fn build(f: SceneFile, dir: &Path) -> Checked<Scene> {
         .map(|(name, m)| {
             Ok((
                 name.clone(),
-                check_material(&format!("materials.{name}"), m)?,
+                check_material(&format!("materials.{}", shown(&name)), m)?,
             ))
         })
         .collect::<Checked<BTreeMap<_, _>>>()?;
@@ -483,7 +483,11 @@ fn build(f: SceneFile, dir: &Path) -> Checked<Scene> {
                     let known: Vec<_> = materials.keys().map(String::as_str).collect();
                     invalid(
                         format!("{path}.material"),
-                        format!("unknown material \"{name}\" (defined: {})", list(&known)),
+                        format!(
+                            "unknown material \"{}\" (defined: {})",
+                            shown(&name),
+                            list(&known)
+                        ),
                     )
                 })?,
                 MaterialRef::Inline(m) => check_material(&format_args!("{path}.material"), *m)?,
@@ -521,12 +525,61 @@ fn build(f: SceneFile, dir: &Path) -> Checked<Scene> {
     })
 }
 
+/// Names from the file in a message: at most [`LISTED`] of them, each [`shown`].
 fn list(names: &[&str]) -> String {
     if names.is_empty() {
-        "none".into()
-    } else {
-        names.join(", ")
+        return "none".into();
     }
+    let mut shown: Vec<String> = names.iter().take(LISTED).map(|n| shown(n)).collect();
+    if names.len() > LISTED {
+        shown.push(format!("… ({} in all)", names.len()));
+    }
+    shown.join(", ")
+}
+
+/// Most names an error lists.
+const LISTED: usize = 20;
+
+/// Longest name from the file an error quotes whole, in characters.
+const SHOWN_CHARS: usize = 60;
+
+/// A name from the file as an error quotes it: whole if short, else its first
+/// [`SHOWN_CHARS`] characters, an ellipsis and its length, so that a 10 MB name cannot make a
+/// 10 MB message.
+fn shown(name: &str) -> String {
+    if name.chars().count() <= SHOWN_CHARS {
+        return name.to_owned();
+    }
+    let head: String = name.chars().take(SHOWN_CHARS).collect();
+    format!("{head}… ({} bytes)", name.len())
+}
+
+/// The `materials` map, refusing a name given twice: a map would keep the last silently, and
+/// the file's author would edit the one that does not count.
+fn unique_names<'de, D: Deserializer<'de>>(
+    deserializer: D,
+) -> Result<BTreeMap<String, Material>, D::Error> {
+    struct Unique;
+    impl<'de> Visitor<'de> for Unique {
+        type Value = BTreeMap<String, Material>;
+        fn expecting(&self, f: &mut fmt::Formatter) -> fmt::Result {
+            f.write_str("a map of material names to materials")
+        }
+        fn visit_map<A: MapAccess<'de>>(self, mut map: A) -> Result<Self::Value, A::Error> {
+            let mut out = BTreeMap::new();
+            while let Some((name, material)) = map.next_entry::<String, Material>()? {
+                if out.contains_key(&name) {
+                    return Err(de::Error::custom(format!(
+                        "material \"{}\" is defined twice",
+                        shown(&name)
+                    )));
+                }
+                out.insert(name, material);
+            }
+            Ok(out)
+        }
+    }
+    deserializer.deserialize_map(Unique)
 }
 
 fn check_camera(c: Camera) -> Checked<Camera> {
