@@ -269,6 +269,21 @@ fn adaptive_sampling_is_exact_on_a_flat_image_and_refines_where_needed() {
     );
 }
 
+/// The rays through the centres of pixel (`x`, `y`)'s `n`×`n` subpixels, in row order.
+fn subpixel_rays(
+    eye: &whitted::sample::Eye,
+    (x, y): (u32, u32),
+    n: u32,
+) -> Vec<whitted::math::Ray> {
+    (0..n * n)
+        .map(|k| {
+            let sx = x as Real + ((k % n) as Real + 0.5) / n as Real;
+            let sy = y as Real + ((k / n) as Real + 0.5) / n as Real;
+            eye.ray(sx, sy)
+        })
+        .collect()
+}
+
 /// Batched primary samples ([`Tracer::trace_primaries`]: hits first, then the surfaces of the
 /// samples on one object together, the Julia orbits side by side) through the plan give exactly
 /// the colours of tracing each sample alone through the reference visibility (`Linear`), for
@@ -292,13 +307,7 @@ fn batched_primary_samples_equal_the_reference_one_by_one() {
                 let candidates = Candidates::Among(eye.tiles().pixel_candidates(x, y));
                 // n×n samples, 1 to 81: one batch, or more than one for n = 9.
                 let n = 1 + (x + 3 * y) % 9;
-                let rays: Vec<_> = (0..n * n)
-                    .map(|k| {
-                        let sx = x as Real + ((k % n) as Real + 0.5) / n as Real;
-                        let sy = y as Real + ((k / n) as Real + 0.5) / n as Real;
-                        eye.ray(sx, sy)
-                    })
-                    .collect();
+                let rays = subpixel_rays(&eye, (x, y), n);
                 let mut sum = Color::ZERO;
                 let mut plain = Vec::new();
                 batched.trace_primaries(
@@ -381,13 +390,7 @@ fn filtered_batches_equal_the_reference_one_by_one() {
                     projection: eye.projection(),
                     pixels: 1.0 / n as Real,
                 });
-                let rays: Vec<_> = (0..n * n)
-                    .map(|k| {
-                        let sx = x as Real + ((k % n) as Real + 0.5) / n as Real;
-                        let sy = y as Real + ((k / n) as Real + 0.5) / n as Real;
-                        eye.ray(sx, sy)
-                    })
-                    .collect();
+                let rays = subpixel_rays(&eye, (x, y), n);
                 for detail in [Detail::Colour, Detail::Edges] {
                     let mut got = Vec::new();
                     let how = (detail, spacing);

@@ -300,9 +300,8 @@ impl Shape for Mesh {
         if self.normals.is_empty() {
             return shading;
         }
-        let slack = 4.0 * Real::EPSILON * t.abs() + Real::MIN_POSITIVE;
-        match self.nearest(ray, (t - slack).max(0.0)..t + slack) {
-            Some((_, i, _)) => face_normal(&self.triangles[i]),
+        match self.triangle_at(ray, t) {
+            Some((i, _)) => face_normal(&self.triangles[i]),
             None => shading,
         }
     }
@@ -315,8 +314,7 @@ impl Shape for Mesh {
         if self.normals.is_empty() {
             return Vec3::ZERO;
         }
-        let slack = 4.0 * Real::EPSILON * t.abs() + Real::MIN_POSITIVE;
-        let Some((_, i, weights)) = self.nearest(ray, (t - slack).max(0.0)..t + slack) else {
+        let Some((i, weights)) = self.triangle_at(ray, t) else {
             return Vec3::ZERO;
         };
         let [a, b, c] = self.triangles[i];
