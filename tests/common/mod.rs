@@ -4,6 +4,8 @@
 
 #![allow(dead_code)]
 
+pub mod bounded;
+
 use std::path::PathBuf;
 use whitted::render::Image;
 
