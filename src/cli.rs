@@ -30,11 +30,22 @@ pub const DEFAULT_ADAPTIVE_THRESHOLD: &str = "0.02";
 /// Largest N accepted: 16×16 = 256 samples per pixel.
 pub const MAX_N: u32 = 16;
 
+/// What the exit status says, in `--help` and (word for word) the README.
+pub const EXIT_STATUS: &str = "Exit status: 0 done, 1 the run failed (say, an output file could \
+    not be written), 2 a bad argument, a bad scene file, or no display for the window.";
+
+/// The end of `--help`: the window's controls and the exit status.
+fn help_tail() -> String {
+    format!("{}\n\n{EXIT_STATUS}", crate::window::key_help())
+}
+
 /// whitted: a Whitted-style raytracer.
 #[derive(Debug, Parser)]
-#[command(name = "whitted", version, about)]
+#[command(name = "whitted", version, about, after_long_help = help_tail())]
 pub struct Args {
-    /// Supersampling: N×N samples per pixel, 1 to 16 [default: 2]
+    /// Supersampling: N×N samples per pixel, 1 to 16; not a number, 0 or above 16: a warning,
+    /// then 2×2; with --adaptive, the finest grid (give N first: `whitted 4 --adaptive`)
+    /// [default: 2]
     #[arg(value_name = "N", allow_negative_numbers = true)]
     pub n: Option<String>,
 
@@ -47,15 +58,17 @@ pub struct Args {
     #[arg(long, value_name = "WxH", allow_hyphen_values = true, value_parser = parse_size)]
     pub size: Option<(u32, u32)>,
 
-    /// Sample adaptively: TAU is the colour contrast (0 to 1) above which a pixel is refined up
-    /// to the N×N grid; edges between objects and shadow boundaries are refined too
+    /// Sample adaptively: TAU (above 0, at most 1) is the colour contrast above which a pixel is
+    /// refined up to the N×N grid; edges between objects and shadow boundaries are refined too
+    /// [default when TAU is omitted: 0.02]
     #[arg(long, value_name = "TAU", num_args = 0..=1, require_equals = false,
           allow_negative_numbers = true,
           default_missing_value = DEFAULT_ADAPTIVE_THRESHOLD, value_parser = parse_threshold)]
     pub adaptive: Option<Real>,
 
     /// With --output: also write a grey map of the primary samples each pixel took to this image
-    /// file (white = the most any pixel took), to see where adaptive sampling spent them
+    /// file, .png or .ppm (white = the most any pixel took), to see where adaptive sampling spent
+    /// them
     #[arg(long, value_name = "FILE.png")]
     pub sample_map: Option<PathBuf>,
 
@@ -96,8 +109,8 @@ pub struct Args {
     #[arg(long)]
     pub print_default_scene: bool,
 
-    /// Benchmark interactivity: render FRAMES preview frames of a scripted orbit headless and
-    /// print their median and 95th-percentile times
+    /// Benchmark interactivity: render FRAMES (1 to 100000) preview frames of a scripted orbit
+    /// headless and print their median and 95th-percentile times
     #[arg(long, value_name = "FRAMES", allow_negative_numbers = true,
           value_parser = clap::value_parser!(u32).range(1..=100_000))]
     pub fps_test: Option<u32>,
@@ -135,6 +148,11 @@ const MAX_SIDE: u32 = 16384;
 fn parse_threshold(s: &str) -> Result<Real, String> {
     match s.trim().parse::<Real>() {
         Ok(t) if t > 0.0 && t <= 1.0 => Ok(t),
+        // `whitted --adaptive 4` means N = 4 more often than a threshold of 4.
+        Ok(t) if t.fract() == 0.0 && (2.0..=MAX_N as Real).contains(&t) => Err(format!(
+            "'{s}' is not a contrast threshold between 0 (exclusive) and 1; for a finest grid \
+             of {t}×{t}, give N first: `whitted {t} --adaptive`"
+        )),
         _ => Err(format!(
             "'{s}' is not a contrast threshold between 0 (exclusive) and 1"
         )),
@@ -549,6 +567,11 @@ fn show_window(
             .scene
             .clone()
             .filter(|p| !args.no_watch && p != Path::new("-")),
+        scene_name: args.scene.as_deref().map(|p| match p.file_name() {
+            _ if p == Path::new("-") => STDIN_NAME.to_string(),
+            Some(name) => name.to_string_lossy().into_owned(),
+            None => p.display().to_string(),
+        }),
     };
     let shown = window::show(Arc::new(scene), settings, options, |stats| {
         println!("{}", summary_line(&settings, stats));

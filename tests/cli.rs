@@ -685,3 +685,96 @@ fn a_flag_that_needs_another_or_only_goes_with_the_window_is_refused_in_one_line
         "--print-default-scene cannot be used with --preview-scale, --no-watch (it prints the scene and renders nothing)",
     );
 }
+
+/// The numbers in `text` (ranges, defaults, sizes): words that start with a digit, `×` read
+/// as `x`.
+fn numbers(text: &str) -> Vec<String> {
+    text.replace('×', "x")
+        .split(|c: char| !(c.is_ascii_alphanumeric() || c == '.' || c == '/'))
+        .map(|w| w.trim_end_matches('.'))
+        .filter(|w| w.starts_with(|c: char| c.is_ascii_digit()))
+        .map(String::from)
+        .collect()
+}
+
+/// The rows of the README table under `heading`, as their cells.
+fn readme_table(readme: &str, heading: &str) -> Vec<Vec<String>> {
+    let section = readme
+        .split("\n## ")
+        .chain(readme.split("\n### "))
+        .find(|s| s.starts_with(heading))
+        .unwrap_or_else(|| panic!("no README section {heading}"));
+    section
+        .lines()
+        .filter(|l| l.starts_with('|') && !l.starts_with("|---") && !l.starts_with("| argument"))
+        .filter(|l| !l.starts_with("| input"))
+        .map(|l| {
+            l.trim_matches('|')
+                .split(" | ")
+                .map(|c| c.trim().replace('`', ""))
+                .collect()
+        })
+        .collect()
+}
+
+/// `--help` and the README say the same: every flag has a README row that gives the ranges,
+/// defaults and values the help gives; the window's controls are the README's in the same order
+/// (and `--help` lists them); the exit statuses are the README's word for word.
+#[test]
+fn the_readme_and_help_agree() {
+    use clap::CommandFactory;
+    let readme = std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/README.md"))
+        .expect("README.md");
+    let flags = readme_table(&readme, "Command line");
+    let command = whitted::cli::Args::command();
+    let mut checked = 0;
+    for arg in command.get_arguments() {
+        let name = match arg.get_long() {
+            Some(long) => format!("--{long}"),
+            None => arg.get_id().as_str().to_uppercase(),
+        };
+        let row = flags
+            .iter()
+            .find(|cells| cells[0].split([',', ' ']).any(|w| w == name))
+            .unwrap_or_else(|| panic!("the README's command line table has no row for {name}"));
+        let row_text = row.join(" ").replace('×', "x");
+        let row_numbers = numbers(&row_text);
+        let help = arg.get_help().map(|h| h.to_string()).unwrap_or_default();
+        for n in numbers(&help) {
+            assert!(
+                row_numbers.contains(&n),
+                "{name}: the help says {n} ({help:?}), the README's row does not: {row_text}"
+            );
+        }
+        let switch = matches!(arg.get_action(), clap::ArgAction::SetTrue);
+        for value in arg.get_possible_values().iter().filter(|_| !switch) {
+            assert!(
+                row_text.contains(value.get_name()),
+                "{name}: the README's row does not name the value {}",
+                value.get_name()
+            );
+        }
+        checked += 1;
+    }
+    assert!(checked >= 15, "{checked} arguments");
+
+    let window = readme_table(&readme, "The window");
+    let inputs: Vec<&str> = window.iter().map(|cells| cells[0].as_str()).collect();
+    let controls: Vec<&str> = whitted::window::CONTROLS.iter().map(|c| c.0).collect();
+    assert_eq!(
+        inputs, controls,
+        "the README's window table and the controls"
+    );
+
+    let help = text(&whitted(&["--help"]).stdout);
+    for (input, does) in whitted::window::CONTROLS {
+        assert!(
+            help.lines().any(|l| l.contains(input) && l.contains(does)),
+            "--help lacks {input}"
+        );
+    }
+    let words = |s: &str| s.split_whitespace().collect::<Vec<_>>().join(" ");
+    let exit = words(whitted::cli::EXIT_STATUS);
+    assert!(words(&help).contains(&exit), "--help lacks: {exit}");
+    assert!(words(&readme).contains(&exit), "the README lacks: {exit}");
+}

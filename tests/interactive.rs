@@ -597,7 +597,11 @@ fn saving_the_scene_file_re_renders_it_and_a_bad_save_keeps_the_image() {
     let expected = render(&wide);
     wait_screenshot(&conn, window, "the new camera", |s| *s == expected);
     let (title, _) = wait_title(&conn, window, done);
-    assert!(!title.contains("scene.ron"), "the error is gone: {title}");
+    assert!(!title.contains("scene.ron:"), "the error is gone: {title}");
+    assert!(
+        title.starts_with("whitted: scene.ron | N="),
+        "the title names the file: {title}"
+    );
 
     // A drag, then a save that keeps the camera: the moved view stays; R goes home exactly.
     x.drag(window, 1, None, (100, 75), (130, 75), 4);

@@ -3,7 +3,7 @@
 //! and keys do to it) and the [`Link`] (the renderer's schedule, threads and reloads), and
 //! carries out what they ask of each other.
 
-use super::controls::{Command, KEY_HELP};
+use super::controls::{key_help, Command};
 use super::error::WindowError;
 use super::event::{Event, Reload};
 use super::input::{Input, Response};
@@ -28,6 +28,8 @@ pub(super) struct App<F> {
     view: View,
     input: Input,
     link: Link,
+    /// What the title calls the scene ([`Options::scene_name`]).
+    scene_name: Option<String>,
     first: FirstRender<F>,
     /// PNG writers started by P, joined at exit so that no file is left half-written.
     saves: Vec<JoinHandle<()>>,
@@ -72,6 +74,7 @@ impl<F: FnMut(&RenderStats)> App<F> {
             view: View::new(settings.width, settings.height, options.order),
             input: Input::new(scene.camera.clone()),
             link: Link::new(scene, settings, options.adaptive, options.watch, proxy),
+            scene_name: options.scene_name,
             first: FirstRender {
                 due: None,
                 presented: None,
@@ -186,7 +189,9 @@ impl<F: FnMut(&RenderStats)> App<F> {
     }
 
     fn update_title(&mut self) {
-        let title = self.link.title(self.view.screen.percent());
+        let title = self
+            .link
+            .title(self.view.screen.percent(), self.scene_name.as_deref());
         self.view.set_title(title);
     }
 
@@ -195,7 +200,7 @@ impl<F: FnMut(&RenderStats)> App<F> {
             Response::Moved => self.camera_changed(),
             Response::Released => self.schedule(),
             Response::Command(Command::Quit) => self.quit(event_loop),
-            Response::Command(Command::Help) => println!("{KEY_HELP}"),
+            Response::Command(Command::Help) => println!("{}", key_help()),
             Response::Command(Command::Reset) => {
                 if self.input.reset() {
                     self.camera_changed();

@@ -6,22 +6,55 @@ use std::time::{Duration, Instant};
 use winit::event::{ElementState, MouseButton, MouseScrollDelta};
 use winit::keyboard::{Key, KeyCode, NamedKey};
 
-/// The window's controls, printed by H.
-pub const KEY_HELP: &str = "\
-whitted controls:
-  left drag                      orbit around the point under the cursor
-  right drag, shift + left drag  pan (middle drag too)
-  wheel                          dolly towards / away from the point under the cursor
-  W A S D, arrow keys (hold)     fly forward, left, back, right
-  Page Up / Page Down (hold)     fly up / down
-  R                              reset to the scene's camera
-  1 ... 8                        set N (N x N samples per pixel) and re-render
-  P                              save the image as a PNG in the working directory
-  H                              this list
-  Esc, Q                         quit
+/// The window's controls: the input and what it does, printed by H ([`key_help`]) and by
+/// `whitted --help`. The README's table of the window lists the same inputs in the same order
+/// (`tests/cli.rs` checks it).
+pub const CONTROLS: &[(&str, &str)] = &[
+    ("left drag", "orbit around the point under the cursor"),
+    (
+        "ctrl + left drag",
+        "orbit a tenth as fast, to turn about a near object",
+    ),
+    ("right drag, shift + left drag, middle drag", "pan"),
+    (
+        "wheel",
+        "dolly towards / away from the point under the cursor",
+    ),
+    (
+        "W A S D, arrow keys (hold)",
+        "fly forward, left, back, right",
+    ),
+    ("Page Up / Page Down (hold)", "fly up / down"),
+    ("R", "reset to the scene's camera"),
+    ("1 … 8", "set N (N×N samples per pixel) and re-render"),
+    ("P", "save the image as a PNG in the working directory"),
+    ("H", "print this list"),
+    ("Esc, Q", "quit"),
+];
+
+/// What the window does besides following its controls, after the list.
+const KEY_HELP_NOTE: &str = "\
 While the camera moves, frames are 1 sample per pixel at reduced resolution; when it stops,
-the image refines to full resolution and N x N samples, row by row. With --scene FILE,
-saving the file re-renders it.";
+the image refines to full resolution and N×N samples, row by row. With --scene FILE,
+saving the file (or a mesh or texture it loads) re-renders it.";
+
+/// The window's controls as text: [`CONTROLS`] in two columns, then what the window does.
+pub fn key_help() -> String {
+    let width = CONTROLS
+        .iter()
+        .map(|(input, _)| input.chars().count())
+        .max()
+        .unwrap_or(0);
+    let mut text = String::from("whitted controls:\n");
+    for (input, does) in CONTROLS {
+        let pad = width - input.chars().count();
+        text += &format!("  {input}{:pad$}  {does}\n", "");
+    }
+    text + KEY_HELP_NOTE
+}
+
+/// How much slower a fine orbit (ctrl + left drag) turns than a plain one.
+pub(super) const FINE_ORBIT: Real = 0.1;
 
 /// Orbit per pixel dragged, in radians: a drag across a 1000-pixel window is about 290°.
 pub const ORBIT_PER_PIXEL: Real = 0.005;

@@ -3,8 +3,8 @@
 //! the [`Rig`] here; what they ask of the rest of the window comes back as a [`Response`].
 
 use super::controls::{
-    wheel_notches, Command, Drag, Flight, Fly, DOLLY_PER_NOTCH, FLY_SPEED, ORBIT_PER_PIXEL, SETTLE,
-    TAP,
+    wheel_notches, Command, Drag, Flight, Fly, DOLLY_PER_NOTCH, FINE_ORBIT, FLY_SPEED,
+    ORBIT_PER_PIXEL, SETTLE, TAP,
 };
 use super::orbit::{self, Rig};
 use crate::camera::Camera;
@@ -37,6 +37,8 @@ pub(super) struct Input {
     drag: Option<Drag>,
     /// Whether shift is held (a left drag then pans).
     shift: bool,
+    /// Whether ctrl is held (an orbit then turns [`FINE_ORBIT`] as fast).
+    fine: bool,
     flight: Flight,
     /// When the camera last moved.
     last_move: Option<Instant>,
@@ -50,6 +52,7 @@ impl Input {
             cursor: None,
             drag: None,
             shift: false,
+            fine: false,
             flight: Flight::new(),
             last_move: None,
         }
@@ -123,6 +126,7 @@ impl Input {
             WindowEvent::KeyboardInput { event, .. } => self.key(event),
             WindowEvent::ModifiersChanged(modifiers) => {
                 self.shift = modifiers.state().shift_key();
+                self.fine = modifiers.state().control_key();
                 None
             }
             WindowEvent::MouseInput { state, button, .. } => {
@@ -182,10 +186,18 @@ impl Input {
     fn cursor_moved(&mut self, position: PhysicalPosition<f64>, height: u32) -> Option<Response> {
         let last = self.cursor.replace(position)?;
         let (dx, dy) = ((position.x - last.x) as Real, (position.y - last.y) as Real);
+        self.dragged(dx, dy, height)
+    }
+
+    /// Follows the drag under way, if any, by `dx`, `dy` pixels in a `height`-pixel image.
+    fn dragged(&mut self, dx: Real, dy: Real, height: u32) -> Option<Response> {
         let changed = match self.drag? {
             // Turntable: the scene turns with the cursor, so the eye goes the other way;
             // dragging down shows the scene from higher up.
-            Drag::Orbit => self.rig.orbit(-dx * ORBIT_PER_PIXEL, dy * ORBIT_PER_PIXEL),
+            Drag::Orbit => {
+                let per_pixel = ORBIT_PER_PIXEL * if self.fine { FINE_ORBIT } else { 1.0 };
+                self.rig.orbit(-dx * per_pixel, dy * per_pixel)
+            }
             Drag::Pan => self.rig.pan_pixels(dx, dy, height),
         };
         self.moved_if(changed)
@@ -220,5 +232,31 @@ impl Input {
         Linear
             .nearest_hit(scene, &ray, &mut counts)
             .map(|hit| hit.point)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// An orbit drag from the default scene's camera, `fine` or not, by `dx`, `dy` pixels.
+    fn orbited(fine: bool, dx: Real, dy: Real) -> Camera {
+        let mut input = Input::new(crate::scene::default_scene().camera);
+        input.drag = Some(Drag::Orbit);
+        input.fine = fine;
+        assert_eq!(input.dragged(dx, dy, 100), Some(Response::Moved));
+        input.camera().clone()
+    }
+
+    #[test]
+    fn a_fine_orbit_turns_a_tenth_as_far() {
+        let (fine, plain) = (orbited(true, 50.0, -20.0), orbited(false, 5.0, -2.0));
+        assert!((fine.eye - plain.eye).length() < 1e-9, "{fine:?} {plain:?}");
+        assert!((fine.look_at - plain.look_at).length() < 1e-9);
+        let far = orbited(false, 50.0, -20.0);
+        assert!(
+            (far.eye - plain.eye).length() > 1.0,
+            "a plain drag turns farther"
+        );
     }
 }

@@ -276,14 +276,16 @@ impl Link {
     }
 
     /// The window's title, with `percent` of the streaming refinement's rows on screen.
-    pub fn title(&self, percent: u64) -> String {
+    pub fn title(&self, percent: u64, scene: Option<&str>) -> String {
         match self.reload.error() {
+            // The error names the file already.
             Some(error) => format!("whitted: {error}"),
             None => title::title(
                 &self.schedule,
                 percent,
                 self.adaptive.is_some(),
                 self.last_frame,
+                scene,
             ),
         }
     }

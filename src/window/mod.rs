@@ -1,6 +1,6 @@
 //! The interactive window: watch the image appear row by row, or column by column as the
 //! report's program showed it (section 4, [`Order`]), then move the
-//! camera with the mouse and keys ([`KEY_HELP`]) and watch it refine. The only module that
+//! camera with the mouse and keys ([`CONTROLS`]) and watch it refine. The only module that
 //! imports winit and softbuffer; a consumer of finished rows, like the PNG writer.
 //!
 //! What is shown:
@@ -59,7 +59,7 @@ mod title;
 mod view;
 mod watch;
 
-pub use controls::KEY_HELP;
+pub use controls::{key_help, CONTROLS};
 pub use error::WindowError;
 pub use present::FRAME_INTERVAL;
 
@@ -83,6 +83,8 @@ pub struct Options {
     pub order: Order,
     /// The scene file to watch: each save re-renders it (live reload).
     pub watch: Option<PathBuf>,
+    /// What the title calls the scene: its file's name; `None` for the built-in scene.
+    pub scene_name: Option<String>,
 }
 
 /// How a windowed run ended.
