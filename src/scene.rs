@@ -5,7 +5,9 @@ mod file;
 pub mod input;
 pub mod obj;
 
-pub use file::{load_file, parse, parse_in, SceneError, MAX_DEPTH_LIMIT, MAX_JULIA_ITERATIONS};
+pub use file::{
+    files_named, load_file, parse, parse_in, SceneError, MAX_DEPTH_LIMIT, MAX_JULIA_ITERATIONS,
+};
 
 /// The default scene's file, built into the binary.
 pub const DEFAULT_SCENE_RON: &str = include_str!("../assets/scenes/default.ron");
@@ -16,6 +18,7 @@ use crate::material::Material;
 use crate::math::{spawn_origin, spawn_ray, Color, Ray, Real, Similarity, Vec3};
 use crate::shape::{Shape, Surface};
 use crate::texture::{Footprint, ImageTexture};
+use std::path::PathBuf;
 use std::sync::Arc;
 
 /// Name the built-in scene goes by in messages.
@@ -252,6 +255,10 @@ pub struct Scene {
     pub lights: Vec<Light>,
     /// The objects.
     pub objects: Vec<Object>,
+    /// The files the scene was read from, each once: the scene file ([`load_file`]), then the
+    /// meshes and textures it names, as they were opened (relative to the scene file's
+    /// directory). Live reload watches them. Empty for a scene built in code.
+    pub sources: Vec<PathBuf>,
 }
 
 impl Default for Scene {
@@ -265,6 +272,7 @@ impl Default for Scene {
             fog: None,
             lights: Vec::new(),
             objects: Vec::new(),
+            sources: Vec::new(),
         }
     }
 }
@@ -333,6 +341,7 @@ impl Scene {
             fog: self.fog.as_ref().map(|fog| fog.transformed(by)),
             lights: self.lights.iter().map(|l| l.transformed(by)).collect(),
             objects: self.objects.iter().map(|o| o.transformed(by)).collect(),
+            sources: self.sources.clone(),
         }
     }
 

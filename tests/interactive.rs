@@ -657,3 +657,159 @@ fn reload_latencies(stderr: &str) -> Vec<f64> {
     latencies.sort_by(f64::total_cmp);
     latencies
 }
+
+/// An OBJ pyramid: a square base of half-width `half` at y = -2, its apex at height `height`.
+fn pyramid(half: f64, height: f64) -> String {
+    let h = half;
+    format!(
+        "v {} -2 {}\nv {h} -2 {}\nv {h} -2 {h}\nv {} -2 {h}\nv 0 {height} 0\n\
+         f 1 2 5\nf 2 3 5\nf 3 4 5\nf 4 1 5\nf 1 4 3 2\n",
+        -h, -h, -h, -h
+    )
+}
+
+/// A scene with one mesh, `mesh` (relative to the scene file), in `color`, under a light.
+fn mesh_scene(mesh: &str, color: &str) -> String {
+    format!(
+        "(
+            camera: (eye: (0, 1, 12), look_at: (0, 0, 0), up: (0, 1, 0), fov_y_deg: 40),
+            lights: [Point(position: (5, 10, 10), color: (1, 1, 1))],
+            objects: [(shape: Mesh(path: \"{mesh}\"), material: (color: {color}))],
+        )"
+    )
+}
+
+/// Polls screenshots until one is `expected`, at most `bound` after `start`; returns how long
+/// after `start` it was seen.
+fn shown_within(
+    conn: &RustConnection,
+    window: Window,
+    what: &str,
+    (start, bound): (Instant, Duration),
+    expected: &Image,
+) -> Duration {
+    while screenshot(conn, window) != *expected {
+        assert!(
+            start.elapsed() < bound,
+            "{what}: not on screen within {bound:?}"
+        );
+        std::thread::sleep(Duration::from_millis(5));
+    }
+    start.elapsed()
+}
+
+#[test]
+#[cfg_attr(no_xvfb, ignore = "needs Xvfb and xdotool (see build.rs)")]
+fn a_busy_neighbour_does_not_delay_a_reload_and_saving_the_mesh_re_renders_it() {
+    use std::sync::atomic::{AtomicBool, Ordering};
+    use std::sync::Arc;
+    let (w, h) = (200u32, 150u32);
+    let root = tempfile::tempdir().unwrap();
+    let (scenes, meshes) = (root.path().join("scenes"), root.path().join("meshes"));
+    std::fs::create_dir_all(&scenes).unwrap();
+    std::fs::create_dir_all(&meshes).unwrap();
+    let path = scenes.join("scene.ron");
+    let (shape, other) = (meshes.join("shape.obj"), meshes.join("other.obj"));
+    std::fs::write(&shape, pyramid(2.0, 2.0)).unwrap();
+    std::fs::write(&other, pyramid(3.0, 0.5)).unwrap();
+    std::fs::write(&path, mesh_scene("../meshes/shape.obj", "(0.8, 0.2, 0.1)")).unwrap();
+    let render = || {
+        let scene = whitted::scene::load_file(&path).unwrap();
+        headless_of(&scene, &scene.camera, 1, w, h)
+    };
+    let x = start_xvfb();
+    let size = format!("{w}x{h}");
+    let scene_arg = path.to_str().unwrap();
+    let mut run = x11::Running::start(&x, &["1", "--size", &size, "--scene", scene_arg], None);
+    let window = run.window(&x);
+    run.wait_for_line("rendered");
+    let conn = x.connect();
+    let mut last = render();
+    wait_screenshot(&conn, window, "first frame", |s| *s == last);
+
+    // A log beside the scene and one beside the meshes, each written every 5 ms throughout:
+    // a quiet wait that any event restarted would never end.
+    let busy = Arc::new(AtomicBool::new(true));
+    let neighbour = {
+        let busy = busy.clone();
+        let logs = [scenes.join("render.log"), meshes.join("export.log")];
+        std::thread::spawn(move || {
+            let mut writes = 0u64;
+            while busy.load(Ordering::Relaxed) {
+                for log in &logs {
+                    std::fs::write(log, format!("line {writes}\n")).unwrap();
+                }
+                writes += 1;
+                std::thread::sleep(Duration::from_millis(5));
+            }
+            writes
+        })
+    };
+    // Generous: a reload at this size is on screen in tens of milliseconds.
+    let bound = Duration::from_secs(5);
+    let mut took = Vec::new();
+    let mut saved = |what: &str, save: &dyn Fn(), last: &mut Image| {
+        // Timed from before the save: the headless render below takes a while.
+        let start = Instant::now();
+        save();
+        let expected = render();
+        assert_ne!(expected, *last, "{what} changes the image");
+        took.push(shown_within(&conn, window, what, (start, bound), &expected));
+        *last = expected;
+    };
+    // The scene saved by rename, as vim does.
+    let green = mesh_scene("../meshes/shape.obj", "(0.1, 0.8, 0.2)");
+    saved(
+        "a save beside a busy log",
+        &|| save_by_rename(&path, &green),
+        &mut last,
+    );
+    // The mesh saved in place, and then by rename.
+    saved(
+        "the mesh saved",
+        &|| std::fs::write(&shape, pyramid(2.0, 3.5)).unwrap(),
+        &mut last,
+    );
+    saved(
+        "the mesh saved by rename",
+        &|| {
+            std::fs::write(meshes.join("shape.obj.tmp"), pyramid(1.0, 3.5)).unwrap();
+            std::fs::rename(meshes.join("shape.obj.tmp"), &shape).unwrap();
+        },
+        &mut last,
+    );
+    // The scene names another mesh: that one is watched from now on, the first no longer.
+    let other_scene = mesh_scene("../meshes/other.obj", "(0.1, 0.8, 0.2)");
+    saved(
+        "another mesh named",
+        &|| save_by_rename(&path, &other_scene),
+        &mut last,
+    );
+    saved(
+        "the other mesh saved",
+        &|| std::fs::write(&other, pyramid(3.0, 1.5)).unwrap(),
+        &mut last,
+    );
+    std::fs::write(&shape, pyramid(2.5, 2.5)).unwrap();
+    std::thread::sleep(Duration::from_millis(300));
+    assert_eq!(
+        screenshot(&conn, window),
+        last,
+        "a mesh no longer named does not reload"
+    );
+
+    busy.store(false, Ordering::Relaxed);
+    let writes = neighbour.join().unwrap();
+    let exit = escape_exits_cleanly(&x, window, run);
+    let latencies = reload_latencies(&exit.stderr);
+    assert_eq!(
+        latencies.len(),
+        took.len(),
+        "one reload per save: {}",
+        exit.stderr
+    );
+    eprintln!(
+        "beside logs written every 5 ms ({writes} writes each): saves on screen after {took:?}; \
+         save to screen as the window measured it: {latencies:?} ms"
+    );
+}

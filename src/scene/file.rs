@@ -279,7 +279,27 @@ pub fn load_file(path: &Path) -> Result<Scene, SceneError> {
                 source,
             }
         })?;
-    parse_in(&text, &file, path.parent().unwrap_or(Path::new("")))
+    let mut scene = parse_in(&text, &file, path.parent().unwrap_or(Path::new("")))?;
+    scene.sources.insert(0, path.to_owned());
+    Ok(scene)
+}
+
+/// The files the scene file at `path` is read from: itself, then the meshes and textures it
+/// names (as [`Scene::sources`] lists them), as far as it parses; nothing is validated or
+/// loaded. For live reload after a save that did not load: a mesh the scene names but that is
+/// missing yet is watched for.
+pub fn files_named(path: &Path) -> Vec<PathBuf> {
+    let mut files = vec![path.to_owned()];
+    let Ok(text) = super::input::read_file(path, super::input::max_input_bytes()) else {
+        return files;
+    };
+    if let Ok(scene_file) = read_scene_file(&text, &path.display().to_string()) {
+        files.extend(sources_of(
+            &scene_file,
+            path.parent().unwrap_or(Path::new("")),
+        ));
+    }
+    files
 }
 
 /// Parses and validates scene text; `file` names it in errors, and the files it refers to
@@ -292,6 +312,16 @@ pub fn parse(text: &str, file: &str) -> Result<Scene, SceneError> {
 /// [`parse`], with the files the scene refers to found relative to `dir`: the directory of
 /// the scene file.
 pub fn parse_in(text: &str, file: &str, dir: &Path) -> Result<Scene, SceneError> {
+    let scene_file = read_scene_file(text, file)?;
+    build(scene_file, dir).map_err(|Invalid { path, message }| SceneError::Invalid {
+        file: file.to_owned(),
+        path: one_line(&path),
+        message: one_line(&message),
+    })
+}
+
+/// The scene text parsed, not validated yet; `file` names it in errors.
+fn read_scene_file(text: &str, file: &str) -> Result<SceneFile, SceneError> {
     let parse_error = |e: ron::error::SpannedError, path: String| SceneError::Parse {
         file: file.to_owned(),
         line: e.span.start.line,
@@ -309,11 +339,26 @@ pub fn parse_in(text: &str, file: &str, dir: &Path) -> Result<Scene, SceneError>
     })?;
     de.end()
         .map_err(|e| parse_error(de.span_error(e), String::new()))?;
-    build(scene_file, dir).map_err(|Invalid { path, message }| SceneError::Invalid {
-        file: file.to_owned(),
-        path: one_line(&path),
-        message: one_line(&message),
-    })
+    Ok(scene_file)
+}
+
+/// The meshes and textures `f` names, each once, joined to `dir` (the scene file's directory)
+/// as the loader opens them.
+fn sources_of(f: &SceneFile, dir: &Path) -> Vec<PathBuf> {
+    let mut files: Vec<PathBuf> = Vec::new();
+    let mut seen = std::collections::HashSet::new();
+    for object in &f.objects {
+        let mesh = match &object.shape {
+            ShapeDef::Mesh { path, .. } => Some(path),
+            _ => None,
+        };
+        for name in mesh.into_iter().chain(&object.texture) {
+            if seen.insert(name.as_str()) {
+                files.push(dir.join(name));
+            }
+        }
+    }
+    files
 }
 
 /// `path` without the segments the path tracker could not name (`?`: where the parser stopped
@@ -444,6 +489,7 @@ fn color(path: &dyn fmt::Display, c: Color) -> Checked<Color> {
 }
 
 fn build(f: SceneFile, dir: &Path) -> Checked<Scene> {
+    let sources = sources_of(&f, dir);
     let camera = check_camera(f.camera)?;
     let background = color(&"background", f.background)?;
     let ambient = color(&"ambient", f.ambient)?;
@@ -522,6 +568,7 @@ fn build(f: SceneFile, dir: &Path) -> Checked<Scene> {
         fog,
         lights,
         objects,
+        sources,
     })
 }
 

@@ -81,7 +81,7 @@ impl Link {
             let stage = Stage::new(self.scene.clone(), self.schedule.settings().threads)?;
             self.director = Some(Director::start(stage, self.proxy.clone()));
         }
-        self.reload.start(&self.proxy)
+        self.reload.start(&self.scene, &self.proxy)
     }
 
     /// Cancels the running task, and stops the director and the watch.
