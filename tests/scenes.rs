@@ -649,3 +649,244 @@ fn crc32(bytes: &[u8]) -> u32 {
     }
     !crc
 }
+
+/// The share of `image`'s pixels that are not black.
+fn lit(image: &whitted::render::Image) -> f64 {
+    let pixels = image.pixels.chunks_exact(3);
+    let count = pixels.len() as f64;
+    pixels.filter(|p| p.iter().any(|&c| c > 0)).count() as f64 / count
+}
+
+/// Issue 30, item 11: an eye and a look-at point each within the 1e150 limit differ by up to
+/// twice it; that is a camera, not "must differ" (the difference was checked against the
+/// limit, and the failure said the wrong thing).
+#[test]
+#[cfg(not(feature = "f32"))]
+fn a_camera_at_the_magnitude_limit_renders() {
+    let scene = parse(
+        "(camera: (eye: (1e150, 0, 0), look_at: (-1e150, 0, 0)),
+          lights: [Point(position: (1e150, 1e150, 0), color: (1, 1, 1))],
+          objects: [(shape: Sphere(center: (0, 0, 0), radius: 1e149), material: ())])",
+        "far.ron",
+    )
+    .unwrap_or_else(|e| panic!("{e}"));
+    // The sphere fills the middle of the view: a lit disc on black.
+    let share = lit(&render_image(&scene, small(1)).unwrap());
+    assert!((0.05..0.5).contains(&share), "{share}");
+    // Equal points still differ from nothing.
+    let m = refuse_scene("(camera: (eye: (1e150, 0, 0), look_at: (1e150, 0, 0)), objects: [])");
+    assert_eq!(m, "bad.ron: camera.look_at: must differ from camera.eye");
+}
+
+/// Issue 30, item 11: the quad checks are scale-invariant up to the documented 1e150 (at 1e77
+/// the cross products of the corners overflowed, and a floor was "not a convex quad").
+#[test]
+#[cfg(not(feature = "f32"))]
+fn quads_are_checked_alike_at_any_scale_up_to_the_limit() {
+    let floor = |half: &str| {
+        format!(
+            "(lights: [Point(position: (0, 30, -40), color: (1, 1, 1))],
+              objects: [(shape: Plane(corners: [(-{half}, -10, {half}), ({half}, -10, {half}),
+                  ({half}, -10, -{half}), (-{half}, -10, -{half})]), material: ())])"
+        )
+    };
+    for half in ["1e6", "1e77", "1e150"] {
+        let scene = parse(&floor(half), "floor.ron").unwrap_or_else(|e| panic!("{half}: {e}"));
+        // Its normal is found at every scale (the edges' cross product overflowed too).
+        let up = whitted::math::Vec3::Y;
+        let ray = whitted::math::Ray::new(whitted::math::Vec3::ZERO, -up);
+        let t = scene.objects[0].shape.intersect(&ray, 0.0..f64::INFINITY);
+        assert_eq!(t, Some(10.0), "{half}");
+        assert_eq!(scene.objects[0].shape.normal(-10.0 * up), up, "{half}");
+    }
+    // A floor of moderate size fills the lower half of the view, to the horizon.
+    let share = lit(&render_image(&parse(&floor("1e6"), "floor.ron").unwrap(), small(1)).unwrap());
+    assert!((0.4..0.6).contains(&share), "{share}");
+    // The refusals are the same at every scale, and name the same corner.
+    let quad = |corners: [(f64, f64, f64); 4], scale: f64| {
+        let corners: Vec<String> = corners
+            .iter()
+            .map(|(x, y, z)| format!("({:e}, {:e}, {:e})", x * scale, y * scale, z * scale))
+            .collect();
+        refuse_scene(&format!(
+            "(objects: [(shape: Plane(corners: [{}]), material: ())])",
+            corners.join(", ")
+        ))
+    };
+    let concave = [(0., 0., -9.), (2., 0., -9.), (0.5, 0.5, -9.), (0., 2., -9.)];
+    let bent = [(0., 0., -9.), (1., 0., -9.), (1., 1., -9.), (0., 1., -8.)];
+    for scale in [1.0, 1e-100, 1e76, 1e149] {
+        assert_says(
+            &quad(concave, scale),
+            &["corners", "must outline a convex quad"],
+        );
+        assert_says(&quad(bent, scale), &["corners[3]", "not coplanar"]);
+    }
+}
+
+/// Issue 30, item 11: a vector written as a list says how a vector is written, in the file's
+/// words, not the loader's type (`DVec3`).
+#[test]
+fn a_vector_in_brackets_is_told_how_vectors_are_written() {
+    let m = refuse("center: (0, 0, -60)", "center: [0, 0, -60]");
+    let at = position_of("center: (0, 0, -60)");
+    let column: usize = at.split(':').nth(1).unwrap().parse().unwrap();
+    let line = at.split(':').next().unwrap();
+    // The parser points after `center:`.
+    assert_eq!(
+        m,
+        format!(
+            "bad.ron:{line}:{}: objects[0].shape.Sphere.center: Expected a vector `(x, y, z)`: three numbers in parentheses",
+            column + "center:".len()
+        )
+    );
+    let m = refuse("color: (1, 1, 1)", "color: [1, 1, 1]");
+    assert_says(
+        &m,
+        &["lights[0].Point.color: Expected a colour `(r, g, b)`: three numbers in parentheses"],
+    );
+    let m = refuse("center: (0, 0, -60)", "center: (0, 0)");
+    assert_says(
+        &m,
+        &["Expected a vector `(x, y, z)`: three numbers in parentheses, not 2"],
+    );
+    assert!(!m.contains("f64"), "{m}");
+}
+
+/// Issue 30, item 11: a name left unquoted is told that names are quoted strings.
+#[test]
+fn an_unquoted_name_is_told_to_quote_it() {
+    let m = refuse_scene(
+        "(materials: {glass: ()},
+          objects: [(shape: Sphere(center: (0, 0, -9), radius: 1), material: \"glass\")])",
+    );
+    assert_eq!(
+        m,
+        "bad.ron:1:14: materials: Expected a material name in double quotes, as in `\"glass\": (...)`"
+    );
+    let m = refuse_scene("(objects: [(shape: Mesh(path: knot.obj), material: ())])");
+    assert_says(
+        &m,
+        &["objects[0].shape.Mesh.path: Expected a string in double quotes"],
+    );
+}
+
+/// Issue 30, item 11: a quad off its plane names the corner that is off (the one farthest
+/// from the plane of the other three) and by how much, not always the first.
+#[test]
+fn a_corner_off_the_plane_is_named_with_its_distance() {
+    let m = refuse_scene(
+        "(objects: [(shape: Plane(corners: [(0, 0, -9), (1, 0, -9), (1, 1, -9), (0, 1, -8)]), material: ())])",
+    );
+    assert_eq!(
+        m,
+        "bad.ron: objects[0].shape.Plane.corners[3]: the corners are not coplanar: this one is 1 off the plane of the other three (at most 1.414e-6, 1e-6 of the quad's size, is allowed)"
+    );
+    let m = refuse_scene(
+        "(objects: [(shape: Plane(corners: [(0, 0, -9), (4, 0, -9), (4, 4, -8.5), (0, 4, -9)]), material: ())])",
+    );
+    assert_says(&m, &["corners[2]", "0.5 off the plane"]);
+}
+
+/// Issue 30, item 11: a mesh or texture that is not there is named with where it was looked
+/// for, in full: its path is relative to the scene file's directory, not the working one.
+#[test]
+fn a_missing_mesh_or_texture_says_where_it_was_looked_for() {
+    let dir = common::scratch("scene-missing-files");
+    std::fs::create_dir_all(dir.join("scenes")).unwrap();
+    std::fs::create_dir_all(dir.join("meshes")).unwrap();
+    let scene = dir.join("scenes/scene.ron");
+    let full = dir.canonicalize().unwrap();
+    std::fs::write(
+        &scene,
+        "(objects: [(shape: Mesh(path: \"../meshes/knot.obj\"), material: ())])",
+    )
+    .unwrap();
+    let m = load_file(&scene).unwrap_err().to_string();
+    assert_says(
+        &m,
+        &[
+            "scene.ron: objects[0].shape.Mesh.path: cannot read mesh \"../meshes/knot.obj\": looked for ",
+            &format!("{} (", full.join("meshes/knot.obj").display()),
+            "(paths are relative to the scene file's directory)",
+            "No such file",
+        ],
+    );
+    // A directory that is not there either: the path is still shown in full.
+    std::fs::write(
+        &scene,
+        "(objects: [(shape: Sphere(center: (0, 0, -9), radius: 1), material: (), texture: \"../maps/wood.png\")])",
+    )
+    .unwrap();
+    let m = load_file(&scene).unwrap_err().to_string();
+    assert_says(
+        &m,
+        &[
+            "objects[0].texture: cannot read texture \"../maps/wood.png\": looked for ",
+            &format!("{} (", full.join("maps/wood.png").display()),
+        ],
+    );
+}
+
+/// Issue 30, item 11: the format document's glass is clear glass, as the example scene's is
+/// (ambient and diffuse 0), and the document says why.
+#[test]
+fn the_format_documents_glass_is_the_example_scenes() {
+    let doc =
+        std::fs::read_to_string(Path::new(env!("CARGO_MANIFEST_DIR")).join("docs/scene-format.md"))
+            .unwrap();
+    let example = doc
+        .split("## A complete example")
+        .nth(1)
+        .and_then(|rest| rest.split("```ron\n").nth(1))
+        .and_then(|block| block.split("```").next())
+        .unwrap();
+    let documented = parse(example, "docs/scene-format.md example").unwrap();
+    let shipped = load_file(&scenes_dir().join("glass.ron")).unwrap();
+    // The glass sphere of each.
+    let glass = &shipped.objects[2].material;
+    assert_eq!(
+        (glass.ambient, glass.diffuse, glass.refractivity),
+        (0.0, 0.0, 0.92)
+    );
+    assert_eq!(&documented.objects[2].material, glass);
+    let section = doc.split("#### Glass").nth(1).unwrap();
+    assert!(
+        section.contains("`ambient: 0` and `diffuse: 0`"),
+        "{section}"
+    );
+}
+
+/// Live reload watches what a scene was read from: the scene file, then each mesh and
+/// texture once, as they were opened; [`whitted::scene::files_named`] lists them from a file
+/// that does not load too (a mesh not saved yet).
+#[test]
+fn a_scene_lists_the_files_it_was_read_from() {
+    let dir = common::scratch("scene-sources");
+    std::fs::create_dir_all(dir.join("maps")).unwrap();
+    std::fs::write(dir.join("maps/tiny.ppm"), TINY_PPM).unwrap();
+    std::fs::write(
+        dir.join("quad.obj"),
+        "v 0 0 -5\nv 1 0 -5\nv 1 1 -5\nvt 0 0\nvt 1 0\nvt 1 1\nf 1/1 2/2 3/3\n",
+    )
+    .unwrap();
+    let objects = "(shape: Mesh(path: \"quad.obj\"), material: (), texture: \"maps/tiny.ppm\"),
+        (shape: Sphere(center: (0, 0, -60), radius: 8), material: (), texture: \"maps/tiny.ppm\"),
+        (shape: Mesh(path: \"quad.obj\"), material: ())";
+    let scene = load_in(&dir, objects).unwrap_or_else(|e| panic!("{e}"));
+    let expected = ["scene.ron", "quad.obj", "maps/tiny.ppm"].map(|f| dir.join(f));
+    assert_eq!(scene.sources, expected);
+    assert_eq!(
+        whitted::scene::files_named(&dir.join("scene.ron")),
+        expected
+    );
+    // Built in code or from text: no file.
+    assert!(parse(MINIMAL, "minimal.ron").unwrap().sources.is_empty());
+    // A scene that does not load still names its files.
+    let err = load_in(&dir, "(shape: Mesh(path: \"later.obj\"), material: ())").unwrap_err();
+    assert!(err.to_string().contains("later.obj"), "{err}");
+    assert_eq!(
+        whitted::scene::files_named(&dir.join("scene.ron")),
+        ["scene.ron", "later.obj"].map(|f| dir.join(f))
+    );
+}

@@ -4,17 +4,19 @@
 //! Errors name the file, the line:column where the parser gives one, and the field path
 //! (`objects[3].shape.radius`).
 
+use super::obj::ObjError;
 use super::{Fog, Object, Scene};
 use crate::camera::Camera;
 use crate::light::Light;
 use crate::material::Material;
 use crate::math::{Color, Real, Similarity, Vec3};
 use crate::shape::{Checker, Cone, Cuboid, JuliaPlane, Plane, Shape, Sphere};
-use crate::texture::ImageTexture;
+use crate::texture::{ImageTexture, TextureError};
 use serde::de::{self, Deserializer, MapAccess, Visitor};
 use serde::Deserialize;
 use std::collections::{BTreeMap, HashMap};
 use std::fmt;
+use std::io::ErrorKind;
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
 
@@ -326,8 +328,11 @@ fn read_scene_file(text: &str, file: &str) -> Result<SceneFile, SceneError> {
         file: file.to_owned(),
         line: e.span.start.line,
         column: e.span.start.col,
+        message: one_line(&with_hint(in_the_files_words(
+            without_outer(e.code),
+            &known_path(&path),
+        ))),
         path: one_line(&known_path(&path)),
-        message: one_line(&with_hint(without_outer(e.code).to_string())),
     };
     let options = ron_options();
     let mut de = ron::Deserializer::from_str_with_options(text, &options)
@@ -392,6 +397,32 @@ fn without_outer(code: ron::Error) -> ron::Error {
         E::MissingStructField { field, .. } => E::MissingStructField { field, outer: None },
         E::DuplicateStructField { field, .. } => E::DuplicateStructField { field, outer: None },
         other => other,
+    }
+}
+
+/// The parser's error `code` at field `path`, said in the file's words where the parser's
+/// would name a type of the loader or hide what the file should say: a vector is written
+/// `(x, y, z)` (glam's `DVec3` is the loader's name, and `[x, y, z]` is the likely slip), and
+/// names are strings in quotes.
+fn in_the_files_words(code: ron::Error, path: &str) -> String {
+    use ron::Error as E;
+    let field = path.rsplit('.').next().unwrap_or_default();
+    let colour = field.starts_with("color") || ["background", "ambient"].contains(&field);
+    let triple = if colour {
+        "Expected a colour `(r, g, b)`: three numbers in parentheses"
+    } else {
+        "Expected a vector `(x, y, z)`: three numbers in parentheses"
+    };
+    match code {
+        E::ExpectedNamedStructLike("DVec3" | "Vec3") => triple.to_owned(),
+        E::ExpectedDifferentLength { expected, found } if expected.ends_with(" values") => {
+            format!("{triple}, not {found}")
+        }
+        E::ExpectedString if path == "materials" => {
+            "Expected a material name in double quotes, as in `\"glass\": (...)`".to_owned()
+        }
+        E::ExpectedString => "Expected a string in double quotes, `\"...\"`".to_owned(),
+        other => other.to_string(),
     }
 }
 
@@ -557,7 +588,7 @@ fn build(f: SceneFile, dir: &Path) -> Checked<Scene> {
                     ),
                 ));
             }
-            Ok(object.with_texture(textures.load(&at, &dir.join(file))?))
+            Ok(object.with_texture(textures.load(&at, &file, dir)?))
         })
         .collect::<Checked<Vec<_>>>()?;
     Ok(Scene {
@@ -594,11 +625,21 @@ const SHOWN_CHARS: usize = 60;
 /// [`SHOWN_CHARS`] characters, an ellipsis and its length, so that a 10 MB name cannot make a
 /// 10 MB message.
 fn shown(name: &str) -> String {
-    if name.chars().count() <= SHOWN_CHARS {
-        return name.to_owned();
+    shown_up_to(name, SHOWN_CHARS)
+}
+
+/// Longest path an error quotes whole, in characters: Linux's `PATH_MAX`, so that any path the
+/// system can open is shown whole.
+const PATH_CHARS: usize = 4096;
+
+/// `text` whole if at most `chars` characters long, else its first `chars`, an ellipsis and
+/// its length.
+fn shown_up_to(text: &str, chars: usize) -> String {
+    if text.chars().count() <= chars {
+        return text.to_owned();
     }
-    let head: String = name.chars().take(SHOWN_CHARS).collect();
-    format!("{head}… ({} bytes)", name.len())
+    let head: String = text.chars().take(chars).collect();
+    format!("{head}… ({} bytes)", text.len())
 }
 
 /// The `materials` map, refusing a name given twice: a map would keep the last silently, and
@@ -632,8 +673,13 @@ fn unique_names<'de, D: Deserializer<'de>>(
 fn check_camera(c: Camera) -> Checked<Camera> {
     finite_vec(&"camera.eye", c.eye)?;
     finite_vec(&"camera.look_at", c.look_at)?;
-    let view = direction(&"camera.look_at", c.look_at - c.eye)
-        .map_err(|_| invalid("camera.look_at", "must differ from camera.eye"))?;
+    // The difference of two coordinates within MAX_MAGNITUDE may be twice that: it is scaled
+    // down before it is normalised, not checked against the limit (an eye at 1e150 looking at
+    // -1e150 is a fine camera).
+    let offset = c.look_at - c.eye;
+    let view = (offset / offset.abs().max_element())
+        .try_normalize()
+        .ok_or_else(|| invalid("camera.look_at", "must differ from camera.eye"))?;
     let up = direction(&"camera.up", c.up)?;
     if view.cross(up).length() < 1e-9 {
         return Err(invalid(
@@ -726,18 +772,72 @@ struct Textures {
 }
 
 impl Textures {
-    /// The texture in `file` (for the field at `at`): loaded the first time it is named,
-    /// shared after. Files are told apart by their canonical paths where they have one, so
-    /// that `a.png` and `./a.png` are one texture.
-    fn load(&mut self, at: &str, file: &Path) -> Checked<Arc<ImageTexture>> {
+    /// The texture in the file called `name` in the directory `dir` (for the field at `at`):
+    /// loaded the first time it is named, shared after. Files are told apart by their
+    /// canonical paths where they have one, so that `a.png` and `./a.png` are one texture.
+    fn load(&mut self, at: &str, name: &str, dir: &Path) -> Checked<Arc<ImageTexture>> {
+        let file = &dir.join(name);
         let key = std::fs::canonicalize(file).unwrap_or_else(|_| file.to_owned());
         if let Some(texture) = self.loaded.get(&key) {
             return Ok(texture.clone());
         }
-        let texture = Arc::new(ImageTexture::load(file).map_err(|e| invalid(at, e.to_string()))?);
+        let texture = ImageTexture::load(file).map_err(|e| {
+            let message = match e {
+                TextureError::Read { source, .. } if source.kind() == ErrorKind::NotFound => {
+                    not_found("texture", name, file, &source)
+                }
+                e => e.to_string(),
+            };
+            invalid(at, message)
+        })?;
+        let texture = Arc::new(texture);
         self.loaded.insert(key, texture.clone());
         Ok(texture)
     }
+}
+
+/// Why the `what` (mesh, texture) named `name` in the file, `joined` to the scene file's
+/// directory, is not there: the path as written, and where it was looked for, in full.
+fn not_found(what: &str, name: &str, joined: &Path, source: &std::io::Error) -> String {
+    format!(
+        "cannot read {what} \"{}\": looked for {} (paths are relative to the scene file's directory): {source}",
+        shown(name),
+        shown_up_to(&full_path(joined).display().to_string(), PATH_CHARS),
+    )
+}
+
+/// `path` in full, as a message shows where a file was looked for: its longest part that
+/// exists made canonical (`scenes/../meshes` is `meshes`), the rest appended with `..` taken
+/// off lexically.
+fn full_path(path: &Path) -> PathBuf {
+    use std::path::Component;
+    let Ok(absolute) = std::path::absolute(path) else {
+        return path.to_owned();
+    };
+    let mut existing = absolute.as_path();
+    let mut rest = Vec::new();
+    let mut full = loop {
+        if let Ok(canonical) = std::fs::canonicalize(existing) {
+            break canonical;
+        }
+        match (existing.parent(), existing.components().next_back()) {
+            (Some(parent), Some(last)) => {
+                rest.push(last);
+                existing = parent;
+            }
+            _ => return absolute,
+        }
+    };
+    for component in rest.into_iter().rev() {
+        match component {
+            Component::ParentDir => {
+                full.pop();
+            }
+            Component::CurDir => {}
+            other => full.push(other),
+        }
+    }
+    full
 }
 
 /// Refuses a texture on a shape without texture coordinates, before its file is read: the
@@ -813,8 +913,15 @@ fn check_shape(path: &dyn fmt::Display, shape: ShapeDef, dir: &Path) -> Checked<
         } => {
             let by = check_transform(&format_args!("{at}.transform"), &transform)?;
             let joined = dir.join(&file);
-            let mesh = super::obj::load(&joined, &by, MAX_MAGNITUDE)
-                .map_err(|e| invalid(format!("{at}.path"), e.to_string()))?;
+            let mesh = super::obj::load(&joined, &by, MAX_MAGNITUDE).map_err(|e| {
+                let message = match e {
+                    ObjError::Read { source, .. } if source.kind() == ErrorKind::NotFound => {
+                        not_found("mesh", &file, &joined, &source)
+                    }
+                    e => e.to_string(),
+                };
+                invalid(format!("{at}.path"), message)
+            })?;
             CheckedShape {
                 has_uvs: mesh.has_uvs(),
                 file: Some(joined.display().to_string()),
@@ -891,36 +998,56 @@ fn check_julia(
 }
 
 /// Corners must be finite, coplanar (within 1e-6 of the quad's size), span a non-zero area and
-/// run around a convex outline, which is what the quad's inside test assumes.
+/// run around a convex outline, which is what the quad's inside test assumes. The checks are
+/// made on the quad scaled to unit size about its centre, so that they hold alike at any
+/// scale: on the corners as given, the cross products of 1e150-long edges are 1e300, and their
+/// lengths overflow from edges of 1e77.
 fn check_quad(path: &dyn fmt::Display, corners: [Vec3; 4]) -> Checked<Plane> {
     for (i, c) in corners.iter().enumerate() {
         finite_vec(&format!("{path}[{i}]"), *c)?;
     }
-    let [a, b, c, d] = corners;
+    let no_area = || {
+        invalid(
+            path,
+            "the corners span no area (a degenerate or self-crossing quad)",
+        )
+    };
+    // Each coordinate is at most MAX_MAGNITUDE: the centre and the offsets from it are finite.
+    let centre = corners.iter().fold(Vec3::ZERO, |sum, &c| sum + 0.25 * c);
+    let extent = corners
+        .iter()
+        .map(|&c| (c - centre).abs().max_element())
+        .fold(0.0, Real::max);
+    if !(extent > 0.0) {
+        return Err(no_area());
+    }
+    let unit = corners.map(|c| (c - centre) / extent);
+    let [a, b, c, d] = unit;
     let size = [b - a, c - a, d - a]
         .iter()
         .map(|e| e.length())
         .fold(0.0, Real::max);
     // The diagonals' cross product is twice the area vector of any planar quad.
     let area = 0.5 * (c - a).cross(d - b);
-    // Written so that NaN (corners so large that their differences overflow) is refused too.
+    // Written so that NaN is refused too.
     let min_area = 1e-12 * size * size;
     if area.length().partial_cmp(&min_area) != Some(std::cmp::Ordering::Greater) {
-        return Err(invalid(
-            path,
-            "the corners span no area (a degenerate or self-crossing quad)",
-        ));
+        return Err(no_area());
     }
     let n = area.normalize();
-    let centre = 0.25 * (a + b + c + d);
-    if let Some(i) = (0..4).find(|&i| (corners[i] - centre).dot(n).abs() > 1e-6 * size) {
+    if unit.iter().any(|&p| p.dot(n).abs() > 1e-6 * size) {
+        let (i, distance) = off_plane(unit);
         return Err(invalid(
             format!("{path}[{i}]"),
-            "the corners are not coplanar".to_string(),
+            format!(
+                "the corners are not coplanar: this one is {} off the plane of the other three (at most {}, 1e-6 of the quad's size, is allowed)",
+                short(distance * extent),
+                short(1e-6 * size * extent)
+            ),
         ));
     }
     let turns_left = (0..4).all(|i| {
-        let (p, q, r) = (corners[i], corners[(i + 1) % 4], corners[(i + 2) % 4]);
+        let (p, q, r) = (unit[i], unit[(i + 1) % 4], unit[(i + 2) % 4]);
         (q - p).cross(r - q).dot(n) > 0.0
     });
     if !turns_left {
@@ -929,5 +1056,34 @@ fn check_quad(path: &dyn fmt::Display, corners: [Vec3; 4]) -> Checked<Plane> {
             "the corners must outline a convex quad, in order",
         ));
     }
+    let [a, b, c, d] = corners;
     Ok(Plane::new(a, b, c, d))
+}
+
+/// `x` to 4 significant digits, in exponent notation only if it is very small or large.
+fn short(x: Real) -> String {
+    if x != 0.0 && !(1e-3..1e6).contains(&x.abs()) {
+        return format!("{x:.3e}");
+    }
+    let digits = (3 - x.abs().log10().floor() as i32).max(0) as usize;
+    let fixed = format!("{x:.digits$}");
+    match fixed.contains('.') {
+        true => fixed.trim_end_matches('0').trim_end_matches('.').to_owned(),
+        false => fixed,
+    }
+}
+
+/// The corner of a quad that is not coplanar farthest from the plane of the other three, and
+/// that distance: the corner a slip of one coordinate most likely moved. (Every corner is off
+/// the plane of the others by the same volume over its triangle's area: the one over the
+/// smallest triangle is the farthest.)
+fn off_plane(corners: [Vec3; 4]) -> (usize, Real) {
+    (0..4)
+        .filter_map(|i| {
+            let [p, q, r] = [1, 2, 3].map(|k| corners[(i + k) % 4]);
+            let normal = (q - p).cross(r - p).try_normalize()?;
+            Some((i, (corners[i] - p).dot(normal).abs()))
+        })
+        .max_by(|x, y| x.1.total_cmp(&y.1))
+        .unwrap_or((0, 0.0))
 }

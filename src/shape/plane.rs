@@ -34,6 +34,18 @@ pub struct Plane {
     checker: Option<Checker>,
 }
 
+/// The unit normal of edges `ab` and `ad`, the longer `scale` long. Their cross product is
+/// normalised as it is where its length is finite; beyond (edges longer than about 1e77, which
+/// scene files allow up to 1e150) the edges are scaled down first.
+fn unit_normal(ab: Vec3, ad: Vec3, scale: Real) -> Vec3 {
+    let n = ab.cross(ad);
+    if n.length_squared().is_finite() {
+        n.normalize()
+    } else {
+        (ab / scale).cross(ad / scale).normalize()
+    }
+}
+
 impl Plane {
     /// A quad through four corners given in order. The corners should be coplanar and the quad
     /// convex (scene loading validates this); s,t are exact for parallelograms.
@@ -43,7 +55,7 @@ impl Plane {
         let (s_axis, t_axis) = (ab / ab.length_squared(), ad / ad.length_squared());
         Self {
             corners: [a, b, c, d],
-            normal: ab.cross(ad).normalize(),
+            normal: unit_normal(ab, ad, scale),
             s_axis,
             t_axis,
             axes_lengths: [s_axis.length(), t_axis.length()],
