@@ -685,3 +685,60 @@ fn a_flag_that_needs_another_or_only_goes_with_the_window_is_refused_in_one_line
         "--print-default-scene cannot be used with --preview-scale, --no-watch (it prints the scene and renders nothing)",
     );
 }
+
+/// `examples/torus-knot.rs` built as `cargo build --example` would, but with rustc alone: it
+/// needs nothing of the library, and `cargo test --test cli` builds no examples.
+fn torus_knot_example(dir: &Path) -> PathBuf {
+    let source = Path::new(env!("CARGO_MANIFEST_DIR")).join("examples/torus-knot.rs");
+    let binary = dir.join("torus-knot");
+    let rustc = std::env::var_os("RUSTC").unwrap_or_else(|| "rustc".into());
+    let o = Command::new(rustc)
+        .args(["--edition", "2021", "-o"])
+        .arg(&binary)
+        .arg(&source)
+        .output()
+        .expect("run rustc");
+    assert!(o.status.success(), "{}", text(&o.stderr));
+    binary
+}
+
+/// Issue 30, item 11: the OBJ writer says on stderr what it writes, and refuses a terminal,
+/// where a newcomer running it without a redirect would get a screen of OBJ text.
+#[test]
+fn the_torus_knot_example_announces_itself_and_refuses_a_terminal() {
+    let dir = scratch("torus-knot");
+    let knot = torus_knot_example(&dir);
+    let o = Command::new(&knot).args(["3", "3"]).output().unwrap();
+    assert!(o.status.success(), "{}", text(&o.stderr));
+    assert_eq!(
+        text(&o.stderr),
+        "torus-knot: writing a (2, 3) torus knot, 3 rings of 3 sides (18 triangles), as OBJ on standard output\n"
+    );
+    let obj = text(&o.stdout);
+    assert!(
+        obj.starts_with("# A (2, 3) torus knot, 3 rings of 3: 18 triangles"),
+        "{obj}"
+    );
+    assert_eq!(obj.lines().filter(|l| l.starts_with("f ")).count(), 18);
+    // The default is the shipped mesh, byte for byte.
+    let o = Command::new(&knot).output().unwrap();
+    let shipped =
+        std::fs::read(Path::new(env!("CARGO_MANIFEST_DIR")).join("assets/meshes/torus-knot.obj"));
+    assert!(
+        o.stdout == shipped.unwrap(),
+        "the default differs from assets/meshes/torus-knot.obj"
+    );
+
+    // On a terminal (script(1) gives it one): nothing written but the hint, status 2.
+    let script = Command::new("script")
+        .args(["-qec", &format!("{} 3 3", knot.display()), "/dev/null"])
+        .output();
+    let Ok(o) = script else {
+        eprintln!("skipped the terminal case: no script(1) to run it on a terminal");
+        return;
+    };
+    let shown = text(&o.stdout);
+    assert_eq!(o.status.code(), Some(2), "{shown}");
+    assert!(shown.contains("standard output, which is a terminal here: redirect it, `cargo run --example torus-knot -- 3 3 > knot.obj`"), "{shown}");
+    assert!(!shown.lines().any(|l| l.starts_with("v ")), "{shown}");
+}
