@@ -702,7 +702,7 @@ fn torus_knot_example(dir: &Path) -> PathBuf {
     binary
 }
 
-/// Issue 30, item 11: the OBJ writer says on stderr what it writes, and refuses a terminal,
+/// Issue 30, items 6 and 11: the OBJ writer says on stderr what it writes, and refuses a terminal,
 /// where a newcomer running it without a redirect would get a screen of OBJ text.
 #[test]
 fn the_torus_knot_example_announces_itself_and_refuses_a_terminal() {

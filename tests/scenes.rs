@@ -657,7 +657,7 @@ fn lit(image: &whitted::render::Image) -> f64 {
     pixels.filter(|p| p.iter().any(|&c| c > 0)).count() as f64 / count
 }
 
-/// Issue 30, item 11: an eye and a look-at point each within the 1e150 limit differ by up to
+/// Issue 30, items 6 and 11: an eye and a look-at point each within the 1e150 limit differ by up to
 /// twice it; that is a camera, not "must differ" (the difference was checked against the
 /// limit, and the failure said the wrong thing).
 #[test]
@@ -678,7 +678,7 @@ fn a_camera_at_the_magnitude_limit_renders() {
     assert_eq!(m, "bad.ron: camera.look_at: must differ from camera.eye");
 }
 
-/// Issue 30, item 11: the quad checks are scale-invariant up to the documented 1e150 (at 1e77
+/// Issue 30, items 6 and 11: the quad checks are scale-invariant up to the documented 1e150 (at 1e77
 /// the cross products of the corners overflowed, and a floor was "not a convex quad").
 #[test]
 #[cfg(not(feature = "f32"))]
@@ -724,7 +724,7 @@ fn quads_are_checked_alike_at_any_scale_up_to_the_limit() {
     }
 }
 
-/// Issue 30, item 11: a vector written as a list says how a vector is written, in the file's
+/// Issue 30, items 6 and 11: a vector written as a list says how a vector is written, in the file's
 /// words, not the loader's type (`DVec3`).
 #[test]
 fn a_vector_in_brackets_is_told_how_vectors_are_written() {
@@ -753,7 +753,7 @@ fn a_vector_in_brackets_is_told_how_vectors_are_written() {
     assert!(!m.contains("f64"), "{m}");
 }
 
-/// Issue 30, item 11: a name left unquoted is told that names are quoted strings.
+/// Issue 30, items 6 and 11: a name left unquoted is told that names are quoted strings.
 #[test]
 fn an_unquoted_name_is_told_to_quote_it() {
     let m = refuse_scene(
@@ -771,7 +771,7 @@ fn an_unquoted_name_is_told_to_quote_it() {
     );
 }
 
-/// Issue 30, item 11: a quad off its plane names the corner that is off (the one farthest
+/// Issue 30, items 6 and 11: a quad off its plane names the corner that is off (the one farthest
 /// from the plane of the other three) and by how much, not always the first.
 #[test]
 fn a_corner_off_the_plane_is_named_with_its_distance() {
@@ -788,7 +788,7 @@ fn a_corner_off_the_plane_is_named_with_its_distance() {
     assert_says(&m, &["corners[2]", "0.5 off the plane"]);
 }
 
-/// Issue 30, item 11: a mesh or texture that is not there is named with where it was looked
+/// Issue 30, items 6 and 11: a mesh or texture that is not there is named with where it was looked
 /// for, in full: its path is relative to the scene file's directory, not the working one.
 #[test]
 fn a_missing_mesh_or_texture_says_where_it_was_looked_for() {
@@ -828,7 +828,7 @@ fn a_missing_mesh_or_texture_says_where_it_was_looked_for() {
     );
 }
 
-/// Issue 30, item 11: the format document's glass is clear glass, as the example scene's is
+/// Issue 30, items 6 and 11: the format document's glass is clear glass, as the example scene's is
 /// (ambient and diffuse 0), and the document says why.
 #[test]
 fn the_format_documents_glass_is_the_example_scenes() {

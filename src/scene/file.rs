@@ -1018,7 +1018,7 @@ fn check_quad(path: &dyn fmt::Display, corners: [Vec3; 4]) -> Checked<Plane> {
         .iter()
         .map(|&c| (c - centre).abs().max_element())
         .fold(0.0, Real::max);
-    if !(extent > 0.0) {
+    if extent == 0.0 {
         return Err(no_area());
     }
     let unit = corners.map(|c| (c - centre) / extent);
