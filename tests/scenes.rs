@@ -302,9 +302,14 @@ fn duplicate_material_names_are_refused_and_long_names_are_quoted_short() {
         &[
             "bad.ron:",
             "materials",
-            "material \"glass\" is defined twice",
+            "materials: material \"glass\" is defined twice: at 1:14 and 1:43",
         ],
     );
+    let m = refuse_scene(
+        "(materials: {\n  \"a\": (),\n  \"glass\": (),\n  \"glass\" :\n (color: (0, 1, 0)),\n},\n\
+         objects: [(shape: Sphere(center: (0, 0, -9), radius: 1), material: \"a\")])",
+    );
+    assert_says(&m, &["is defined twice: at 3:3 and 4:3"]);
     let long = "n".repeat(1_000_000);
     let m = refuse_scene(&format!(
         r#"(materials: {{"{long}": ()}},

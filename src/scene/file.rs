@@ -328,10 +328,13 @@ fn read_scene_file(text: &str, file: &str) -> Result<SceneFile, SceneError> {
         file: file.to_owned(),
         line: e.span.start.line,
         column: e.span.start.col,
-        message: one_line(&with_hint(in_the_files_words(
-            without_outer(e.code),
-            &known_path(&path),
-        ))),
+        message: one_line(&with_first_definition(
+            with_hint(in_the_files_words(
+                without_outer(e.code),
+                &known_path(&path),
+            )),
+            text,
+        )),
         path: one_line(&known_path(&path)),
     };
     let options = ron_options();
@@ -642,6 +645,39 @@ fn shown_up_to(text: &str, chars: usize) -> String {
     format!("{head}… ({} bytes)", text.len())
 }
 
+/// How [`unique_names`] ends its refusal, after the quoted name.
+const DEFINED_TWICE: &str = " is defined twice";
+
+/// `message` with, for a material defined twice, where both definitions are in `text`: the
+/// parser stops after the second one's value, and the author needs both keys to choose. They
+/// are the first two `"name":` in the text, as only the `materials` map has quoted keys; a name
+/// shortened in the message ([`shown`]) or written with escapes is not looked for.
+fn with_first_definition(message: String, text: &str) -> String {
+    let Some(quoted) = message
+        .strip_suffix(DEFINED_TWICE)
+        .and_then(|m| m.strip_prefix("material "))
+    else {
+        return message;
+    };
+    if quoted.contains('…') || quoted.contains('\\') {
+        return message;
+    }
+    let at = |offset: usize| {
+        let before = &text[..offset];
+        let line = before.matches('\n').count() + 1;
+        let column = before.rsplit('\n').next().map_or(0, |l| l.chars().count()) + 1;
+        format!("{line}:{column}")
+    };
+    let mut keys = text
+        .match_indices(quoted)
+        .filter(|(end, _)| text[end + quoted.len()..].trim_start().starts_with(':'))
+        .map(|(offset, _)| at(offset));
+    match (keys.next(), keys.next()) {
+        (Some(first), Some(second)) => format!("{message}: at {first} and {second}"),
+        _ => message,
+    }
+}
+
 /// The `materials` map, refusing a name given twice: a map would keep the last silently, and
 /// the file's author would edit the one that does not count.
 fn unique_names<'de, D: Deserializer<'de>>(
@@ -658,7 +694,7 @@ fn unique_names<'de, D: Deserializer<'de>>(
             while let Some((name, material)) = map.next_entry::<String, Material>()? {
                 if out.contains_key(&name) {
                     return Err(de::Error::custom(format!(
-                        "material \"{}\" is defined twice",
+                        "material \"{}\"{DEFINED_TWICE}",
                         shown(&name)
                     )));
                 }
