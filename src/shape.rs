@@ -4,7 +4,8 @@
 //! `normal`, and a colour lookup that a shape may override (the Julia plane does). Shapes are
 //! geometry only; [`crate::scene::Object`] joins a shape with its material. What only the
 //! acceleration and adaptive sampling ask of a shape is in its supertrait [`Hints`]. A triangle
-//! mesh ([`Mesh`]) is one shape holding its own hierarchy over its triangles.
+//! mesh ([`Mesh`]) is one shape holding its own hierarchy over its triangles, shared with the
+//! other meshes placed from the same file ([`MeshData`]).
 
 mod cone;
 mod cuboid;
@@ -18,7 +19,7 @@ pub use cone::Cone;
 pub use cuboid::Cuboid;
 pub use hints::{Flat, Hints, Reentry};
 pub use julia::{JuliaPlane, MAX_FILTER_SAMPLES};
-pub use mesh::{Mesh, MeshError};
+pub use mesh::{Mesh, MeshData, MeshError};
 pub use plane::{Checker, Plane};
 pub use sphere::Sphere;
 

@@ -1,6 +1,8 @@
 //! Similarity transforms (rotation, uniform scale, translation): what moves a whole scene
 //! without changing its picture, so the tests can check that the renderer's numbers do not
-//! depend on where the scene sits, how large it is, or which way it faces.
+//! depend on where the scene sits, how large it is, or which way it faces; and what places a
+//! mesh's file in the world ([`crate::shape::Mesh`]), whose rays are taken back into the file's
+//! coordinates by the inverse maps.
 
 use super::{Real, Vec3};
 
@@ -78,6 +80,29 @@ impl Similarity {
     pub fn length(&self, l: Real) -> Real {
         self.scale * l
     }
+
+    /// Whether this is the identity: every map above then returns its argument.
+    pub fn is_identity(&self) -> bool {
+        *self == Self::IDENTITY
+    }
+
+    /// The point whose image is `y`: x = Rᵀ (y − translation) / scale. The translation is taken
+    /// off first, so that a point near it loses no digits to the translation's size.
+    pub fn inverse_point(&self, y: Vec3) -> Vec3 {
+        self.inverse_vector(y - self.translation) / self.scale
+    }
+
+    /// The direction whose image under [`Self::vector`] is `v`: Rᵀ v (R is orthonormal, so its
+    /// inverse is its transpose).
+    pub fn inverse_vector(&self, v: Vec3) -> Vec3 {
+        let [x, y, z] = self.columns;
+        Vec3::new(x.dot(v), y.dot(v), z.dot(v))
+    }
+
+    /// The difference of two points whose images differ by `d`: Rᵀ d / scale.
+    pub fn inverse_displacement(&self, d: Vec3) -> Vec3 {
+        self.inverse_vector(d) / self.scale
+    }
 }
 
 #[cfg(test)]
@@ -111,6 +136,20 @@ mod tests {
         let (x, y) = (s.vector(Vec3::X), s.vector(Vec3::Y));
         assert!((x.cross(y) - s.vector(Vec3::Z)).length() < 1e-15);
         assert_eq!(s.length(2.0), 5.0);
+    }
+
+    #[test]
+    fn the_inverse_maps_undo_the_maps() {
+        let s = Similarity::translation(Vec3::new(3e5, -2.0, 7.0))
+            .after(&Similarity::rotation(Vec3::new(1.0, 2.0, 3.0), 0.7))
+            .after(&Similarity::scaling(2.5));
+        assert!(!s.is_identity() && Similarity::IDENTITY.is_identity());
+        let p = Vec3::new(1.5, -4.0, 0.25);
+        assert!((s.inverse_point(s.point(p)) - p).length() < 1e-10);
+        assert!((s.inverse_vector(s.vector(p)) - p).length() < 1e-15);
+        let q = Vec3::new(-2.0, 0.5, 3.0);
+        let d = s.point(q) - s.point(p);
+        assert!((s.inverse_displacement(d) - (q - p)).length() < 1e-10);
     }
 
     #[test]

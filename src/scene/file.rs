@@ -9,7 +9,7 @@ use crate::camera::Camera;
 use crate::light::Light;
 use crate::material::Material;
 use crate::math::{Color, Real, Similarity, Vec3};
-use crate::shape::{Checker, Cone, Cuboid, JuliaPlane, Plane, Shape, Sphere};
+use crate::shape::{Checker, Cone, Cuboid, JuliaPlane, MeshData, Plane, Shape, Sphere};
 use crate::texture::ImageTexture;
 use serde::de::{self, Deserializer, MapAccess, Visitor};
 use serde::Deserialize;
@@ -375,6 +375,7 @@ fn one_line(s: &str) -> String {
 }
 
 /// A validation failure before the file name is attached.
+#[derive(Debug)]
 struct Invalid {
     path: String,
     message: String,
@@ -470,8 +471,9 @@ fn build(f: SceneFile, dir: &Path) -> Checked<Scene> {
             ))
         })
         .collect::<Checked<BTreeMap<_, _>>>()?;
-    // A file named by several objects is decoded once, and its texels shared.
+    // A file named by several objects is decoded once, and its texels (or triangles) shared.
     let mut textures = Textures::default();
+    let mut meshes = Meshes::default();
     let objects = f
         .objects
         .into_iter()
@@ -496,7 +498,7 @@ fn build(f: SceneFile, dir: &Path) -> Checked<Scene> {
             if o.texture.is_some() {
                 texturable(&format_args!("{path}.texture"), &o.shape)?;
             }
-            let shape = check_shape(&format_args!("{path}.shape"), o.shape, dir)?;
+            let shape = check_shape(&format_args!("{path}.shape"), o.shape, dir, &mut meshes)?;
             let object = Object::boxed(shape.shape, material);
             let Some(file) = o.texture else {
                 return Ok(object);
@@ -693,6 +695,29 @@ impl Textures {
     }
 }
 
+/// The meshes a scene's objects name, each file read once: every object that names it places
+/// the same triangles and hierarchy, however many there are.
+#[derive(Default)]
+struct Meshes {
+    loaded: HashMap<PathBuf, Arc<MeshData>>,
+}
+
+impl Meshes {
+    /// The mesh in `file` (for the field at `at`), in the file's coordinates: read the first
+    /// time it is named, shared after. Files are told apart by their canonical paths where they
+    /// have one, as textures are ([`Textures::load`]).
+    fn load(&mut self, at: &str, file: &Path) -> Checked<Arc<MeshData>> {
+        let key = std::fs::canonicalize(file).unwrap_or_else(|_| file.to_owned());
+        if let Some(mesh) = self.loaded.get(&key) {
+            return Ok(mesh.clone());
+        }
+        let mesh = super::obj::read(file, MAX_MAGNITUDE).map_err(|e| invalid(at, e.to_string()))?;
+        let mesh = Arc::new(mesh);
+        self.loaded.insert(key, mesh.clone());
+        Ok(mesh)
+    }
+}
+
 /// Refuses a texture on a shape without texture coordinates, before its file is read: the
 /// cone, the box and the Julia plane have none, and a checker already colours a plane.
 fn texturable(at: &dyn fmt::Display, shape: &ShapeDef) -> Checked<()> {
@@ -724,7 +749,12 @@ struct CheckedShape {
     file: Option<String>,
 }
 
-fn check_shape(path: &dyn fmt::Display, shape: ShapeDef, dir: &Path) -> Checked<CheckedShape> {
+fn check_shape(
+    path: &dyn fmt::Display,
+    shape: ShapeDef,
+    dir: &Path,
+    meshes: &mut Meshes,
+) -> Checked<CheckedShape> {
     // Paths name the variant, as the parser's do: objects[2].shape.Sphere.radius.
     let kind = match &shape {
         ShapeDef::Sphere { .. } => "Sphere",
@@ -766,8 +796,10 @@ fn check_shape(path: &dyn fmt::Display, shape: ShapeDef, dir: &Path) -> Checked<
         } => {
             let by = check_transform(&format_args!("{at}.transform"), &transform)?;
             let joined = dir.join(&file);
-            let mesh = super::obj::load(&joined, &by, MAX_MAGNITUDE)
-                .map_err(|e| invalid(format!("{at}.path"), e.to_string()))?;
+            let at = format!("{at}.path");
+            let data = meshes.load(&at, &joined)?;
+            let mesh = super::obj::place(&joined, data, &by, MAX_MAGNITUDE)
+                .map_err(|e| invalid(at, e.to_string()))?;
             CheckedShape {
                 has_uvs: mesh.has_uvs(),
                 file: Some(joined.display().to_string()),
@@ -883,4 +915,62 @@ fn check_quad(path: &dyn fmt::Display, corners: [Vec3; 4]) -> Checked<Plane> {
         ));
     }
     Ok(Plane::new(a, b, c, d))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A mesh shape naming `path`, scaled by `scale`.
+    fn mesh(path: &str, scale: Real) -> ShapeDef {
+        ShapeDef::Mesh {
+            path: path.into(),
+            transform: TransformDef {
+                scale,
+                rotate: Some((Vec3::new(0.0, 1.0, 0.0), 30.0)),
+                translate: Vec3::new(1.0, 2.0, -9.0),
+            },
+        }
+    }
+
+    #[test]
+    fn objects_naming_one_mesh_file_share_one_load() {
+        let dir = tempfile::tempdir().unwrap();
+        let triangle = "v 0 0 0\nv 2 0 0\nv 0 2 0\nf 1 2 3\n";
+        std::fs::write(dir.path().join("m.obj"), triangle).unwrap();
+        std::fs::write(dir.path().join("other.obj"), triangle).unwrap();
+        let mut meshes = Meshes::default();
+        // `m.obj` three times, once by another spelling, and another file with the same text.
+        let shapes: Vec<_> = ["m.obj", "./m.obj", "m.obj", "other.obj"]
+            .iter()
+            .enumerate()
+            .map(|(k, path)| {
+                let shape = mesh(path, 1.0 + k as Real);
+                check_shape(&"objects[0].shape", shape, dir.path(), &mut meshes).unwrap()
+            })
+            .collect();
+        assert_eq!(meshes.loaded.len(), 2, "one load per file");
+        let m = meshes.loaded[&std::fs::canonicalize(dir.path().join("m.obj")).unwrap()].clone();
+        // The cache's, the three objects' and this one.
+        assert_eq!(Arc::strong_count(&m), 5);
+        let again = meshes
+            .load("objects[9].shape.Mesh.path", &dir.path().join("m.obj"))
+            .unwrap();
+        assert!(Arc::ptr_eq(&m, &again));
+        // Each object has its own placement: the bounds differ though the triangles are one.
+        let bounds: Vec<_> = shapes.iter().map(|s| s.shape.bounds()).collect();
+        assert!(bounds[0] != bounds[1] && bounds[1] != bounds[2]);
+        // A placement beyond the limits is refused for its object alone, the file still shared.
+        let e = check_shape(
+            &"objects[4].shape",
+            mesh("m.obj", 1e150),
+            dir.path(),
+            &mut meshes,
+        )
+        .err()
+        .unwrap();
+        assert_eq!(e.path, "objects[4].shape.Mesh.path");
+        assert!(e.message.contains("once moved"), "{}", e.message);
+        assert_eq!(meshes.loaded.len(), 2);
+    }
 }

@@ -1,11 +1,15 @@
 //! Triangle meshes from Wavefront OBJ files, read with `tobj`: what a scene's
 //! `Mesh(path: ...)` loads ([`crate::shape::Mesh`]). Polygons are split into triangles, and
 //! vertex normals and texture coordinates are each kept when every corner has one.
+//!
+//! A file is [`read`] once into [`MeshData`], in its own coordinates, and [`place`]d once for
+//! each object that names it; [`load`] does both.
 
 use crate::math::{Real, Similarity, Vec3};
-use crate::shape::Mesh;
+use crate::shape::{Mesh, MeshData, Shape};
 use std::io::{BufRead, BufReader};
 use std::path::Path;
+use std::sync::Arc;
 
 /// Why an OBJ file gave no mesh; shown after the file's name (and line, where known).
 #[derive(Debug, thiserror::Error)]
@@ -120,9 +124,47 @@ fn vertex(xyz: &[f64], i: u32) -> Vec3 {
     Vec3::new(xyz[k] as Real, xyz[k + 1] as Real, xyz[k + 2] as Real)
 }
 
-/// Loads the OBJ file at `path` as one mesh (every object and group in it), each point moved
-/// by `transform`; `max_magnitude` bounds every coordinate after the move.
+/// Loads the OBJ file at `path` as one mesh placed by `transform` ([`read`], then [`place`]).
 pub fn load(path: &Path, transform: &Similarity, max_magnitude: Real) -> Result<Mesh, ObjError> {
+    place(
+        path,
+        Arc::new(read(path, max_magnitude)?),
+        transform,
+        max_magnitude,
+    )
+}
+
+/// `data`, read from `path`, placed in the world by `transform`; `max_magnitude` bounds every
+/// coordinate of its triangles once moved, as it bounds them in the file ([`read`]). The
+/// largest of them is one of the placed bounds' faces, so the bounds alone tell.
+pub fn place(
+    path: &Path,
+    data: Arc<MeshData>,
+    transform: &Similarity,
+    max_magnitude: Real,
+) -> Result<Mesh, ObjError> {
+    let mesh = Mesh::placed(data, transform);
+    let bounds = mesh.bounds();
+    let mut coordinates = bounds
+        .min
+        .to_array()
+        .into_iter()
+        .chain(bounds.max.to_array());
+    match coordinates.find(|c| !c.is_finite() || c.abs() > max_magnitude) {
+        None => Ok(mesh),
+        Some(bad) => Err(ObjError::Invalid {
+            file: path.display().to_string(),
+            message: format!(
+                "a vertex coordinate is {bad:e} once moved: coordinates must be finite and at most {max_magnitude:e} in size"
+            ),
+        }),
+    }
+}
+
+/// Reads the OBJ file at `path` as one mesh (every object and group in it), in the file's
+/// coordinates, each of which `max_magnitude` bounds: the triangles are met in these
+/// coordinates, so their products must stay finite as the world's must ([`place`]).
+pub fn read(path: &Path, max_magnitude: Real) -> Result<MeshData, ObjError> {
     let file = path.display().to_string();
     let read = |source| ObjError::Read {
         file: file.clone(),
@@ -182,20 +224,19 @@ pub fn load(path: &Path, transform: &Similarity, max_magnitude: Real) -> Result<
         let has_uvs = m.texcoords.len() / 2 == m.positions.len() / 3 && !m.positions.is_empty();
         textured &= has_uvs;
         for corners in m.indices.chunks_exact(3) {
-            let t = [point(corners[0]), point(corners[1]), point(corners[2])]
-                .map(|p| transform.point(p));
+            let t = [point(corners[0]), point(corners[1]), point(corners[2])];
             if let Some(bad) = t
                 .iter()
                 .flat_map(|p| p.to_array())
                 .find(|c| !c.is_finite() || c.abs() > max_magnitude)
             {
                 return Err(invalid(format!(
-                    "a vertex coordinate is {bad:e} once moved: coordinates must be finite and at most {max_magnitude:e} in size"
+                    "a vertex coordinate is {bad:e} in the file: coordinates must be finite and at most {max_magnitude:e} in size, in the file and once moved"
                 )));
             }
             triangles.push(t);
             if has_normals {
-                let normal = |i: u32| transform.vector(vertex(&m.normals, i));
+                let normal = |i: u32| vertex(&m.normals, i);
                 normals.push([normal(corners[0]), normal(corners[1]), normal(corners[2])]);
             }
             if has_uvs {
@@ -213,7 +254,7 @@ pub fn load(path: &Path, transform: &Similarity, max_magnitude: Real) -> Result<
             "a texture coordinate (vt) is {bad}: it must be finite"
         )));
     }
-    Mesh::with_uvs(
+    MeshData::new(
         triangles,
         smooth.then_some(normals),
         textured.then_some(uvs),
