@@ -538,8 +538,11 @@ impl Shape for Mesh {
         }
     }
 
-    /// [`MeshData::normal_change`] of the triangle hit, for the move taken into the file's
-    /// coordinates, rotated back ([`Self::normal_to_world`]).
+    /// The smooth normal normalise(Σ wᵢ nᵢ) changes with the barycentric weights of the
+    /// triangle hit, the weights' change solved from the triangle's Gram system (derived at
+    /// `MeshData::normal_change`): in the file's coordinates, for the move taken there, the
+    /// answer rotated back. Flat triangles, and smooth normals that [`Self::normal_at`]
+    /// replaced by the face's, do not turn.
     fn normal_change(&self, ray: &Ray, t: Real, _p: Vec3, dp: Vec3) -> Vec3 {
         if !self.data.is_smooth() {
             return Vec3::ZERO;
@@ -569,8 +572,10 @@ impl Shape for Mesh {
         ))
     }
 
-    /// [`MeshData::uv`] on the triangle hit (the ray searched again about `t`, as for the
-    /// normal). Texture coordinates belong to the corners, wherever they are placed; the
+    /// The corners' coordinates weighted by the hit's barycentrics, on the triangle hit (the
+    /// ray searched again about `t`, as for the normal), and their changes over the footprint
+    /// (derived at `MeshData::uv`). Texture coordinates belong to the corners, wherever they
+    /// are placed; the
     /// footprint's offsets are taken into the file's coordinates, where the least-squares
     /// coefficients are the same (every length there is the world's over the scale).
     fn texture_uv(
