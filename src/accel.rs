@@ -13,4 +13,4 @@ pub mod screen;
 
 pub use crate::bvh::Bvh;
 pub use edges::PlanEdges;
-pub use plan::Plan;
+pub use plan::{Plan, LIGHT_BUFFER_BUDGET};

@@ -183,6 +183,74 @@ fn crowded_light_buffers_are_left_out_and_their_shadows_still_match() {
     }
 }
 
+#[test]
+fn lights_past_the_buffer_budget_get_none_and_their_shadows_still_match() {
+    use whitted::accel::LIGHT_BUFFER_BUDGET;
+    let mut scene = default_scene();
+    let first_extra = scene.lights.len();
+    // A crowd of dim lights over the scene, enough to spend the budget several times over.
+    for k in 0..4_000 {
+        let (a, b) = (k as Real * 0.618_033_988_75, k as Real * 0.414_213_562_37);
+        let at = Vec3::new(
+            60.0 * (a.fract() - 0.5),
+            20.0 + 30.0 * b.fract(),
+            -90.0 * (a * 3.0).fract(),
+        );
+        scene
+            .lights
+            .push(Light::point(at, whitted::math::Color::splat(1e-3)));
+    }
+    let plan = Plan::new(&scene);
+    // A prefix of the lights has buffers, within the budget and one buffer over it at most.
+    let buffered = (0..scene.lights.len())
+        .take_while(|&l| plan.light_buffer(l).is_some())
+        .count();
+    assert!(
+        buffered > first_extra && buffered < scene.lights.len(),
+        "{buffered}"
+    );
+    assert!((buffered..scene.lights.len()).all(|l| plan.light_buffer(l).is_none()));
+    assert!(!plan.every_light_buffered());
+    let last = plan.light_buffer(buffered - 1).unwrap().bytes();
+    let spent = plan.light_buffer_bytes();
+    assert!(spent < LIGHT_BUFFER_BUDGET + last, "{spent} bytes");
+    assert!(spent >= LIGHT_BUFFER_BUDGET, "stopped early: {spent} bytes");
+    println!(
+        "{buffered} of {} lights buffered in {:.1} MiB",
+        scene.lights.len(),
+        spent as f64 / (1 << 20) as f64
+    );
+    // The lights on either side of the cut, and the last, give the reference's shadows.
+    let lights = [buffered - 1, buffered, buffered + 1, scene.lights.len() - 1];
+    let mut checked = 0;
+    for ray in rays(&scene, 400) {
+        let Some(hit) = Linear.nearest_hit(&scene, &ray, &mut RayCounts::default()) else {
+            continue;
+        };
+        for l in lights {
+            let (shadow, sample) = shadow_query(&scene, &hit, l);
+            let query = shadow_ray(l, &hit, shadow, &sample);
+            let mut ignored = RayCounts::default();
+            assert_eq!(
+                Linear.transmittance(&scene, &query, &mut ignored),
+                plan.transmittance(&scene, &query, &mut ignored),
+                "light {l}"
+            );
+            checked += 1;
+        }
+    }
+    assert!(checked > 400, "{checked} shadow queries");
+    // The examples' buffers take a small part of the budget.
+    for (name, scene) in common::example_scenes() {
+        let bytes = Plan::new(&scene).light_buffer_bytes();
+        println!(
+            "{name}: light buffers {:.2} MiB",
+            bytes as f64 / (1 << 20) as f64
+        );
+        assert!(bytes < LIGHT_BUFFER_BUDGET / 8, "{name}: {bytes} bytes");
+    }
+}
+
 /// Scenes for the candidate grids: every example file, and the default scene seen from inside
 /// the glass, from among the objects (some behind the eye), and lit from inside a sphere and
 /// from right beside the floor.

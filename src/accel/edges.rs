@@ -37,12 +37,17 @@ impl EdgeOracle for PlanEdges<'_> {
 
     #[inline]
     fn shadow_edge_may_pass(&self, object: usize, at: &[Vec3; 4]) -> bool {
+        // Without a light's outlines an edge may be anywhere: asked first, so that a crowd of
+        // lights past the budget is not asked one by one.
+        if !self.plan.every_light_buffered() {
+            return true;
+        }
         let own = self.shadows_only_others[object].then_some(object as u32);
-        self.plan.light_buffers().iter().any(|b| match b {
-            Some(b) => b.outline_between(at, own),
-            // Without outlines an edge may be anywhere.
-            None => true,
-        })
+        self.plan
+            .light_buffers()
+            .iter()
+            .flatten()
+            .any(|b| b.outline_between(at, own))
     }
 
     /// Only on a flat sheet, where the samples inside hit the quad of the corners' hit points

@@ -127,6 +127,12 @@ fn cross(o: [Real; 2], a: [Real; 2], b: [Real; 2]) -> Real {
 }
 
 impl ConvexPolygon {
+    /// The bytes its vertices and edges take on the heap.
+    pub fn heap_bytes(&self) -> usize {
+        std::mem::size_of::<[Real; 2]>() * self.points.capacity()
+            + std::mem::size_of::<[Real; 3]>() * self.edges.capacity()
+    }
+
     /// The convex hull of `points` (Andrew's monotone chain, 1979).
     pub fn hull(points: &[[Real; 2]]) -> Self {
         let mut p: Vec<[Real; 2]> = points

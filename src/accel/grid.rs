@@ -235,6 +235,22 @@ impl CandidateGrid {
     pub fn mean_candidates(&self) -> Real {
         self.objects.len() as Real / (self.cols * self.rows) as Real
     }
+
+    /// The bytes its lists take on the heap.
+    pub fn heap_bytes(&self) -> usize {
+        std::mem::size_of::<u32>() * (self.offsets.len() + self.objects.len())
+    }
+}
+
+impl Outline {
+    /// The bytes it takes, its footprint's vertices included.
+    pub fn bytes(&self) -> usize {
+        std::mem::size_of::<Self>()
+            + match &self.footprint {
+                Footprint::Polygon(p) => p.heap_bytes(),
+                Footprint::Everywhere => 0,
+            }
+    }
 }
 
 #[cfg(test)]

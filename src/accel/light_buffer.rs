@@ -263,6 +263,19 @@ impl LightBuffer {
         self.sheets[index].is_some_and(|s| (origin - s.point).dot(s.normal) > lift)
     }
 
+    /// The bytes it takes, on the heap and in its box ([`crate::accel::Plan`] keeps it boxed):
+    /// what the plan's budget of light buffers counts.
+    pub fn bytes(&self) -> usize {
+        std::mem::size_of::<Self>()
+            + self
+                .faces
+                .iter()
+                .map(OutlinedGrid::heap_bytes)
+                .sum::<usize>()
+            + std::mem::size_of::<Real>() * self.min_distance.capacity()
+            + std::mem::size_of::<Option<Sheet>>() * self.sheets.capacity()
+    }
+
     /// The mean number of candidates per cell, over all faces.
     pub fn mean_candidates(&self) -> Real {
         self.faces.iter().map(|f| f.mean_candidates()).sum::<Real>() / 6.0

@@ -106,6 +106,16 @@ impl OutlinedGrid {
     pub fn mean_candidates(&self) -> Real {
         self.candidates.mean_candidates()
     }
+
+    /// The bytes its lists and outlines take on the heap (not the edge grid, made only when
+    /// adaptive sampling asks: no larger than the lists).
+    pub fn heap_bytes(&self) -> usize {
+        self.candidates.heap_bytes()
+            + match &self.outlines {
+                Outlines::None => 0,
+                Outlines::Some(kept) => kept.each.iter().map(Outline::bytes).sum(),
+            }
+    }
 }
 
 #[cfg(test)]

@@ -5,6 +5,8 @@
 //!   against the objects seen from the light in its direction, not farther from the light than
 //!   its origin, and never against the convex surface it leaves. A light whose cells would be
 //!   crowded (a crowd of thousands of objects) gets none: its shadow rays search the hierarchy.
+//!   Nor do the lights past a budget of memory for all buffers together
+//!   ([`LIGHT_BUFFER_BUDGET`]): a crowd of thousands of lights costs a few bytes a light.
 //! - Primary rays come with the candidates of their screen tile
 //!   ([`crate::accel::screen`]), built per view by the renderer.
 //! - A bounding-volume hierarchy over the objects of larger scenes, for the other rays and for
@@ -32,6 +34,16 @@ use std::sync::{Arc, OnceLock};
 /// saves.
 const LINEAR_SEARCH_MAX: usize = 12;
 
+/// The most memory the light buffers of one scene take together, in bytes: lights are given
+/// buffers in the scene's order until their total reaches it, and the lights after get none
+/// (their shadow rays search the hierarchy or the object list, as a crowded buffer's do). A
+/// buffer costs at least 6 × 1025 cell offsets, some 25 KB, and 50–90 KB over a few objects,
+/// so that without a budget 10⁵ lights (a 7 MB scene file) took 4.6 GB. The example scenes'
+/// buffers take at most 4.1 MiB together (many-spheres.ron's two lights over 301 objects), the
+/// others' under 0.3 MiB; 64 MiB gives some 870 lights over the default scene's eight objects
+/// buffers (`tests/plan.rs`), and a few over a large scene.
+pub const LIGHT_BUFFER_BUDGET: usize = 64 << 20;
+
 /// Decisions and structures for rendering one scene.
 #[derive(Clone, Debug)]
 pub struct Plan {
@@ -40,8 +52,12 @@ pub struct Plan {
     /// Whether any object lets light through.
     any_transmissive: bool,
     /// One per light, in the scene's order; `None` for a light whose buffer's cells would be
-    /// crowded ([`expected_candidates`]): its shadow rays search the hierarchy.
-    light_buffers: Vec<Option<LightBuffer>>,
+    /// crowded ([`expected_candidates`]) or that came after the budget was spent
+    /// ([`LIGHT_BUFFER_BUDGET`]): its shadow rays search the hierarchy. Boxed, so that a light
+    /// without one costs a pointer.
+    light_buffers: Vec<Option<Box<LightBuffer>>>,
+    /// Whether every light has a buffer.
+    every_light_buffered: bool,
     /// Per object, when a ray leaving it can meet it again ([`crate::shape::Hints::reentry`]),
     /// asked once per render instead of once per shadow ray.
     reentry: Vec<Reentry>,
@@ -157,22 +173,31 @@ impl Plan {
         let hierarchy = Bvh::new(&boxes);
         let inside = reaching_into(scene, &hierarchy);
         let bvh = (scene.objects.len() > LINEAR_SEARCH_MAX).then_some(hierarchy);
+        let mut spent = 0;
+        let light_buffers: Vec<Option<Box<LightBuffer>>> = scene
+            .lights
+            .iter()
+            .map(|l| {
+                if spent >= LIGHT_BUFFER_BUDGET {
+                    return None;
+                }
+                // Where the cells would be crowded, their shadow rays would go to the
+                // hierarchy anyway: the outlines (one per object, face and light) would
+                // cost set-up and memory for nothing.
+                let crowded = bvh.is_some()
+                    && expected_candidates(l.position(), &boxes) > LINEAR_SEARCH_MAX as Real;
+                (!crowded).then(|| {
+                    let buffer =
+                        LightBuffer::new(l.position(), &scene.objects, &boxes, spawn_slack);
+                    spent += buffer.bytes();
+                    Box::new(buffer)
+                })
+            })
+            .collect();
         Self {
             reentry: scene.objects.iter().map(|o| o.shape.reentry()).collect(),
-            light_buffers: scene
-                .lights
-                .iter()
-                .map(|l| {
-                    // Where the cells would be crowded, their shadow rays would go to the
-                    // hierarchy anyway: the outlines (one per object, face and light) would
-                    // cost set-up and memory for nothing.
-                    let crowded = bvh.is_some()
-                        && expected_candidates(l.position(), &boxes) > LINEAR_SEARCH_MAX as Real;
-                    (!crowded).then(|| {
-                        LightBuffer::new(l.position(), &scene.objects, &boxes, spawn_slack)
-                    })
-                })
-                .collect(),
+            every_light_buffered: light_buffers.iter().all(Option::is_some),
+            light_buffers,
             bvh,
             any_transmissive: scene.objects.iter().any(|o| o.material.transmits()),
             inside,
@@ -228,8 +253,18 @@ impl Plan {
     }
 
     /// The light buffers, one per light in the scene's order; `None` for a light without one.
-    pub fn light_buffers(&self) -> &[Option<LightBuffer>] {
+    pub fn light_buffers(&self) -> &[Option<Box<LightBuffer>>] {
         &self.light_buffers
+    }
+
+    /// Whether every light has a buffer (see [`Self::light_buffer`]).
+    pub fn every_light_buffered(&self) -> bool {
+        self.every_light_buffered
+    }
+
+    /// The bytes the light buffers take together ([`LIGHT_BUFFER_BUDGET`]).
+    pub fn light_buffer_bytes(&self) -> usize {
+        self.light_buffers.iter().flatten().map(|b| b.bytes()).sum()
     }
 
     /// Per object, whether it cannot shadow any point of itself that is seen from `eye`: a flat
@@ -265,9 +300,10 @@ impl Plan {
         self.reentry[index] == Reentry::Never
     }
 
-    /// The light buffer of light `index`, if it has one (see [`expected_candidates`]).
+    /// The light buffer of light `index`, if it has one (see [`expected_candidates`] and
+    /// [`LIGHT_BUFFER_BUDGET`]).
     pub fn light_buffer(&self, index: usize) -> Option<&LightBuffer> {
-        self.light_buffers[index].as_ref()
+        self.light_buffers[index].as_deref()
     }
 
     /// How much light gets through from the light at `distance` along `ray`, testing every
