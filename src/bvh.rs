@@ -193,7 +193,8 @@ impl Bvh {
 
     /// Calls `visit(object)` for every object whose box may overlap `query` (the boxes touch or
     /// overlap; closed intervals on every axis): the candidates of a box against box search.
-    pub fn overlapping(&self, query: &Aabb, mut visit: impl FnMut(usize)) {
+    /// `visit` returns whether to go on; the result is whether every candidate was visited.
+    pub fn overlapping(&self, query: &Aabb, mut visit: impl FnMut(usize) -> bool) -> bool {
         let meets = |b: &Aabb| b.min.cmple(query.max).all() && query.min.cmple(b.max).all();
         // On the stack, as in `traverse`: the plan asks once per solid.
         let mut stack = [0u32; STACK];
@@ -208,7 +209,9 @@ impl Bvh {
             if n.count > 0 {
                 let first = n.index as usize;
                 for &object in &self.order[first..first + n.count as usize] {
-                    visit(object as usize);
+                    if !visit(object as usize) {
+                        return false;
+                    }
                 }
                 continue;
             }
@@ -219,6 +222,7 @@ impl Bvh {
                 }
             }
         }
+        true
     }
 
     /// Visits, nearest box first, every leaf object whose box `ray` crosses within

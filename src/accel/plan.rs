@@ -62,8 +62,10 @@ pub struct Plan {
     /// asked once per render instead of once per shadow ray.
     reentry: Vec<Reentry>,
     /// Per solid, the other objects that reach into it: all a ray inside it can meet before
-    /// its far side ([`Visibility::nearest_hit_inside`]), usually none.
-    inside: Vec<Vec<u32>>,
+    /// its far side ([`Visibility::nearest_hit_inside`]), usually none; or too many to list.
+    inside: Vec<Inside>,
+    /// What tells the objects that reach into a crowded solid: kept only if some solid is.
+    overlaps: Option<Overlaps>,
     /// The largest coordinate of an eye the light buffers' margins allow for ([`Self::serves`]).
     eye_reach: Real,
     /// The screen tiles of images that are not outlined: one list of every object, made when
@@ -71,21 +73,67 @@ pub struct Plan {
     whole_scene: OnceLock<Arc<CandidateGrid>>,
 }
 
-/// Per object that encloses a volume, the other objects that reach into it, judged by their
-/// bounds and, for spheres, by the spheres themselves ([`crate::shape::Hints::ball`]); none for
-/// a surface that encloses nothing.
-/// Objects that only touch count as apart (a ball or a glass block resting on the floor), also
-/// where rounding makes them overlap by a hair, as it does once the scene is moved or turned:
-/// there the surfaces meet at most in a point or along a face, where which of the two a ray
-/// inside meets first is a matter of rounding, and the solid's own face is the stable answer.
-///
-/// `hierarchy` is over boxes that hold the objects' bounds (padded ones do): it only proposes
-/// the pairs to test.
-fn reaching_into(scene: &Scene, hierarchy: &Bvh) -> Vec<Vec<u32>> {
-    let bounds: Vec<Aabb> = scene.objects.iter().map(|o| o.shape.bounds()).collect();
-    let balls: Vec<_> = scene.objects.iter().map(|o| o.shape.ball()).collect();
-    let reach_into = |i: usize, j: usize| {
-        let (a, b) = (&bounds[i], &bounds[j]);
+/// Most objects listed as reaching into one solid: past it, the solid is [`Inside::Crowded`] and
+/// a ray inside it searches the hierarchy instead. Listing every object that reaches into each
+/// solid is quadratic in a crowd of overlapping solids: 3·10⁴ equal overlapping spheres (a
+/// 1.8 MB file) took 3.65 GB and minutes. The example scenes list at most 9 (`thin.ron`), most
+/// of them none; at least [`LINEAR_SEARCH_MAX`], so that a crowded solid is always in a scene
+/// with a hierarchy.
+const INSIDE_LIST_MAX: usize = 64;
+
+/// Most objects tested for reaching into one solid, for the same reason: boxes that meet
+/// without their balls meeting are tested too, so that [`INSIDE_LIST_MAX`] alone does not
+/// bound the time. Past it the solid is crowded as well, which is always correct, only
+/// slower for its rays. The example scenes test at most 11 (`thin.ron`).
+const INSIDE_TESTS_MAX: usize = 4 * INSIDE_LIST_MAX;
+
+/// What a ray inside a solid may meet besides the solid's own surface.
+#[derive(Clone, Debug, PartialEq, Eq)]
+enum Inside {
+    /// The other objects that reach into it ([`Overlaps::reach_into`]), in object order: usually
+    /// none.
+    Listed(Box<[u32]>),
+    /// Too many to list ([`INSIDE_LIST_MAX`], [`INSIDE_TESTS_MAX`]): a ray inside it searches
+    /// the hierarchy for them ([`Plan::nearest_inside_crowded`]).
+    Crowded,
+}
+
+impl Inside {
+    /// Whether some other object reaches into the solid, as far as is known: a crowded solid
+    /// counts as reached into.
+    #[inline]
+    fn any(&self) -> bool {
+        match self {
+            Self::Listed(list) => !list.is_empty(),
+            Self::Crowded => true,
+        }
+    }
+}
+
+/// The objects' bounds and balls, which tell whether one object reaches into another.
+#[derive(Clone, Debug)]
+struct Overlaps {
+    bounds: Vec<Aabb>,
+    balls: Vec<Option<(Vec3, Real)>>,
+}
+
+impl Overlaps {
+    fn new(scene: &Scene) -> Self {
+        Self {
+            bounds: scene.objects.iter().map(|o| o.shape.bounds()).collect(),
+            balls: scene.objects.iter().map(|o| o.shape.ball()).collect(),
+        }
+    }
+
+    /// Whether objects `i` and `j` reach into each other, judged by their bounds and, for
+    /// spheres, by the spheres themselves ([`crate::shape::Hints::ball`]).
+    /// Objects that only touch count as apart (a ball or a glass block resting on the floor),
+    /// also where rounding makes them overlap by a hair, as it does once the scene is moved or
+    /// turned: there the surfaces meet at most in a point or along a face, where which of the
+    /// two a ray inside meets first is a matter of rounding, and the solid's own face is the
+    /// stable answer.
+    fn reach_into(&self, i: usize, j: usize) -> bool {
+        let (a, b) = (&self.bounds[i], &self.bounds[j]);
         let scale = [a.min, a.max, b.min, b.max]
             .iter()
             .fold(0.0 as Real, |m, v| m.max(v.abs().max_element()));
@@ -96,31 +144,52 @@ fn reaching_into(scene: &Scene, hierarchy: &Bvh) -> Vec<Vec<u32>> {
         // How far a ball's centre is from the other's box, or from the other ball's centre.
         let gap = |c: Vec3, other: &Aabb| (c.clamp(other.min, other.max) - c).length();
         boxes
-            && match (balls[i], balls[j]) {
+            && match (self.balls[i], self.balls[j]) {
                 (Some((c, r)), Some((d, s))) => (c - d).length() + margin < r + s,
                 (Some((c, r)), None) => gap(c, b) + margin < r,
                 (None, Some((d, s))) => gap(d, a) + margin < s,
                 (None, None) => true,
             }
-    };
+    }
+}
+
+/// Per object that encloses a volume, the other objects that reach into it
+/// ([`Overlaps::reach_into`]), or [`Inside::Crowded`] past [`INSIDE_LIST_MAX`] of them (or
+/// [`INSIDE_TESTS_MAX`] tests); none for a surface that encloses nothing.
+///
+/// `hierarchy` is over boxes that hold the objects' bounds (padded ones do): it only proposes
+/// the pairs to test.
+fn reaching_into(overlaps: &Overlaps, scene: &Scene, hierarchy: &Bvh) -> Vec<Inside> {
     // Each solid against the objects whose boxes meet its box, found in a hierarchy over the
     // boxes: pairs are tested where boxes meet, not all n² of them. The solids are taken in
     // the hierarchy's leaf order, so that one query walks much the same nodes as the last,
     // still in cache.
     let n = scene.objects.len();
-    let mut inside: Vec<Vec<u32>> = vec![Vec::new(); n];
+    let mut inside = vec![Inside::Listed(Box::new([])); n];
+    let mut list = Vec::new();
     for i in hierarchy.leaf_order() {
-        if scene.objects[i].shape.encloses_volume() {
-            let list = &mut inside[i];
-            hierarchy.overlapping(&bounds[i], |j| {
-                if j != i && reach_into(i, j) {
+        if !scene.objects[i].shape.encloses_volume() {
+            continue;
+        }
+        list.clear();
+        let mut tests = 0;
+        let complete = hierarchy.overlapping(&overlaps.bounds[i], |j| {
+            if j != i {
+                tests += 1;
+                if overlaps.reach_into(i, j) {
                     list.push(j as u32);
                 }
-            });
-        }
+            }
+            list.len() <= INSIDE_LIST_MAX && tests <= INSIDE_TESTS_MAX
+        });
+        inside[i] = if complete {
+            // In object order, as the tracer's tests of them are.
+            list.sort_unstable();
+            Inside::Listed(list.as_slice().into())
+        } else {
+            Inside::Crowded
+        };
     }
-    // In object order, as the tracer's tests of them are.
-    inside.iter_mut().for_each(|list| list.sort_unstable());
     inside
 }
 
@@ -171,7 +240,9 @@ impl Plan {
         let ray_length = 2.0 * (3.0 as Real).sqrt() * extent.max(eye_reach);
         let spawn_slack = spawn_offset(Vec3::splat(extent), size.max(ray_length));
         let hierarchy = Bvh::new(&boxes);
-        let inside = reaching_into(scene, &hierarchy);
+        let overlaps = Overlaps::new(scene);
+        let inside = reaching_into(&overlaps, scene, &hierarchy);
+        let overlaps = inside.contains(&Inside::Crowded).then_some(overlaps);
         let bvh = (scene.objects.len() > LINEAR_SEARCH_MAX).then_some(hierarchy);
         let mut spent = 0;
         let light_buffers: Vec<Option<Box<LightBuffer>>> = scene
@@ -201,6 +272,7 @@ impl Plan {
             bvh,
             any_transmissive: scene.objects.iter().any(|o| o.material.transmits()),
             inside,
+            overlaps,
             eye_reach,
             whole_scene: OnceLock::new(),
         }
@@ -325,6 +397,41 @@ impl Plan {
         filter
     }
 
+    /// What the list of a crowded solid's objects would give a ray inside it
+    /// ([`Visibility::nearest_hit_inside`]): the nearest of the solid's `exit` and the hits of
+    /// the objects that reach into it, found among the objects whose boxes the ray crosses. The
+    /// list is tested in object order and a later object must be strictly nearer, so that of
+    /// equal hits the solid's exit wins, then the lowest index; here the candidates come in
+    /// the hierarchy's order, and that rule is applied to each, with the range widened by an
+    /// ulp to see the equal ones. A shape's `intersect` gives the smallest parameter in its
+    /// range, so each hit is the one the list would find.
+    fn nearest_inside_crowded(
+        &self,
+        scene: &Scene,
+        ray: &Ray,
+        solid: usize,
+        exit: Real,
+        counts: &mut RayCounts,
+    ) -> (Real, usize) {
+        let overlaps = self.overlaps.as_ref().expect("kept for crowded solids");
+        let mut nearest = (exit, solid);
+        self.candidates(scene, ray, exit.next_up(), |j, t_max| {
+            if j == solid || !overlaps.reach_into(solid, j) {
+                return Some(t_max);
+            }
+            counts.intersection_tests += 1;
+            if let Some(t) = scene.objects[j].shape.intersect(ray, 0.0..t_max) {
+                let (best, k) = nearest;
+                if t < best || (t == best && k != solid && j < k) {
+                    nearest = (t, j);
+                    return Some(t.next_up());
+                }
+            }
+            Some(t_max)
+        });
+        nearest
+    }
+
     /// Tests object `i` against the shadow ray and folds its tint into `filter`; `false` once
     /// nothing can get through any more.
     #[inline]
@@ -388,29 +495,35 @@ impl Visibility for Plan {
         // that reach into it can be: the solid and those are all it needs to be tested against.
         // No exit means the ray slipped out through rounding, and the caller traces it on.
         let object = &scene.objects[solid];
-        let others = &self.inside[solid];
+        let inside = &self.inside[solid];
         counts.intersection_tests += 1;
         let Some(exit) = object.shape.intersect(ray, 0.0..Real::INFINITY) else {
             return InsideHit {
                 hit: None,
-                others_inside: !others.is_empty(),
+                others_inside: inside.any(),
             };
         };
-        let mut nearest = (exit, solid);
-        for &j in others {
-            let j = j as usize;
-            counts.intersection_tests += 1;
-            if let Some(t) = scene.objects[j].shape.intersect(ray, 0.0..nearest.0) {
-                nearest = (t, j);
+        let nearest = match inside {
+            Inside::Listed(others) => {
+                let mut nearest = (exit, solid);
+                for &j in others.iter() {
+                    let j = j as usize;
+                    counts.intersection_tests += 1;
+                    if let Some(t) = scene.objects[j].shape.intersect(ray, 0.0..nearest.0) {
+                        nearest = (t, j);
+                    }
+                }
+                nearest
             }
-        }
+            Inside::Crowded => self.nearest_inside_crowded(scene, ray, solid, exit, counts),
+        };
         let mut hit = scene.hit(ray, nearest.0, nearest.1);
         if hit.index != solid && exit < face_wins_before(scene, solid, &hit) {
             hit = scene.hit(ray, exit, solid);
         }
         InsideHit {
             hit: Some(hit),
-            others_inside: !others.is_empty(),
+            others_inside: inside.any(),
         }
     }
 
@@ -549,7 +662,7 @@ mod tests {
             Material::default(),
         ));
         let boxes: Vec<Aabb> = scene.objects.iter().map(|o| o.shape.bounds()).collect();
-        let found = reaching_into(&scene, &Bvh::new(&boxes));
+        let found = reaching_into(&Overlaps::new(&scene), &scene, &Bvh::new(&boxes));
         // Every pair on its own, as the reference.
         let everything = |i: usize| -> Vec<u32> {
             (0..scene.objects.len())
@@ -559,11 +672,110 @@ mod tests {
                 .collect()
         };
         let mut pairs = 0;
-        for (i, list) in found.iter().enumerate() {
-            assert_eq!(list, &everything(i), "object {i}");
+        for (i, inside) in found.iter().enumerate() {
+            let Inside::Listed(list) = inside else {
+                panic!("object {i} is crowded");
+            };
+            assert_eq!(**list, everything(i), "object {i}");
             pairs += list.len();
         }
         assert!(pairs > 50, "the test scene has overlaps to find: {pairs}");
+    }
+
+    /// Spheres of equal radius around nearly one centre, every one reaching into every other,
+    /// a few of them boxes, and glass that lets rays in.
+    fn overlapping_crowd(count: usize) -> Scene {
+        let mut next = crate::math::test_numbers(0x9e37_79b9_7f4a_7c15);
+        let mut scene = Scene::default();
+        let glass = Material {
+            transparency: 0.5,
+            refractivity: 0.4,
+            refractive_index: 1.3,
+            ..Material::default()
+        };
+        for k in 0..count {
+            let c = Vec3::new(next(), next(), -60.0 + next());
+            let shape: Box<dyn crate::shape::Shape> = if k % 7 == 3 {
+                Box::new(Cuboid::new(c, Vec3::splat(6.0 + next()), next()))
+            } else if k % 11 == 5 {
+                // Exactly equal spheres, a little smaller: often the nearest, and their hits tie, so that
+                // the list's order must decide.
+                Box::new(Sphere::new(Vec3::new(0.5, 0.5, -59.5), 6.5))
+            } else {
+                Box::new(Sphere::new(c, 7.0))
+            };
+            scene.objects.push(Object::boxed(shape, glass.clone()));
+        }
+        scene
+    }
+
+    #[test]
+    fn a_crowd_of_overlapping_solids_is_crowded_and_its_rays_find_what_the_lists_find() {
+        let scene = overlapping_crowd(INSIDE_LIST_MAX + 40);
+        let plan = Plan::new(&scene);
+        assert!(plan.inside.iter().all(|i| *i == Inside::Crowded));
+        assert!(plan.overlaps.is_some());
+        // The same scene with the full lists, as the reference.
+        let overlaps = Overlaps::new(&scene);
+        let listed = Plan {
+            inside: (0..scene.objects.len())
+                .map(|i| {
+                    let all = (0..scene.objects.len()).filter(|&j| j != i);
+                    let list: Vec<u32> = all
+                        .filter(|&j| overlaps.reach_into(i, j))
+                        .map(|j| j as u32)
+                        .collect();
+                    Inside::Listed(list.into())
+                })
+                .collect(),
+            overlaps: None,
+            ..plan.clone()
+        };
+        let mut next = crate::math::test_numbers(0x2545_f491_4f6c_dd1d);
+        let (mut others, mut exits, mut ties) = (0, 0, 0);
+        for k in 0..4_000 {
+            let solid = k % scene.objects.len();
+            // From a point near the crowd's centre, inside every solid, in any direction.
+            let origin = Vec3::new(0.5, 0.5, -59.5) + 0.3 * Vec3::new(next(), next(), next());
+            let dir = Vec3::new(next() - 0.5, next() - 0.5, next() - 0.5).normalize();
+            let ray = Ray { origin, dir };
+            let mut counts = RayCounts::default();
+            let want = listed.nearest_hit_inside(&scene, &ray, solid, &mut counts);
+            let got = plan.nearest_hit_inside(&scene, &ray, solid, &mut counts);
+            assert!(want.others_inside && got.others_inside);
+            let (want, got) = (want.hit.unwrap(), got.hit.unwrap());
+            assert_eq!(
+                (want.index, want.t),
+                (got.index, got.t),
+                "ray {k} in {solid}"
+            );
+            if want.index == solid {
+                exits += 1;
+            } else {
+                others += 1;
+            }
+            ties +=
+                usize::from(scene.objects[want.index].shape.ball().is_some_and(|b| {
+                    b == (Vec3::new(0.5, 0.5, -59.5), 6.5) && want.index != solid
+                }));
+        }
+        assert!(
+            others > 1_000 && exits > 10 && ties > 50,
+            "{others} {exits} {ties}"
+        );
+    }
+
+    #[test]
+    fn a_few_overlapping_solids_keep_their_lists() {
+        let scene = overlapping_crowd(INSIDE_LIST_MAX);
+        let plan = Plan::new(&scene);
+        for (i, inside) in plan.inside.iter().enumerate() {
+            assert!(
+                matches!(inside, Inside::Listed(l) if l.len() == INSIDE_LIST_MAX - 1),
+                "{i}"
+            );
+        }
+        assert!(plan.overlaps.is_none());
     }
 
     /// Whether object `j` reaches into solid `i`, from a scene of just the two (where the
@@ -577,7 +789,8 @@ mod tests {
             ..Scene::default()
         };
         let boxes: Vec<Aabb> = two.objects.iter().map(|o| o.shape.bounds()).collect();
-        reaching_into(&two, &Bvh::new(&boxes))[0] == [1]
+        reaching_into(&Overlaps::new(&two), &two, &Bvh::new(&boxes))[0]
+            == Inside::Listed(Box::new([1]))
     }
 
     fn clone_object(o: &Object) -> Object {
