@@ -30,10 +30,13 @@ cases=(
 )
 
 # The stats file without its wall time, one key a line, so that diff names the counter. The
-# texture filter is a setting both binaries were given alike (an old one does not name it).
+# texture filter is a setting both binaries were given alike (an old one does not name it);
+# samples_over_budget (the ray-tree budget, issue 30) is left out where it is 0, as an old binary
+# has no such counter: any other value differs.
 counters() {
     python3 -c 'import json,sys
 d=json.load(open(sys.argv[1])); d.pop("seconds",None); d.pop("texture_filter",None)
+if d.get("samples_over_budget",0)==0: d.pop("samples_over_budget",None)
 def flat(p,v):
     if isinstance(v,dict):
         for k in sorted(v): flat(p+"."+k,v[k])

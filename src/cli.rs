@@ -463,6 +463,7 @@ pub fn run(args: &Args) -> Result<(), CliError> {
     {
         output::check_writable(path)?;
     }
+    let max_depth = scene.max_depth;
     let stats = match &args.output {
         Some(path) => render_to_file(args, &scene, settings, path)?,
         None => match show_window(args, scene, settings)? {
@@ -470,10 +471,28 @@ pub fn run(args: &Args) -> Result<(), CliError> {
             None => return Ok(()),
         },
     };
+    if let Some(warning) = budget_warning(&stats.rays, max_depth) {
+        eprintln!("{warning}");
+    }
     if let Some(path) = &args.stats_json {
         output::write_bytes(path, stats_json(&settings, &stats).as_bytes())?;
     }
     Ok(())
+}
+
+/// The one line that says how many samples reached the budget of their ray tree
+/// ([`crate::trace::RAY_TREE_BUDGET`]), if any did.
+fn budget_warning(rays: &RayCounts, max_depth: u32) -> Option<String> {
+    let cut = rays.samples_over_budget;
+    (cut > 0).then(|| {
+        format!(
+            "warning: {cut} sample{} reached the budget of {} reflected and refracted rays per \
+             sample at max_depth {max_depth}; their deeper branches were cut (a lower max_depth, \
+             or reflectivity + transparency + refractivity at most 1, keeps the tree within it)",
+            if cut == 1 { "" } else { "s" },
+            crate::trace::RAY_TREE_BUDGET,
+        )
+    })
 }
 
 /// Runs the `--fps-test` benchmark on `scene`: its figures on stderr, its report line on

@@ -23,6 +23,9 @@ pub struct RayCounts {
     /// Shadow rays of primary samples not cast because adaptive sampling knew their answer
     /// from the corners of the square the sample lies in ([`crate::trace::ShadowHint`]).
     pub shadow_rays_reused: u64,
+    /// Primary samples whose ray tree reached [`crate::trace::RAY_TREE_BUDGET`] reflected and
+    /// refracted rays: their remaining branches were cut.
+    pub samples_over_budget: u64,
 }
 
 impl RayCounts {
@@ -42,5 +45,6 @@ impl std::ops::AddAssign for RayCounts {
         self.shadow_rays_skipped += o.shadow_rays_skipped;
         self.rays_cut += o.rays_cut;
         self.shadow_rays_reused += o.shadow_rays_reused;
+        self.samples_over_budget += o.samples_over_budget;
     }
 }

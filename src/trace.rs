@@ -44,6 +44,17 @@ fn highlight(r_dot_v: Real, shininess: Real) -> Real {
 /// given up as trapped (its light is then lost, never amplified).
 const MAX_INTERNAL_BOUNCES: u32 = 8;
 
+/// Most reflected and refracted rays one primary sample may spawn (its ray tree below the
+/// primary ray; shadow rays are not counted, they are at most one per light at each node). The
+/// weight cut-off ([`Cutoff::matters`]) prunes a tree whose branches each carry less than their
+/// parent, but not where a material's shares add to more than 1 (reflectivity 0.5,
+/// refractivity 0.45 and transparency 0.5 make 1.45): then the tree grows as 3^depth, and 20
+/// nested glass spheres in a mirror box at `max_depth` 64 cast 1.7·10⁹ rays for 20×20 pixels.
+/// Past the budget, the sample's remaining branches are cut (they bring nothing back), in the
+/// order the tree is traced, so that the image is the same for any thread count; the samples
+/// cut are counted ([`RayCounts::samples_over_budget`]) and the run warns once.
+pub const RAY_TREE_BUDGET: u32 = 1 << 13;
+
 /// Half an 8-bit step: a contribution below it cannot change a pixel by a full step.
 const NEGLIGIBLE: Real = 0.5 / 255.0;
 
@@ -126,6 +137,9 @@ pub struct Tracer<'a, V: ?Sized> {
     media: Media,
     /// The primary samples of the batch being traced.
     scratch: primary::Scratch<'a>,
+    /// Reflected and refracted rays the sample being traced has spawned so far
+    /// ([`RAY_TREE_BUDGET`]); one past the budget once the sample has been counted as cut.
+    spawned: u32,
     /// Rays cast so far by this tracer.
     pub counts: RayCounts,
 }
@@ -140,6 +154,7 @@ impl<'a, V: Visibility + ?Sized> Tracer<'a, V> {
             fog: scene.fog.as_ref().map(|fog| fog.seen_by(&scene.camera)),
             media: Media::NONE,
             scratch: primary::Scratch::default(),
+            spawned: 0,
             counts: RayCounts::default(),
         }
     }
@@ -287,8 +302,10 @@ impl<'a, V: Visibility + ?Sized> Tracer<'a, V> {
             let mut through = Color::ZERO;
             for (share, ior) in [(m.transparency, 1.0), (m.refractivity, m.refractive_index)] {
                 if worth(share, tint) {
-                    let next = path.bounce(share, tint);
-                    through += share * self.transmit(ray, hit, ior, next, spread);
+                    if self.spawn() {
+                        let next = path.bounce(share, tint);
+                        through += share * self.transmit(ray, hit, ior, next, spread);
+                    }
                 } else if share > 0.0 {
                     self.counts.rays_cut += 1;
                 }
@@ -296,6 +313,9 @@ impl<'a, V: Visibility + ?Sized> Tracer<'a, V> {
             color = m.local_weight() * color + base * through;
         }
         if worth(m.reflectivity, 1.0) {
+            if !self.spawn() {
+                return color;
+            }
             self.counts.reflected += 1;
             let reflected = hit.spawn_ray(reflect(ray.dir, n));
             let next = path.bounce(m.reflectivity, 1.0);
@@ -484,6 +504,9 @@ impl<'a, V: Visibility + ?Sized> Tracer<'a, V> {
                     return self.trace_path(&out, path, out_diff.as_ref())
                 }
                 (Exit::Back, back, back_diff) => {
+                    if !self.spawn() {
+                        return Color::ZERO;
+                    }
                     self.counts.refracted += 1;
                     (inside, diff) = (back, back_diff);
                 }
@@ -508,7 +531,7 @@ impl<'a, V: Visibility + ?Sized> Tracer<'a, V> {
                 t.trace_path(&out, path, diff.as_ref())
             }),
             (Exit::Back, back, diff) => {
-                if self.media.bounces + 1 >= MAX_INTERNAL_BOUNCES {
+                if self.media.bounces + 1 >= MAX_INTERNAL_BOUNCES || !self.spawn() {
                     return Color::ZERO;
                 }
                 self.counts.refracted += 1;
@@ -516,6 +539,21 @@ impl<'a, V: Visibility + ?Sized> Tracer<'a, V> {
                 self.within(media, |t| t.trace_path(&back, path, diff.as_ref()))
             }
         }
+    }
+
+    /// Whether the sample being traced may spawn one more reflected or refracted ray, which it
+    /// then has ([`RAY_TREE_BUDGET`]); the first refusal counts the sample as cut.
+    #[inline]
+    fn spawn(&mut self) -> bool {
+        if self.spawned < RAY_TREE_BUDGET {
+            self.spawned += 1;
+            return true;
+        }
+        if self.spawned == RAY_TREE_BUDGET {
+            self.spawned += 1;
+            self.counts.samples_over_budget += 1;
+        }
+        false
     }
 
     /// `f` run with the media set to `media`, the tracer's own restored after.
@@ -740,7 +778,84 @@ impl Path {
 
 #[cfg(test)]
 mod tests {
-    use super::highlight;
+    use super::*;
+    use crate::light::Light;
+    use crate::material::Material;
+    use crate::scene::Object;
+    use crate::shape::{Cuboid, Sphere};
+    use crate::visibility::Linear;
+
+    /// Glass spheres one inside another in a mirror box around the eye, whose shares add to
+    /// 1.45: the weight cut-off prunes nothing, and the ray tree grows as 3^depth.
+    fn nested_glass(spheres: usize, max_depth: u32) -> Scene {
+        let glass = Material {
+            color: Color::ONE,
+            reflectivity: 0.5,
+            refractivity: 0.45,
+            transparency: 0.5,
+            refractive_index: 1.5,
+            ..Material::default()
+        };
+        let mirror = Material {
+            reflectivity: 0.95,
+            ..Material::default()
+        };
+        let mut scene = Scene {
+            max_depth,
+            lights: vec![Light::point(Vec3::new(-20.0, 20.0, -20.0), Color::ONE)],
+            ..Scene::default()
+        };
+        for k in 0..spheres {
+            let radius = 10.0 - 9.0 * k as Real / spheres as Real;
+            let sphere = Sphere::new(Vec3::new(0.0, 0.0, -60.0), radius);
+            scene.objects.push(Object::new(sphere, glass.clone()));
+        }
+        let room = Cuboid::new(Vec3::new(0.0, 0.0, -45.0), Vec3::new(30.0, 30.0, 55.0), 0.0);
+        scene.objects.push(Object::new(room, mirror));
+        scene
+    }
+
+    /// A primary ray of `scene` near the image's centre, traced alone: colour and counters.
+    fn trace_one(scene: &Scene) -> (Color, RayCounts) {
+        let mut tracer = Tracer::new(scene, &Linear);
+        let ray = scene.camera.projection(20, 20).ray(10.3, 9.6);
+        let color = tracer.trace(&ray);
+        (color, tracer.counts)
+    }
+
+    #[test]
+    fn a_ray_tree_past_the_budget_is_cut_at_the_same_ray_every_time() {
+        let scene = nested_glass(6, 64);
+        let (color, counts) = trace_one(&scene);
+        // Every secondary ray the budget allows was cast, and not one more.
+        assert_eq!(counts.reflected + counts.refracted, RAY_TREE_BUDGET as u64);
+        assert_eq!(counts.samples_over_budget, 1);
+        assert!(color.is_finite() && color.max_element() > 0.0, "{color:?}");
+        // The same cut, colour and counters again, and for the next sample too: the budget is
+        // per sample, not per tracer.
+        let mut tracer = Tracer::new(&scene, &Linear);
+        let ray = scene.camera.projection(20, 20).ray(10.3, 9.6);
+        let (first, second) = (tracer.trace(&ray), tracer.trace(&ray));
+        assert_eq!((first, second), (color, color));
+        assert_eq!(tracer.counts.samples_over_budget, 2);
+        assert_eq!(
+            tracer.counts.reflected + tracer.counts.refracted,
+            2 * RAY_TREE_BUDGET as u64
+        );
+    }
+
+    #[test]
+    fn a_ray_tree_within_the_budget_is_traced_whole() {
+        // Shallow enough that the whole tree fits: the budget changes nothing.
+        let scene = nested_glass(2, 5);
+        let (_, counts) = trace_one(&scene);
+        let spawned = counts.reflected + counts.refracted;
+        assert!(
+            spawned > 20 && spawned < RAY_TREE_BUDGET as u64,
+            "{spawned}"
+        );
+        assert_eq!(counts.samples_over_budget, 0);
+    }
 
     #[test]
     fn highlight_is_the_power_for_whole_and_fractional_exponents() {

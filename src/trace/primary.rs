@@ -334,6 +334,7 @@ impl<'a, V: Visibility + ?Sized> Tracer<'a, V> {
             .map_or(ShadowBits::default(), |h| h.bits);
         let mut shadows = K::knowing(hint);
         self.counts.primary += 1;
+        self.spawned = 0;
         let diff = scratch.diffs.get(k);
         let color = self.follow(ray, hit, Path::EYE, surface, diff, &mut shadows);
         PrimarySample {
