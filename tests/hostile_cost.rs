@@ -84,8 +84,8 @@ fn a_hundred_thousand_lights_cost_little_memory() {
 }
 
 /// 3·10⁴ spheres of one radius around nearly one centre, every one reaching into every other
-/// (a 2.4 MB file), a few of them glass so that rays run inside them: 217 s and 3.66 GB before
-/// a solid's list of what reaches into it was bounded, seconds and 22 MB after.
+/// (a 2.4 MB file), a few of them glass so that rays run inside them: 118 s and 3.66 GB before
+/// a solid's list of what reaches into it was bounded, 0.3 s and 22 MB after, in a release build.
 #[test]
 fn thirty_thousand_overlapping_spheres_are_planned_in_bounded_memory() {
     let dir = common::scratch("hostile-cost-overlap");
