@@ -704,9 +704,16 @@ fn quads_are_checked_alike_at_any_scale_up_to_the_limit() {
         assert_eq!(t, Some(10.0), "{half}");
         assert_eq!(scene.objects[0].shape.normal(-10.0 * up), up, "{half}");
     }
-    // A floor of moderate size fills the lower half of the view, to the horizon.
-    let share = lit(&render_image(&parse(&floor("1e6"), "floor.ron").unwrap(), small(1)).unwrap());
+    // A floor of moderate size fills the lower half of the view, to the horizon; one of 1e77 or
+    // 1e150 looks the same (its screen outline, rounded to noise near the eye, once lost it
+    // there: the lower rows were black from 1e20 up).
+    let image = |half: &str| render_image(&parse(&floor(half), "floor.ron").unwrap(), small(1));
+    let moderate = image("1e6").unwrap();
+    let share = lit(&moderate);
     assert!((0.4..0.6).contains(&share), "{share}");
+    for half in ["1e20", "1e77", "1e150"] {
+        assert_eq!(lit(&image(half).unwrap()), share, "{half}");
+    }
     // The refusals are the same at every scale, and name the same corner.
     let quad = |corners: [(f64, f64, f64); 4], scale: f64| {
         let corners: Vec<String> = corners

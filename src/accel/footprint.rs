@@ -20,6 +20,10 @@ pub fn hull(shape: &dyn Shape, viewpoint: Vec3) -> Vec<Vec3> {
         .unwrap_or_else(|| shape.bounds().padded().corners().to_vec())
 }
 
+/// How many times its gap from the view's origin a hull may reach before its outline is too
+/// rounded to use ([`View::footprint`]).
+const FAR_REACH: Real = 1e8;
+
 /// A perspective view from a point.
 #[derive(Clone, Debug)]
 pub struct View {
@@ -91,6 +95,15 @@ impl View {
         }
         if hi.z < gap {
             return Footprint::Polygon(ConvexPolygon::default());
+        }
+        // The cut's crossings and the projections below lose about reach·ε of each coordinate,
+        // reach·ε/δ after the division by depth: for a hull that reaches far beyond its gap (a
+        // floor 10²⁰ wide seen from 10 above it) the outline would be noise, and an object
+        // would go missing from the cells it covers. Past a reach of 10⁸ δ (a loss of 10⁻⁸ of
+        // the window), it is taken to be everywhere.
+        let reach = lo.abs().max(hi.abs()).max_element();
+        if reach > FAR_REACH * gap {
+            return Footprint::Everywhere;
         }
         // Cut a hair in front of δ: keeping a sliver more is harmless, losing one is not.
         let cut = gap * (1.0 - 1e-6);
@@ -381,6 +394,24 @@ mod tests {
             axes: [Vec3::X, Vec3::Y, -Vec3::Z],
             window: (1.0, 1.0),
         }
+    }
+
+    #[test]
+    fn a_hull_reaching_far_beyond_its_gap_is_everywhere() {
+        let floor = |half: Real| {
+            [(-1.0, 1.0), (1.0, 1.0), (1.0, -1.0), (-1.0, -1.0)]
+                .map(|(x, z)| Vec3::new(x * half, -10.0, z * half))
+        };
+        // 10⁶ wide seen from 10 above: an outline, reaching below the view's centre.
+        match forward_view().footprint(&floor(1e6)) {
+            Footprint::Polygon(p) => assert!(p.contains((-0.1, 0.1), (-0.6, -0.5), 0.0)),
+            e => panic!("{e:?}"),
+        }
+        // 10²⁰: its cut would be rounded to noise.
+        assert!(matches!(
+            forward_view().footprint(&floor(1e20)),
+            Footprint::Everywhere
+        ));
     }
 
     #[test]
