@@ -282,10 +282,14 @@ fn grid_scenes() -> Vec<(String, Scene)> {
 
 #[test]
 fn screen_tiles_hold_every_object_a_primary_ray_hits() {
-    for (name, scene) in grid_scenes() {
+    // Two sizes: at 160×120 the far edge of glass.ron's floor lies on the view's centre row to
+    // within rounding, where its outline was once cut at a depth of 10⁻¹⁵ and lost.
+    let sized = [(97, 61), (160, 120)]
+        .into_iter()
+        .flat_map(|size| grid_scenes().into_iter().map(move |s| (s, size)));
+    for ((name, scene), (width, height)) in sized {
         let plan = Plan::new(&scene);
         let mut counts = RayCounts::default();
-        let (width, height) = (97, 61);
         let projection = scene.camera.projection(width, height);
         let tiles = ScreenTiles::new(&scene.objects, &projection, (width, height));
         let mut hits = Vec::new();
@@ -306,7 +310,7 @@ fn screen_tiles_hold_every_object_a_primary_ray_hits() {
             }
         }
         println!(
-            "{name}: {:.2} candidates per tile, {} objects",
+            "{name} at {width}x{height}: {:.2} candidates per tile, {} objects",
             tiles.mean_candidates(),
             scene.objects.len()
         );
