@@ -7,7 +7,9 @@
 //!    of one run of each, ratios taken per round, medians reported.
 //! 3. Feature costs: the default scene with fog, spotlight, refraction, transparency and
 //!    reflection removed in turn, with time and counters.
-//! 4. Criterion micro-benchmarks: ns per intersection for each shape and per shading call.
+//! 4. Criterion micro-benchmarks: the time of 1024 ray tests against each shape, and of a
+//!    batch of the default scene's primary rays traced in full, with the throughput in
+//!    Melem/s (millions of rays per second: 1000 / Melem/s is ns per ray).
 //!
 //! `WHITTED_SPEED_SIZE=300` renders smaller frames for a quick look.
 
