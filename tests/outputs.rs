@@ -1,6 +1,7 @@
 //! Outputs that respect what their path names: a symbolic link's target is written and the link
-//! stays, a FIFO is written in place (not replaced by a regular file), a name as long as the file
-//! system allows works, and temporary files of a run that was killed are removed by the next.
+//! stays, a FIFO or a device is written in place (not replaced by a regular file), a name as long
+//! as the file system allows works, and temporary files of a run that was killed are removed by
+//! the next.
 
 mod common;
 
@@ -46,6 +47,63 @@ fn a_symlinks_target_is_written_and_the_link_stays() {
         names(&dir),
         ["link.png", "made.json", "real.png", "stats-link.json"]
     );
+}
+
+/// A device node for `/dev/<name>` (`null` or `full`) to write to, called `file` in `dir` when
+/// mknod is allowed (as root: a binary that replaced what the path names would, as root, replace
+/// the real device), else the real one, which a user cannot replace.
+fn device(dir: &Path, name: &str, file: &str) -> PathBuf {
+    let copy = dir.join(file);
+    let minor = if name == "null" { "3" } else { "7" };
+    let made = Command::new("mknod")
+        .arg(&copy)
+        .args(["c", "1", minor])
+        .output()
+        .expect("mknod runs");
+    if made.status.success() {
+        std::fs::set_permissions(&copy, std::os::unix::fs::PermissionsExt::from_mode(0o666))
+            .unwrap();
+        copy
+    } else {
+        Path::new("/dev").join(name)
+    }
+}
+
+fn is_device(p: &Path) -> bool {
+    std::fs::symlink_metadata(p)
+        .unwrap()
+        .file_type()
+        .is_char_device()
+}
+
+/// Issue 30, item 1: `--stats-json /dev/full` as root turned the device into a regular file.
+#[test]
+fn a_device_is_written_in_place() {
+    let dir = scratch("device");
+    // The null device takes the statistics, and stays a device.
+    let null = device(&dir, "null", "null.json");
+    let o = render_to(&dir.join("x.png"), &null);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    assert!(is_device(&null), "{} is still a device", null.display());
+    // The image too, where a device node can be given an image's name.
+    let image = device(&dir, "null", "null.png");
+    if image.starts_with(&dir) {
+        let o = render_to(&image, &dir.join("stats.json"));
+        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+        assert!(is_device(&image));
+    }
+    // The full device refuses the write: one line, exit 1, and it too stays a device.
+    let full = device(&dir, "full", "full.json");
+    let o = render_to(&dir.join("y.png"), &full);
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(1), "{err}");
+    let lines: Vec<&str> = err
+        .lines()
+        .filter(|l| !l.starts_with("rendering"))
+        .collect();
+    assert_eq!(lines.len(), 1, "{err}");
+    assert!(lines[0].contains("No space left on device"), "{err}");
+    assert!(is_device(&full), "{} is still a device", full.display());
 }
 
 #[test]
