@@ -1,4 +1,4 @@
-//! The window's controls: which key and button does what ([`KEY_HELP`]), and how far each moves
+//! The window's controls: which key and button does what ([`CONTROLS`]), and how far each moves
 //! the camera.
 
 use crate::math::Real;
