@@ -803,34 +803,53 @@ fn check_transform(path: &dyn fmt::Display, t: &TransformDef) -> Checked<Similar
     Ok(Similarity::translation(translate).after(&rotation.after(&Similarity::scaling(scale))))
 }
 
-/// The textures a scene's objects name, each file loaded once.
-#[derive(Default)]
-struct Textures {
-    loaded: HashMap<PathBuf, Arc<ImageTexture>>,
+/// Files a scene's objects name, each loaded once however many objects name it: the textures,
+/// and the meshes (every object that names an OBJ file places the same triangles and
+/// hierarchy). Files are told apart by their canonical paths where they have one, so that
+/// `a.png` and `./a.png` are one file.
+struct Loaded<T> {
+    loaded: HashMap<PathBuf, Arc<T>>,
 }
 
+impl<T> Default for Loaded<T> {
+    fn default() -> Self {
+        Self {
+            loaded: HashMap::new(),
+        }
+    }
+}
+
+impl<T> Loaded<T> {
+    /// What `file` holds: `load`ed the first time it is named, shared after.
+    fn get(&mut self, file: &Path, load: impl FnOnce() -> Checked<T>) -> Checked<Arc<T>> {
+        let key = std::fs::canonicalize(file).unwrap_or_else(|_| file.to_owned());
+        if let Some(loaded) = self.loaded.get(&key) {
+            return Ok(loaded.clone());
+        }
+        let loaded = Arc::new(load()?);
+        self.loaded.insert(key, loaded.clone());
+        Ok(loaded)
+    }
+}
+
+/// The textures a scene's objects name.
+type Textures = Loaded<ImageTexture>;
+
 impl Textures {
-    /// The texture in the file called `name` in the directory `dir` (for the field at `at`):
-    /// loaded the first time it is named, shared after. Files are told apart by their
-    /// canonical paths where they have one, so that `a.png` and `./a.png` are one texture.
+    /// The texture in the file called `name` in the directory `dir` (for the field at `at`).
     fn load(&mut self, at: &str, name: &str, dir: &Path) -> Checked<Arc<ImageTexture>> {
         let file = &dir.join(name);
-        let key = std::fs::canonicalize(file).unwrap_or_else(|_| file.to_owned());
-        if let Some(texture) = self.loaded.get(&key) {
-            return Ok(texture.clone());
-        }
-        let texture = ImageTexture::load(file).map_err(|e| {
-            let message = match e {
-                TextureError::Read { source, .. } if source.kind() == ErrorKind::NotFound => {
-                    not_found("texture", name, file, &source)
-                }
-                e => e.to_string(),
-            };
-            invalid(at, message)
-        })?;
-        let texture = Arc::new(texture);
-        self.loaded.insert(key, texture.clone());
-        Ok(texture)
+        self.get(file, || {
+            ImageTexture::load(file).map_err(|e| {
+                let message = match e {
+                    TextureError::Read { source, .. } if source.kind() == ErrorKind::NotFound => {
+                        not_found("texture", name, file, &source)
+                    }
+                    e => e.to_string(),
+                };
+                invalid(at, message)
+            })
+        })
     }
 }
 
@@ -878,35 +897,24 @@ fn full_path(path: &Path) -> PathBuf {
     full
 }
 
-/// The meshes a scene's objects name, each file read once: every object that names it places
-/// the same triangles and hierarchy, however many there are.
-#[derive(Default)]
-struct Meshes {
-    loaded: HashMap<PathBuf, Arc<MeshData>>,
-}
+/// The meshes a scene's objects name, in their files' coordinates.
+type Meshes = Loaded<MeshData>;
 
 impl Meshes {
-    /// The mesh in `file` (for the field at `at`), in the file's coordinates: read the first
-    /// time it is named, shared after. Files are told apart by their canonical paths where they
-    /// have one, as textures are ([`Textures::load`]).
-    /// `name` is the path as the scene file gives it, for the message of a missing file.
+    /// The mesh in `file` (for the field at `at`); `name` is the path as the scene file gives
+    /// it, for the message of a missing file.
     fn load(&mut self, at: &str, name: &str, file: &Path) -> Checked<Arc<MeshData>> {
-        let key = std::fs::canonicalize(file).unwrap_or_else(|_| file.to_owned());
-        if let Some(mesh) = self.loaded.get(&key) {
-            return Ok(mesh.clone());
-        }
-        let mesh = super::obj::read(file, MAX_MAGNITUDE).map_err(|e| {
-            let message = match e {
-                ObjError::Read { source, .. } if source.kind() == ErrorKind::NotFound => {
-                    not_found("mesh", name, file, &source)
-                }
-                e => e.to_string(),
-            };
-            invalid(at, message)
-        })?;
-        let mesh = Arc::new(mesh);
-        self.loaded.insert(key, mesh.clone());
-        Ok(mesh)
+        self.get(file, || {
+            super::obj::read(file, MAX_MAGNITUDE).map_err(|e| {
+                let message = match e {
+                    ObjError::Read { source, .. } if source.kind() == ErrorKind::NotFound => {
+                        not_found("mesh", name, file, &source)
+                    }
+                    e => e.to_string(),
+                };
+                invalid(at, message)
+            })
+        })
     }
 }
 
