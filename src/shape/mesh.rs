@@ -637,17 +637,6 @@ mod tests {
         (triangles, normals, uvs)
     }
 
-    /// A small deterministic generator of numbers in [0, 1).
-    fn random(seed: u64) -> impl FnMut() -> Real {
-        let mut state = seed;
-        move || {
-            state ^= state << 13;
-            state ^= state >> 7;
-            state ^= state << 17;
-            (state >> 11) as Real / (1u64 << 53) as Real
-        }
-    }
-
     /// An instance (the ray taken into the file) answers as the same triangles moved into the
     /// world and built again (the mesh baked): the same hits, t within 1e-12 relative, and the
     /// same normals, geometric normals, normal changes, texture coordinates and gradients,
@@ -669,7 +658,7 @@ mod tests {
         let instance = Mesh::placed(data, &by);
         assert_eq!(instance.bounds(), baked.bounds(), "the corners moved alike");
         assert!(instance.is_closed() && baked.is_closed() && instance.is_smooth());
-        let mut next = random(7);
+        let mut next = crate::math::test_numbers(7);
         let mut hits = 0;
         let close = |a: Vec3, b: Vec3, what: &str| {
             assert!(
