@@ -196,7 +196,7 @@ impl<'a, V: Visibility + ?Sized> Tracer<'a, V> {
                 .visibility
                 .nearest_hit(self.scene, ray, &mut self.counts),
         };
-        self.follow(ray, hit.as_ref(), path, None, diff, &mut Unrecorded)
+        self.follow(ray, hit.as_ref(), path, (None, None), diff, &mut Unrecorded)
     }
 
     /// The colour along `ray`, which runs inside the solid `solid` (the innermost of the media)
@@ -210,14 +210,15 @@ impl<'a, V: Visibility + ?Sized> Tracer<'a, V> {
         diff: Option<&Differentials>,
     ) -> Color {
         match hit {
-            Some(hit) => self.follow(ray, Some(&hit), path, None, diff, &mut Unrecorded),
+            Some(hit) => self.follow(ray, Some(&hit), path, (None, None), diff, &mut Unrecorded),
             // Rounding let the ray slip out of the solid: it carries on outside.
             None => self.within(self.media.left(solid), |t| t.trace_path(ray, path, diff)),
         }
     }
 
     /// The colour along `ray`, which meets `hit` first: the background or fog for a miss.
-    /// `surface` is the hit's, if already looked up; `diff` the ray's differentials, if
+    /// `known` is what the primary batch found already: the hit's surface, if looked up, and
+    /// the footprint of its differentials on it, if found; `diff` the ray's differentials, if
     /// textures are filtered.
     #[inline]
     fn follow(
@@ -225,10 +226,11 @@ impl<'a, V: Visibility + ?Sized> Tracer<'a, V> {
         ray: &Ray,
         hit: Option<&Hit<'a>>,
         path: Path,
-        surface: Option<&Surface>,
+        known: (Option<&Surface>, Option<&Footprint>),
         diff: Option<&Differentials>,
         log: &mut impl ShadowLog,
     ) -> Color {
+        let (surface, footprint) = known;
         let scene = self.scene;
         let Some(hit) = hit else {
             // A miss is infinitely far: behind the fog, if there is one.
@@ -248,7 +250,13 @@ impl<'a, V: Visibility + ?Sized> Tracer<'a, V> {
                     || m.transmits()
                     || self.media.len > 0
             })
-            .map(|d| Spread::at(d, ray, hit));
+            .map(|d| match footprint {
+                Some(f) => Spread {
+                    incoming: *d,
+                    dp: [f.dpdx, f.dpdy],
+                },
+                None => Spread::at(d, ray, hit),
+            });
         if let Some(medium) = self.media.of(hit.index) {
             if ray.dir.dot(hit.normal) > 0.0 {
                 // The far side of a solid the ray runs in: an interface, nothing of its own.
@@ -488,7 +496,7 @@ impl<'a, V: Visibility + ?Sized> Tracer<'a, V> {
                         &inside,
                         Some(&far),
                         path,
-                        None,
+                        (None, None),
                         diff.as_ref(),
                         &mut Unrecorded,
                     )

@@ -336,7 +336,13 @@ impl<'a, V: Visibility + ?Sized> Tracer<'a, V> {
         self.counts.primary += 1;
         self.spawned = 0;
         let diff = scratch.diffs.get(k);
-        let color = self.follow(ray, hit, Path::EYE, surface, diff, &mut shadows);
+        // Found for the surfaces that vary only (`Scratch::find_footprints`): no need to find
+        // it again.
+        let footprint = hit
+            .filter(|h| h.object.varies())
+            .and(scratch.footprints.get(k));
+        let known = (surface, footprint);
+        let color = self.follow(ray, hit, Path::EYE, known, diff, &mut shadows);
         PrimarySample {
             color,
             first: FirstHit {
