@@ -1,35 +1,44 @@
-//! Decides at build time whether the window tests can run: they drive the real window under a
-//! private X server and need `Xvfb` and `xdotool` on `PATH`. Without them the tests are built
-//! with `cfg(no_xvfb)`, which marks them `#[ignore]` with the reason, so `cargo test` reports them
-//! as ignored rather than passed. Under `CI=true` the cfg is never set: a missing tool fails the
-//! tests there. `WHITTED_NO_XVFB=1` builds as if the tools were missing (to check the skip).
+//! Decides at build time whether the tests that need outside tools can run: the window tests
+//! drive the real window under a private X server and need `Xvfb` and `xdotool` on `PATH`; the
+//! render farm tests (`tests/farm.rs`) run `scripts/farm-parallel.sh`, which needs GNU
+//! `parallel`. Without its tools a group is built with its cfg (`no_xvfb`, `no_parallel`),
+//! which marks its tests `#[ignore]` with the reason, so `cargo test` reports them as ignored
+//! rather than passed. Under `CI=true` the cfgs are never set: a missing tool fails the tests
+//! there. `WHITTED_NO_XVFB=1` and `WHITTED_NO_PARALLEL=1` build as if a group's tools were
+//! missing (to check the skip).
 
 use std::env;
 use std::path::{Path, PathBuf};
 
-const TOOLS: [&str; 2] = ["Xvfb", "xdotool"];
+/// Each group of tests: its cfg, the variable that hides its tools, and the tools.
+const GROUPS: [(&str, &str, &[&str]); 2] = [
+    ("no_xvfb", "WHITTED_NO_XVFB", &["Xvfb", "xdotool"]),
+    ("no_parallel", "WHITTED_NO_PARALLEL", &["parallel"]),
+];
 
 fn main() {
     println!("cargo::rerun-if-changed=build.rs");
-    for var in ["PATH", "CI", "WHITTED_NO_XVFB"] {
+    for var in ["PATH", "CI"] {
         println!("cargo::rerun-if-env-changed={var}");
     }
-    println!("cargo::rustc-check-cfg=cfg(no_xvfb)");
-
-    let hidden = env::var("WHITTED_NO_XVFB").is_ok_and(|v| v == "1");
-    let found: Vec<PathBuf> = if hidden {
-        Vec::new()
-    } else {
-        TOOLS.iter().filter_map(|tool| on_path(tool)).collect()
-    };
-    // A tool removed later runs the script again; one installed later needs a new PATH or a
-    // `touch build.rs` (the ignore reason says so).
-    for path in &found {
-        println!("cargo::rerun-if-changed={}", path.display());
-    }
     let ci = env::var("CI").is_ok_and(|v| v == "true");
-    if found.len() < TOOLS.len() && !ci {
-        println!("cargo::rustc-cfg=no_xvfb");
+    for (cfg, hide, tools) in GROUPS {
+        println!("cargo::rerun-if-env-changed={hide}");
+        println!("cargo::rustc-check-cfg=cfg({cfg})");
+        let hidden = env::var(hide).is_ok_and(|v| v == "1");
+        let found: Vec<PathBuf> = if hidden {
+            Vec::new()
+        } else {
+            tools.iter().filter_map(|tool| on_path(tool)).collect()
+        };
+        // A tool removed later runs the script again; one installed later needs a new PATH or
+        // a `touch build.rs` (the ignore reason says so).
+        for path in &found {
+            println!("cargo::rerun-if-changed={}", path.display());
+        }
+        if found.len() < tools.len() && !ci {
+            println!("cargo::rustc-cfg={cfg}");
+        }
     }
 }
 
