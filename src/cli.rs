@@ -6,10 +6,13 @@
 //! a refusal names every flag the mode would ignore and says why in one line, where clap stops
 //! at the first conflict and answers with a usage block.
 
+use crate::assemble::{assemble_files, AssembleError};
 use crate::fps_test::fps_test;
 use crate::math::Real;
 use crate::output::{self, ImageFormat, OutputError, IMAGE_EXTENSIONS};
 use crate::progress::Progress;
+use crate::record::{Record, SceneDigest};
+use crate::region::Region;
 use crate::render::{Order, RenderError, RenderSettings, RenderStats, Renderer, Stage};
 use crate::sample::Pattern;
 use crate::scene::{default_scene, load_file, parse, Scene, SceneError, DEFAULT_SCENE_RON};
@@ -41,7 +44,8 @@ fn help_tail() -> String {
 
 /// whitted: a Whitted-style raytracer.
 #[derive(Debug, Parser)]
-#[command(name = "whitted", version, about, after_long_help = help_tail())]
+#[command(name = "whitted", version, about, after_long_help = help_tail(),
+          args_conflicts_with_subcommands = true)]
 pub struct Args {
     /// Supersampling: N×N samples per pixel, 1 to 16; not a number, 0 or above 16: a warning,
     /// then 2×2; with --adaptive, the finest grid (give N first: `whitted 4 --adaptive`)
@@ -124,6 +128,43 @@ pub struct Args {
     /// In the window, do not re-render when the --scene file is saved
     #[arg(long)]
     pub no_watch: bool,
+
+    /// With --output: render only pixels X0..X1 × Y0..Y1 (half-open, 0 ≤ X0 < X1 ≤ width) of
+    /// the image; the PNG holds the region and records where it sits, for `whitted assemble`
+    #[arg(long, value_name = "X0,X1,Y0,Y1")]
+    pub region: Option<String>,
+
+    /// With --output: render only this window of the image, as fractions of its width and
+    /// height (decimals or a/b, e.g. 1/3,2/3,0,1), mapped to pixels with a ceiling so that
+    /// adjacent windows tile the image exactly
+    #[arg(long, value_name = "X0,X1,Y0,Y1")]
+    pub crop_window: Option<String>,
+
+    /// With --output: if the output file exists and records this very render (scene, size,
+    /// region, N, settings), leave it and render nothing: a rerun of a farm job redoes only what
+    /// did not finish
+    #[arg(long)]
+    pub skip_existing: bool,
+
+    /// Put the tiles of one render together: `whitted assemble -o whole.png TILE.png...`
+    #[command(subcommand)]
+    pub command: Option<Command>,
+}
+
+/// The subcommands.
+#[derive(Debug, clap::Subcommand)]
+pub enum Command {
+    /// Check that the tiles (PNGs rendered with --region or --crop-window) are of one render and
+    /// cover its image exactly once, and write the whole image atomically: byte for byte the
+    /// PNG a render of the whole image writes
+    Assemble {
+        /// The whole image to write, .png or .ppm
+        #[arg(long, short, value_name = "FILE.png")]
+        output: PathBuf,
+        /// The tiles
+        #[arg(value_name = "TILE.png", required = true)]
+        tiles: Vec<PathBuf>,
+    },
 }
 
 impl Args {
@@ -206,6 +247,9 @@ pub enum CliError {
     /// The scene file was refused.
     #[error(transparent)]
     Scene(#[from] SceneError),
+    /// Tiles could not be assembled.
+    #[error(transparent)]
+    Assemble(#[from] AssembleError),
     /// Flags that cannot go together, or an output the program cannot write: said before
     /// anything is read or rendered.
     #[error("{0}")]
@@ -218,6 +262,7 @@ impl CliError {
     pub fn exit_code(&self) -> u8 {
         match self {
             Self::Window(WindowError::NoDisplay(_)) | Self::Scene(_) | Self::Usage(_) => 2,
+            Self::Assemble(err) => err.exit_code(),
             _ => 1,
         }
     }
@@ -278,6 +323,31 @@ const RULES: &[Rule] = &[
         refuses: Refuses::Without("--output"),
         why: "the window shows no sample map",
     },
+    Rule {
+        flag: "--region",
+        refuses: Refuses::Any(&["--crop-window"]),
+        why: "both say which pixels to render; give one",
+    },
+    Rule {
+        flag: "--region",
+        refuses: Refuses::Without("--output"),
+        why: "the window shows the whole image",
+    },
+    Rule {
+        flag: "--crop-window",
+        refuses: Refuses::Without("--output"),
+        why: "the window shows the whole image",
+    },
+    Rule {
+        flag: "--skip-existing",
+        refuses: Refuses::Without("--output"),
+        why: "it skips an output file that is already rendered",
+    },
+    Rule {
+        flag: "--skip-existing",
+        refuses: Refuses::Any(&["--sample-map", "--stats-json"]),
+        why: "a skipped render has neither",
+    },
 ];
 
 /// Whether the arguments give a flag.
@@ -301,6 +371,9 @@ const FLAGS: &[(&str, IsGiven)] = &[
     ("--pattern", |a| a.pattern.is_some()),
     ("--texture-filter", |a| a.texture_filter.is_some()),
     ("--print-default-scene", |a| a.print_default_scene),
+    ("--region", |a| a.region.is_some()),
+    ("--crop-window", |a| a.crop_window.is_some()),
+    ("--skip-existing", |a| a.skip_existing),
 ];
 
 /// Whether `args` gives `flag`, one of [`FLAGS`].
@@ -346,7 +419,20 @@ pub fn validate(args: &Args) -> Result<(), CliError> {
         return Err(CliError::Usage(refusal));
     }
     check_files_differ(args)?;
-    check_image_formats(args)
+    check_image_formats(&[
+        ("--output", &args.output),
+        ("--sample-map", &args.sample_map),
+    ])?;
+    let partial = args.region.is_some() || args.crop_window.is_some() || args.skip_existing;
+    if let Some(path) = args.output.as_deref().filter(|_| partial) {
+        if image_format(path) != ImageFormat::Png {
+            return Err(CliError::Usage(format!(
+                "--output '{}': a region or --skip-existing needs a .png output, which records the render it holds",
+                path.display()
+            )));
+        }
+    }
+    Ok(())
 }
 
 /// Refuses two of the files the run reads or writes naming one.
@@ -377,11 +463,8 @@ fn check_files_differ(args: &Args) -> Result<(), CliError> {
 }
 
 /// Refuses an image path whose extension names no format whitted writes.
-fn check_image_formats(args: &Args) -> Result<(), CliError> {
-    for (flag, path) in [
-        ("--output", &args.output),
-        ("--sample-map", &args.sample_map),
-    ] {
+fn check_image_formats(paths: &[(&str, &Option<PathBuf>)]) -> Result<(), CliError> {
+    for &(flag, path) in paths {
         let Some(path) = path else { continue };
         if ImageFormat::for_path(path).is_none() {
             let why = match path.extension() {
@@ -425,9 +508,11 @@ fn same_file(a: &Path, b: &Path) -> bool {
 /// What a scene read from standard input is called in messages.
 const STDIN_NAME: &str = "<stdin>";
 
-/// Reads the scene `--scene` names (standard input for `-`), or the built-in one.
-fn scene_of(args: &Args) -> Result<Scene, SceneError> {
-    match args.scene.as_deref() {
+/// Reads the scene `--scene` names (standard input for `-`), or the built-in one, and its
+/// digest ([`SceneDigest`]: the bytes of the scene and of every file it loads).
+fn scene_of(args: &Args) -> Result<(Scene, u64), SceneError> {
+    let mut digest = SceneDigest::default();
+    let scene = match args.scene.as_deref() {
         Some(path) if path == Path::new("-") => {
             let file = STDIN_NAME.to_string();
             let limit = crate::scene::input::max_input_bytes();
@@ -437,11 +522,29 @@ fn scene_of(args: &Args) -> Result<Scene, SceneError> {
                     source,
                 },
             )?;
-            parse(&text, &file)
+            digest.add(text.as_bytes());
+            parse(&text, &file)?
         }
-        Some(path) => load_file(path),
-        None => Ok(default_scene()),
-    }
+        Some(path) => {
+            let scene = load_file(path)?;
+            // Read again rather than kept from the load: meshes are parsed as they are read.
+            // A file saved in between gives a digest of the new bytes and a tile of the old,
+            // which assembly then refuses against tiles of either.
+            for source in &scene.sources {
+                let bytes = std::fs::read(source).map_err(|e| SceneError::Read {
+                    file: source.display().to_string(),
+                    source: e,
+                })?;
+                digest.add(&bytes);
+            }
+            scene
+        }
+        None => {
+            digest.add(DEFAULT_SCENE_RON.as_bytes());
+            default_scene()
+        }
+    };
+    Ok((scene, digest.value()))
 }
 
 /// The format of an image path [`validate`] has accepted.
@@ -451,13 +554,25 @@ fn image_format(path: &Path) -> ImageFormat {
 
 /// Runs the program for parsed `args`.
 pub fn run(args: &Args) -> Result<(), CliError> {
+    if let Some(Command::Assemble { output, tiles }) = &args.command {
+        check_image_formats(&[("--output", &Some(output.clone()))])?;
+        let record = assemble_files(tiles, output)?;
+        let (w, h) = record.size;
+        eprintln!(
+            "assembled {} tiles into {w}x{h} '{}'",
+            tiles.len(),
+            output.display()
+        );
+        return Ok(());
+    }
     validate(args)?;
     if args.print_default_scene {
         print!("{DEFAULT_SCENE_RON}");
         return Ok(());
     }
+    let region = region_of(args, args.size())?;
     // The scene first: a bad file is reported before anything else happens.
-    let scene = scene_of(args)?;
+    let (scene, digest) = scene_of(args)?;
     if let Some(frames) = args.fps_test {
         return run_fps_test(args, scene, frames);
     }
@@ -483,7 +598,13 @@ pub fn run(args: &Args) -> Result<(), CliError> {
     }
     let max_depth = scene.max_depth;
     let stats = match &args.output {
-        Some(path) => render_to_file(args, &scene, settings, path)?,
+        Some(path) => {
+            let record = Record::new(&settings, region, args.adaptive, None, digest);
+            match render_to_file(args, &scene, settings, &record, path)? {
+                Some(stats) => stats,
+                None => return Ok(()),
+            }
+        }
         None => match show_window(args, scene, settings)? {
             Some(stats) => stats,
             None => return Ok(()),
@@ -532,15 +653,43 @@ fn run_fps_test(args: &Args, scene: Scene, frames: u32) -> Result<(), CliError> 
     Ok(())
 }
 
-/// Renders headless into `path`, and the sample map if `--sample-map` asks for one, with
-/// progress on stderr and the summary line on stdout.
+/// The region `--region` or `--crop-window` asks for, or the whole `size` image.
+fn region_of(args: &Args, size: (u32, u32)) -> Result<Region, CliError> {
+    let usage = |flag: &str, e: crate::region::RegionError| {
+        CliError::Usage(format!("{flag} for a {}x{} image: {e}", size.0, size.1))
+    };
+    match (&args.region, &args.crop_window) {
+        (Some(text), _) => Region::parse_pixels(text, size).map_err(|e| usage("--region", e)),
+        (_, Some(text)) => Region::parse_crop(text, size).map_err(|e| usage("--crop-window", e)),
+        _ => Ok(Region::whole(size)),
+    }
+}
+
+/// Whether `path` holds, whole, the render `record` describes (for `--skip-existing`): it
+/// records that render and its pixels decode. Outputs are written atomically, so a file under
+/// the output's name is either a finished render or none at all; decoding it checks the rest.
+fn already_rendered(path: &Path, record: &Record) -> bool {
+    matches!(crate::assemble::read_tile(path), Ok(tile) if tile.record == *record)
+}
+
+/// Renders headless into `path` (a PNG records `record`), and the sample map if
+/// `--sample-map` asks for one, with progress on stderr and the summary line on stdout. `None`
+/// if `--skip-existing` found the render already there.
 fn render_to_file(
     args: &Args,
     scene: &Scene,
     settings: RenderSettings,
+    record: &Record,
     path: &Path,
-) -> Result<RenderStats, CliError> {
-    let mut renderer = Renderer::new(scene, settings)?;
+) -> Result<Option<RenderStats>, CliError> {
+    if args.skip_existing && already_rendered(path, record) {
+        eprintln!(
+            "skipped '{}': it exists and records this render",
+            path.display()
+        );
+        return Ok(None);
+    }
+    let mut renderer = Renderer::new(scene, settings)?.region(record.region)?;
     if let Some(threshold) = args.adaptive {
         renderer = renderer.adaptive(threshold);
     }
@@ -558,7 +707,10 @@ fn render_to_file(
         }
     };
     progress.finish();
-    output::write_image(path, &image, image_format(path))?;
+    match image_format(path) {
+        ImageFormat::Png => output::write_recorded_png(path, &image, record)?,
+        format => output::write_image(path, &image, format)?,
+    }
     if let (Some(map_path), Some(map)) = (&args.sample_map, map) {
         output::write_image(map_path, &map.to_image(), image_format(map_path))?;
         eprintln!(
@@ -568,7 +720,7 @@ fn render_to_file(
         );
     }
     println!("{}", summary_line(&settings, &stats));
-    Ok(stats)
+    Ok(Some(stats))
 }
 
 /// Shows the render in a window and prints the summary line once the first image is complete:
@@ -613,7 +765,7 @@ pub fn summary_line(settings: &RenderSettings, stats: &RenderStats) -> String {
     let sampling = match &stats.adaptive {
         None => format!("{n}x{n}{pattern} = {} samples/px", n * n),
         Some(a) => {
-            let pixels = (settings.width as f64 * settings.height as f64).max(1.0);
+            let pixels = (stats.region.pixels() as f64).max(1.0);
             format!(
                 "adaptive {}, finest {n}x{n}{pattern} = {:.2} samples/px",
                 a.threshold,
@@ -625,10 +777,15 @@ pub fn summary_line(settings: &RenderSettings, stats: &RenderStats) -> String {
         TextureFilter::None => sampling,
         filter => format!("{sampling}, textures {}-filtered", filter.name()),
     };
+    let (width, height) = (settings.width, settings.height);
+    let what = if stats.region.is_whole((width, height)) {
+        format!("{width}x{height}")
+    } else {
+        let (w, h) = stats.region.size();
+        format!("region {} ({w}x{h}) of {width}x{height}", stats.region)
+    };
     format!(
-        "rendered {}x{} at {sampling} on {} thread{} in {:.3} s: {:.2} M rays, {:.2} M rays/s",
-        settings.width,
-        settings.height,
+        "rendered {what} at {sampling} on {} thread{} in {:.3} s: {:.2} M rays, {:.2} M rays/s",
         stats.threads,
         if stats.threads == 1 { "" } else { "s" },
         stats.seconds,
@@ -649,6 +806,9 @@ struct StatsJson {
     texture_filter: &'static str,
     threads: usize,
     seconds: f64,
+    /// Only for a region: `[x0, x1, y0, y1]`.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    region: Option<[u32; 4]>,
     #[serde(flatten)]
     rays: RayCounts,
     total_rays: u64,
@@ -659,13 +819,16 @@ fn stats_json(settings: &RenderSettings, stats: &RenderStats) -> String {
         width: settings.width,
         height: settings.height,
         supersampling: settings.n,
-        samples_per_pixel: stats.rays.primary as f64
-            / (settings.width as f64 * settings.height as f64).max(1.0),
+        samples_per_pixel: stats.rays.primary as f64 / (stats.region.pixels() as f64).max(1.0),
         adaptive_threshold: stats.adaptive.map(|a| a.threshold),
         pattern: settings.pattern.name(),
         texture_filter: settings.texture_filter.name(),
         threads: stats.threads,
         seconds: stats.seconds,
+        region: (!stats.region.is_whole((settings.width, settings.height))).then(|| {
+            let r = stats.region;
+            [r.x0, r.x1, r.y0, r.y1]
+        }),
         rays: stats.rays,
         total_rays: stats.rays.total(),
     };

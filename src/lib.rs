@@ -17,6 +17,7 @@
 #![warn(missing_docs)]
 
 pub mod accel;
+pub mod assemble;
 pub mod bvh;
 pub mod camera;
 pub mod cli;
@@ -30,6 +31,8 @@ pub mod math;
 pub mod metrics;
 pub mod output;
 pub mod progress;
+pub mod record;
+pub mod region;
 pub mod render;
 pub mod sample;
 pub mod scene;

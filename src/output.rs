@@ -14,6 +14,7 @@
 //! link appears once.
 
 use crate::image::Image;
+use crate::record::{Record, KEYWORD};
 use image::codecs::png::PngEncoder;
 use image::codecs::pnm::{PnmEncoder, PnmSubtype, SampleEncoding};
 use image::{ExtendedColorType, ImageEncoder};
@@ -94,6 +95,28 @@ pub fn write_image(path: &Path, image: &Image, format: ImageFormat) -> Result<()
             format,
             source,
         })
+    })
+}
+
+/// Writes `image` to `path` as an 8-bit RGB PNG, atomically, with `record` (what render it
+/// is, [`crate::record`]) in a text chunk, ahead of the pixels so that a reader finds it
+/// without decoding them.
+pub fn write_recorded_png(path: &Path, image: &Image, record: &Record) -> Result<(), OutputError> {
+    let encode_err = |source: png::EncodingError| OutputError::Encode {
+        path: path.to_owned(),
+        format: ImageFormat::Png,
+        source: image::ImageError::IoError(std::io::Error::other(source)),
+    };
+    write_atomic(path, |w| {
+        let mut encoder = png::Encoder::new(w, image.width, image.height);
+        encoder.set_color(png::ColorType::Rgb);
+        encoder.set_depth(png::BitDepth::Eight);
+        encoder
+            .add_text_chunk(KEYWORD.to_string(), record.to_text())
+            .map_err(encode_err)?;
+        let mut writer = encoder.write_header().map_err(encode_err)?;
+        writer.write_image_data(&image.pixels).map_err(encode_err)?;
+        writer.finish().map_err(encode_err)
     })
 }
 

@@ -10,6 +10,7 @@ use crate::camera::Camera;
 use crate::edges::{Anywhere, EdgeOracle};
 pub use crate::image::{Image, Line, Order, SampleMap};
 use crate::math::Real;
+use crate::region::Region;
 use crate::sample::adaptive::{self, Refinement};
 use crate::sample::{Adaptive, Eye, Pattern, Uniform};
 use crate::scene::Scene;
@@ -65,6 +66,8 @@ pub struct RenderStats {
     pub rays: RayCounts,
     /// The adaptive settings, if the render sampled adaptively.
     pub adaptive: Option<Adaptive>,
+    /// The pixels rendered: the whole image, or the region asked for ([`Renderer::region`]).
+    pub region: Region,
 }
 
 /// Why a render did not finish.
@@ -91,6 +94,18 @@ pub enum RenderError {
     /// The cancel flag was raised before the last row finished.
     #[error("render cancelled")]
     Cancelled,
+    /// The region asked for does not lie within the image.
+    #[error("region {region} of a {width}x{height} image")]
+    Region {
+        /// The region.
+        region: Region,
+        /// The image width.
+        width: u32,
+        /// The image height.
+        height: u32,
+        /// Why it does not fit.
+        source: crate::region::RegionError,
+    },
 }
 
 /// The worker threads renders run on. A window keeps one for its whole life, so that a frame
@@ -197,6 +212,8 @@ pub struct Renderer<'a> {
     order: Order,
     /// The seed of a random pattern's numbers.
     seed: u32,
+    /// The pixels to render: the whole image unless [`Self::region`] says otherwise.
+    region: Region,
 }
 
 impl<'a> Renderer<'a> {
@@ -278,7 +295,31 @@ impl<'a> Renderer<'a> {
             adaptive: None,
             order: Order::Rows,
             seed: 0,
+            region: Region::whole((settings.width, settings.height)),
         }
+    }
+
+    /// Renders only `region` of the image: the image handed back, and the lines handed on, are
+    /// the region's, numbered from its top-left pixel, and each pixel is the one the whole
+    /// image has there, byte for byte. No sampler looks past a pixel's own corners (adaptive
+    /// refinement shares corners between neighbours, but each corner is a pure function of its
+    /// position), so no apron of pixels around the region is needed.
+    pub fn region(mut self, region: Region) -> Result<Self, RenderError> {
+        let (width, height) = (self.settings.width, self.settings.height);
+        self.region = region
+            .within((width, height))
+            .map_err(|source| RenderError::Region {
+                region,
+                width,
+                height,
+                source,
+            })?;
+        Ok(self)
+    }
+
+    /// The pixels this renderer renders.
+    pub fn rendered_region(&self) -> Region {
+        self.region
     }
 
     /// Samples adaptively (see [`crate::sample::adaptive`]): `threshold` is the largest channel
@@ -303,11 +344,9 @@ impl<'a> Renderer<'a> {
         self
     }
 
-    /// The number of lines the image is rendered in: rows or columns.
+    /// The number of lines the image (or its region) is rendered in: rows or columns.
     pub fn lines(&self) -> u32 {
-        self.order
-            .lines((self.settings.width, self.settings.height))
-            .0
+        self.order.lines(self.region.size()).0
     }
 
     /// The adaptive settings, if sampling adaptively.
@@ -389,7 +428,8 @@ impl<'a> Renderer<'a> {
             n,
             eye: &self.eye,
             edges,
-            size: (self.settings.width, self.settings.height),
+            size: self.region.size(),
+            origin: self.region.origin(),
             pattern: self.settings.pattern,
             seed: self.seed,
             filter: self.texture_filter(),
@@ -412,6 +452,7 @@ impl<'a> Renderer<'a> {
             threads: self.settings.threads,
             rays: totals.into_inner().unwrap_or_else(|e| e.into_inner()),
             adaptive: self.adaptive,
+            region: self.region,
         })
     }
 
@@ -425,9 +466,7 @@ impl<'a> Renderer<'a> {
         cancel: &AtomicBool,
         on_line: &(impl Fn(Line, &[u8], &[u32]) + Sync),
     ) {
-        let (lines, along) = self
-            .order
-            .lines((self.settings.width, self.settings.height));
+        let (lines, along) = self.order.lines(self.region.size());
         let mut buffers = adaptive::Buffers::new(along, self.settings.n);
         loop {
             let first = next_line.fetch_add(adaptive::BAND, Ordering::Relaxed);
@@ -454,10 +493,9 @@ impl<'a> Renderer<'a> {
             pattern: self.settings.pattern,
             seed: self.seed,
             filter: self.texture_filter(),
+            origin: self.region.origin(),
         };
-        let (lines, along) = self
-            .order
-            .lines((self.settings.width, self.settings.height));
+        let (lines, along) = self.order.lines(self.region.size());
         let mut bytes = vec![0u8; along as usize * 3];
         let spent = vec![n * n; along as usize];
         loop {
@@ -515,7 +553,7 @@ impl<'a> Renderer<'a> {
         &self,
         render: impl FnOnce(&(dyn Fn(Line, &[u8], &[u32]) + Sync)) -> Result<RenderStats, RenderError>,
     ) -> Result<(Image, SampleMap, RenderStats), RenderError> {
-        let (width, height) = (self.settings.width, self.settings.height);
+        let (width, height) = self.region.size();
         let pixels = width as usize * height as usize;
         let image = Mutex::new(Image {
             width,

@@ -160,8 +160,11 @@ pub(crate) struct Refinement<'a, O: ?Sized> {
     pub eye: &'a Eye,
     /// Where outlines and shadow edges may pass.
     pub edges: &'a O,
-    /// The image size.
+    /// The size of the region rendered (the image, unless a region was asked for).
     pub size: (u32, u32),
+    /// The image position of the region's top-left pixel: lines are numbered within the
+    /// region, and each sample lies where it lies in the image.
+    pub origin: (u32, u32),
     /// Where in its finest cell each cell's sample lies.
     pub pattern: Pattern,
     /// The seed of a random pattern's numbers.
@@ -220,7 +223,9 @@ impl<O: EdgeOracle + ?Sized> Refinement<'_, O> {
                     Order::Columns => [at(0, 0), at(1, 0), at(0, 1), at(1, 1)],
                 };
                 let before = tracer.counts.primary;
-                let value = self.pixel(tracer, line.pixel(p), &corners, buffers);
+                let (x, y) = line.pixel(p);
+                let at = (self.origin.0 + x, self.origin.1 + y);
+                let value = self.pixel(tracer, at, &corners, buffers);
                 buffers.spent[p as usize] = 1 + (tracer.counts.primary - before) as u32;
                 let px = &mut buffers.row[p as usize * 3..p as usize * 3 + 3];
                 px.copy_from_slice(&to_bytes(value));
@@ -244,9 +249,10 @@ impl<O: EdgeOracle + ?Sized> Refinement<'_, O> {
         let along = order.lines(self.size).1;
         let stride = along as usize + 1;
         // Lattice point p of lattice line l: (x, y) = (p, l) for rows, (l, p) for columns.
+        let (ox, oy) = self.origin;
         let point = |l: u32, p: u32| match order {
-            Order::Rows => (p as Real, l as Real),
-            Order::Columns => (l as Real, p as Real),
+            Order::Rows => ((ox + p) as Real, (oy + l) as Real),
+            Order::Columns => ((ox + l) as Real, (oy + p) as Real),
         };
         for r in 0..=lines {
             if cancel.load(Ordering::Relaxed) {

@@ -21,9 +21,18 @@ pub struct Uniform {
     pub seed: u32,
     /// Whether textures are filtered by each sample's footprint, 1/N of a pixel a side.
     pub filter: TextureFilter,
+    /// The image position of pixel 0 of line 0: lines are numbered within the region being
+    /// rendered ([`crate::region::Region`]), and each sample lies where it lies in the image.
+    pub origin: (u32, u32),
 }
 
 impl Uniform {
+    /// The image position of a pixel the lines number `(x, y)`.
+    #[inline]
+    fn at(&self, (x, y): (u32, u32)) -> (u32, u32) {
+        (self.origin.0 + x, self.origin.1 + y)
+    }
+
     /// Renders `line` of the image `eye` sees into `out` (3 bytes a pixel: the width for a row,
     /// the height for a column). Returns `false`, leaving the line partly written, if `cancel`
     /// was raised: it is checked per run of pixels batched together (at most [`PIXEL_BATCH`]
@@ -42,7 +51,7 @@ impl Uniform {
         let len = (out.len() / 3) as u32;
         let tiles = eye.tiles();
         let tile_of = |&i: &u32| {
-            let (x, y) = line.pixel(i);
+            let (x, y) = self.at(line.pixel(i));
             tiles.pixel_candidates(x, y)
         };
         let mut done = true;
@@ -81,10 +90,10 @@ impl Uniform {
         // One flat range rather than nested iterators, which do not inline as well. The
         // pattern is a pure function of pixel and sample index, its hashes taken once a pixel;
         // nothing is allocated.
-        let mut place = PixelPattern::new(pattern, n, seed, line.pixel(first));
+        let mut place = PixelPattern::new(pattern, n, seed, self.at(line.pixel(first)));
         let rays = (0..count as u32 * n * n).map(|k| {
             let (dp, k) = (k / (n * n), k % (n * n));
-            let (x, y) = line.pixel(first + dp);
+            let (x, y) = self.at(line.pixel(first + dp));
             if k == 0 {
                 place = PixelPattern::new(pattern, n, seed, (x, y));
             }
