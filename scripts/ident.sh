@@ -3,8 +3,8 @@
 #
 # Renders every example scene (and the built-in default) with both binaries over a matrix of
 # settings: N = 1..4 and 8 on the grid, every pattern at N = 4, adaptive at N = 2, 4 and 8 (grid
-# and a random pattern), columns as well as rows, 1 and 2 threads. Each case compares the PNGs
-# byte for byte (cmp) and the --stats-json files with their timing ("seconds") left out, so that
+# and a random pattern), columns as well as rows, 1 and 2 threads. Each case compares the PNGs'
+# pixels (scripts/png-pixels.py) and the --stats-json files with their timing ("seconds") left out, so that
 # every ray counter must match too. Prints one line per case that differs and a closing count;
 # exits non-zero if any case differs or fails to run.
 #
@@ -44,6 +44,8 @@ def flat(p,v):
 flat("",d)' "$1"
 }
 
+pixels() { python3 "$root/scripts/png-pixels.py" "$1" | cut -d' ' -f1,2; }
+
 same=0 differ=0
 for scene in "${scenes[@]}"; do
     name=$(basename "${scene:-default}" .ron)
@@ -64,7 +66,9 @@ for scene in "${scenes[@]}"; do
                 fi
             done
             if [ $ok = 1 ]; then
-                if ! cmp -s "$work/old.png" "$work/new.png"; then
+                # Pixels, not bytes: a build from before the whitted-render text chunk, or with
+                # another PNG encoder, writes the same pixels into other bytes.
+                if [ "$(pixels "$work/old.png")" != "$(pixels "$work/new.png")" ]; then
                     echo "IMAGE DIFFERS: $name $c threads $threads"
                     ok=0
                 fi
