@@ -177,7 +177,8 @@ scratch=$(mktemp -d "${TMPDIR:-/tmp}/$prog.XXXXXX")
 trap 'rm -rf "$scratch"' EXIT
 jobs_file=$scratch/jobs
 joblog=$scratch/joblog
-outputs=$scratch/outputs
+ended=$scratch/ended
+errors=$scratch/errors
 
 # Column 1 of each job line is the file the job writes; column 2 its crop window or frame.
 outputs_list=()
@@ -225,25 +226,29 @@ fi
 # --halt soon,fail=1: a job that fails after its retries is not a passing fault of one host,
 # so no new job starts; the running ones finish, and what they finish a rerun skips.
 status=0
-parallel --colsep '\t' --retries "$retries" --halt soon,fail=1 --joblog "$joblog" \
-    --tagstring "{1}" "${parallel_opts[@]}" "$command_line" :::: "$jobs_file" |
-    tee "$outputs" || status=$?
+# The jobs' stderr (which is where whitted says it skipped an output) is copied to a file as it
+# passes, to count the skips; stdout goes by untouched.
+{
+    parallel --colsep '\t' --retries "$retries" --halt soon,fail=1 --joblog "$joblog" \
+        --tagstring "{1}" "${parallel_opts[@]}" "$command_line" :::: "$jobs_file" \
+        2>&1 >&3 3>&- | tee "$errors" >&2 3>&-
+} 3>&1 || status=$?
 
-# whitted says on stdout that it skipped an output; count them, so a rerun says what it redid.
+# joblog columns: Seq Host Starttime JobRuntime Send Receive Exitval Signal Command, a line per
+# try; a job's last try is what counts. Seq is the job's line in the jobs file.
+awk -F'\t' 'FNR == NR { name[FNR] = $1; next }
+    FNR > 1 { last[$1] = ($7 == 0 && $8 == 0) ? "ok" : "exit " $7 ", signal " $8 }
+    END { for (seq in last) print name[seq] "\t" last[seq] }' "$jobs_file" "$joblog" >"$ended"
 total=$(wc -l <"$jobs_file")
-skipped=$(grep -ci 'skip' "$outputs" || true)
-echo "$prog: $total jobs, $skipped skipped (already rendered), $((total - skipped)) run"
-if [[ $status -ne 0 ]]; then
-    # joblog columns: Seq Host Starttime JobRuntime Send Receive Exitval Signal Command, a
-    # line per try; a job's last try is what counts. Seq is the job's line in the jobs file.
-    awk -F'\t' -v prog="$prog" '
-        FNR == NR { name[FNR] = $1; next }
-        FNR > 1 { exitval[$1] = $7; signal[$1] = $8 }
-        END {
-            for (seq in exitval)
-                if (exitval[seq] != 0 || signal[seq] != 0)
-                    print prog ": failed: " name[seq] " (exit " exitval[seq] ", signal " signal[seq] ")"
-        }' "$jobs_file" "$joblog" | sort >&2
+ok=$(grep -c $'\tok$' "$ended" || true)
+failed=$(($(wc -l <"$ended") - ok))
+skipped=$(grep -c $'^[^\t]*\tskipped \'.*\': it exists and records this render$' "$errors" || true)
+summary="$prog: $total jobs, $skipped skipped (already rendered), $((ok - skipped)) run"
+[[ $failed -eq 0 ]] || summary+=", $failed failed"
+[[ $((ok + failed)) -eq $total ]] || summary+=", $((total - ok - failed)) not started"
+echo "$summary"
+if [[ $status -ne 0 || $failed -ne 0 || $((ok + failed)) -ne $total ]]; then
+    grep -v $'\tok$' "$ended" | sort | sed "s/^/$prog: failed: /; s/\t/ (/; s/\$/)/" >&2
     fail "some jobs failed; run the same command again to redo only those"
 fi
 
