@@ -31,6 +31,10 @@ impl Default for Camera {
     }
 }
 
+/// Smallest sine of the angle between a camera's view direction and its up vector: nearer
+/// parallel, the image's right ([`Camera::axes`]) is lost in rounding.
+pub const MIN_UP_SINE: Real = 1e-9;
+
 /// A camera prepared for one image size: the per-ray work is two multiply-adds.
 #[derive(Clone, Debug)]
 pub struct Projection {
@@ -51,6 +55,25 @@ impl Camera {
         let forward = (self.look_at - self.eye).normalize();
         let right = forward.cross(self.up).normalize();
         [right, right.cross(forward), forward]
+    }
+
+    /// The unit view direction, from the eye towards the look-at point; `None` if they are the
+    /// same point (or not finite). The difference is scaled down before it is normalised: two
+    /// points within a scene file's limits may be twice as far apart, and the square of that
+    /// length would overflow.
+    pub fn view(&self) -> Option<Vec3> {
+        let offset = self.look_at - self.eye;
+        (offset / offset.abs().max_element()).try_normalize()
+    }
+
+    /// Whether the camera makes an image: the look-at point apart from the eye, up neither
+    /// zero nor within [`MIN_UP_SINE`] of parallel to the view, the field of view between 0
+    /// and 180 degrees (exclusive). A scene file's camera is checked for the same at load.
+    pub fn is_usable(&self) -> bool {
+        let (Some(view), Some(up)) = (self.view(), self.up.try_normalize()) else {
+            return false;
+        };
+        view.cross(up).length() >= MIN_UP_SINE && self.fov_y_deg > 0.0 && self.fov_y_deg < 180.0
     }
 
     /// The same camera moved by `by`: it sees the moved scene as this one sees the scene.

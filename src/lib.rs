@@ -3,7 +3,8 @@
 //!
 //! Modules, from the bottom up: [`math`] (vectors, rays, boxes, Snell), [`bvh`] (a hierarchy
 //! over boxes: a scene's objects, a mesh's triangles), [`shape`] (geometry),
-//! [`material`] and [`light`] (appearance), [`camera`], [`texture`] (point or filtered lookups and their footprints), [`scene`] (the world), [`stats`] (ray
+//! [`material`] and [`light`] (appearance), [`camera`] and [`animation`] (the paths it may
+//! follow), [`texture`] (point or filtered lookups and their footprints), [`scene`] (the world), [`stats`] (ray
 //! counters), [`visibility`] (the ray queries the tracer may ask, and the linear reference),
 //! [`trace`] (the recursive algorithm: Phong, shadows, reflection, refraction, fog),
 //! [`accel`] (the fast visibility: plan, light buffers, screen tiles), [`sample`] (where a
@@ -17,6 +18,7 @@
 #![warn(missing_docs)]
 
 pub mod accel;
+pub mod animation;
 pub mod bvh;
 pub mod camera;
 pub mod cli;

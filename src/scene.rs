@@ -1,5 +1,6 @@
-//! The scene: objects (a shape joined with a material), lights, fog, camera and the global
-//! settings of a render, and the hit record of a ray meeting one of its objects.
+//! The scene: objects (a shape joined with a material), lights, fog, camera (and the path it
+//! may follow, [`crate::animation`]) and the global settings of a render, and the hit record of
+//! a ray meeting one of its objects.
 
 mod file;
 pub mod input;
@@ -12,6 +13,7 @@ pub use file::{
 /// The default scene's file, built into the binary.
 pub const DEFAULT_SCENE_RON: &str = include_str!("../assets/scenes/default.ron");
 
+use crate::animation::CameraPath;
 use crate::camera::Camera;
 use crate::light::Light;
 use crate::material::Material;
@@ -259,10 +261,14 @@ pub struct Scene {
     /// meshes and textures it names, as they were opened (relative to the scene file's
     /// directory). Live reload watches them. Empty for a scene built in code.
     pub sources: Vec<PathBuf>,
+    /// The path the camera follows over the frames of an animation, if the scene has one;
+    /// frame 0 of an orbit is [`Self::camera`] itself.
+    pub animation: Option<CameraPath>,
 }
 
 impl Default for Scene {
-    /// An empty scene with the course camera, black background, white ambient, depth 5.
+    /// An empty scene with the course camera, black background, white ambient, depth 5, no
+    /// animation.
     fn default() -> Self {
         Self {
             camera: Camera::default(),
@@ -273,6 +279,7 @@ impl Default for Scene {
             lights: Vec::new(),
             objects: Vec::new(),
             sources: Vec::new(),
+            animation: None,
         }
     }
 }
@@ -330,7 +337,7 @@ impl Hit<'_> {
 }
 
 impl Scene {
-    /// The whole scene moved by `by`, camera, lights and fog included: it renders the same
+    /// The whole scene moved by `by`, camera, its path, lights and fog included: it renders the same
     /// picture (the invariance tests hold the renderer to that, docs/accuracy.md).
     pub fn transformed(&self, by: &Similarity) -> Self {
         Self {
@@ -342,6 +349,7 @@ impl Scene {
             lights: self.lights.iter().map(|l| l.transformed(by)).collect(),
             objects: self.objects.iter().map(|o| o.transformed(by)).collect(),
             sources: self.sources.clone(),
+            animation: self.animation.as_ref().map(|a| a.transformed(by)),
         }
     }
 

@@ -5,6 +5,7 @@ mod common;
 
 use std::path::{Path, PathBuf};
 use std::process::Command;
+use whitted::animation::{CameraPath, Keyframes, Orbit};
 use whitted::material::Material;
 use whitted::render::{render_image, RenderSettings};
 use whitted::scene::{default_scene, load_file, parse, SceneError, DEFAULT_SCENE_RON};
@@ -361,6 +362,144 @@ fn camera_up_parallel_to_the_view_is_refused() {
     assert_says(&m, &["camera.look_at", "differ"]);
     let m = refuse_scene("(camera: (fov_y_deg: 180), objects: [])");
     assert_says(&m, &["camera.fov_y_deg"]);
+}
+
+/// A scene with no objects, the course camera and `animation`.
+fn animated(animation: &str) -> String {
+    format!("(animation: {animation}, objects: [])")
+}
+
+/// Two keys at times 0 and 2, eye moving along x, for `Keys(...)` to be edited.
+const TWO_KEYS: &str = "Keys(keys: [
+    (time: 0, eye: (0, 0, 0), look_at: (0, 0, -40)),
+    (time: 2, eye: (10, 0, 0), look_at: (0, 0, -40), fov_y_deg: 40),
+])";
+
+#[test]
+fn scenes_without_an_animation_have_none_and_paths_load_with_their_defaults() {
+    assert!(default_scene().animation.is_none());
+    assert!(parse(MINIMAL, "minimal.ron").unwrap().animation.is_none());
+    let orbit = parse(&animated("Orbit(frames: 12)"), "orbit.ron").unwrap();
+    assert_eq!(
+        orbit.animation,
+        Some(CameraPath::Orbit(Orbit {
+            frames: 12,
+            center: None,
+            axis: None,
+            turns: 1.0,
+        }))
+    );
+    let keys = parse(&animated(TWO_KEYS), "keys.ron").unwrap();
+    let Some(CameraPath::Keys(Keyframes { fps, keys: k })) = &keys.animation else {
+        panic!("{:?}", keys.animation);
+    };
+    assert_eq!(
+        (*fps, k.len(), k[0].fov_y_deg, k[1].fov_y_deg),
+        (24.0, 2, None, Some(40.0))
+    );
+    let path = keys.animation.as_ref().unwrap();
+    assert_eq!(path.frames(), 49);
+    assert_eq!(path.camera(&keys.camera, 48).fov_y_deg, 40.0);
+    assert_eq!(
+        path.camera(&keys.camera, 0).fov_y_deg,
+        keys.camera.fov_y_deg
+    );
+}
+
+#[test]
+fn bad_animations_are_refused_naming_the_field() {
+    let cases: [(String, &[&str]); 13] = [
+        (
+            animated("Orbit(frames: 0)"),
+            &["bad.ron: animation.Orbit.frames: must be at least 1, got 0"],
+        ),
+        (
+            animated("Orbit(frames: 10, axis: (0, 0, 0))"),
+            &["bad.ron: animation.Orbit.axis: must not be a zero-length direction"],
+        ),
+        (
+            animated("Orbit(frames: 10, turns: 1e999)"),
+            &["animation.Orbit.turns", "finite"],
+        ),
+        (
+            animated("Orbit(frames: 10, center: (1e150, 0, 0))"),
+            &["animation.Orbit: the orbit carries camera.eye", "beyond the limit"],
+        ),
+        (
+            animated("Keys(keys: [(time: 0, eye: (0, 0, 0), look_at: (0, 0, -1))])"),
+            &["bad.ron: animation.Keys.keys: needs at least 2 keys, got 1"],
+        ),
+        (
+            animated(
+                "Keys(keys: [
+                    (time: 0, eye: (0, 0, 0), look_at: (0, 0, -1)),
+                    (time: 1.5, eye: (1, 0, 0), look_at: (0, 0, -1)),
+                    (time: 1.5, eye: (2, 0, 0), look_at: (0, 0, -1)),
+                ])",
+            ),
+            &["bad.ron: animation.Keys.keys[2].time: must be later than keys[1].time (1.5), got 1.5"],
+        ),
+        (
+            animated(&TWO_KEYS.replace("time: 2", "time: -2")),
+            &["animation.Keys.keys[1].time: must be later than keys[0].time (0), got -2"],
+        ),
+        (
+            animated(&TWO_KEYS.replace("keys: [", "fps: 0, keys: [")),
+            &["animation.Keys.fps: must be positive, got 0"],
+        ),
+        (
+            animated(&TWO_KEYS.replace("fov_y_deg: 40", "fov_y_deg: 180")),
+            &["animation.Keys.keys[1].fov_y_deg: must be between 0 and 180 degrees"],
+        ),
+        (
+            animated(&TWO_KEYS.replace("eye: (10, 0, 0)", "eye: (0, 0, -40)")),
+            &["animation.Keys.keys[1].look_at: must differ from eye"],
+        ),
+        (
+            animated(&TWO_KEYS.replace("eye: (10, 0, 0)", "eye: (0, 50, -40)")),
+            &["animation.Keys.keys[1].look_at", "parallel to camera.up"],
+        ),
+        (
+            animated(&TWO_KEYS.replace("time: 2", "time: 1e10")),
+            &["animation.Keys: ", "more than 4294967295 frames"],
+        ),
+        (
+            animated(&TWO_KEYS.replace("time: 2,", "time: 2, eye_at: 1,")),
+            &["bad.ron:3:", "animation.Keys.keys[1].eye_at", "Unexpected field"],
+        ),
+    ];
+    for (text, parts) in cases {
+        assert_says(&refuse_scene(&text), parts);
+    }
+    let m = refuse_scene(&animated("Orbit(turns: 2)"));
+    assert_says(
+        &m,
+        &["bad.ron:1:", "animation.Orbit", "missing field", "frames"],
+    );
+    let m = refuse_scene(&animated("Spin(frames: 2)"));
+    assert_says(&m, &["bad.ron:1:", "animation", "Spin"]);
+}
+
+/// The examples of the format document's Animation section load.
+#[test]
+fn the_format_documents_animations_load() {
+    let doc =
+        std::fs::read_to_string(Path::new(env!("CARGO_MANIFEST_DIR")).join("docs/scene-format.md"))
+            .unwrap();
+    let section = doc.split("### Animation").nth(1).unwrap();
+    let section = section.split("\n## ").next().unwrap();
+    let examples: Vec<&str> = section
+        .split("```ron\n")
+        .skip(1)
+        .filter_map(|block| block.split("```").next())
+        .collect();
+    assert_eq!(examples.len(), 2, "{section}");
+    for example in examples {
+        let value = example.trim().trim_start_matches("animation:");
+        let scene =
+            parse(&animated(value), "docs/scene-format.md").unwrap_or_else(|e| panic!("{e}"));
+        assert!(scene.animation.is_some());
+    }
 }
 
 #[test]

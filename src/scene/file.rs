@@ -6,7 +6,8 @@
 
 use super::obj::ObjError;
 use super::{Fog, Object, Scene};
-use crate::camera::Camera;
+use crate::animation::{CameraPath, Keyframe, Keyframes, Orbit};
+use crate::camera::{Camera, MIN_UP_SINE};
 use crate::light::Light;
 use crate::material::Material;
 use crate::math::{Color, Real, Similarity, Vec3};
@@ -100,6 +101,8 @@ struct SceneFile {
     #[serde(default, deserialize_with = "unique_names")]
     materials: BTreeMap<String, Material>,
     objects: Vec<ObjectDef>,
+    #[serde(default)]
+    animation: Option<AnimationDef>,
 }
 
 fn white() -> Color {
@@ -123,6 +126,44 @@ enum LightDef {
         cutoff_deg: Real,
         color: Color,
     },
+}
+
+/// A camera path ([`CameraPath`]): `Orbit(frames: 120, ...)` or `Keys(fps: 24, keys: [...])`.
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+enum AnimationDef {
+    Orbit {
+        frames: u32,
+        #[serde(default)]
+        center: Option<Vec3>,
+        #[serde(default)]
+        axis: Option<Vec3>,
+        #[serde(default = "one_turn")]
+        turns: Real,
+    },
+    Keys {
+        #[serde(default = "film_rate")]
+        fps: Real,
+        keys: Vec<KeyDef>,
+    },
+}
+
+fn one_turn() -> Real {
+    1.0
+}
+
+fn film_rate() -> Real {
+    24.0
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct KeyDef {
+    time: Real,
+    eye: Vec3,
+    look_at: Vec3,
+    #[serde(default)]
+    fov_y_deg: Option<Real>,
 }
 
 #[derive(Debug, Deserialize)]
@@ -526,6 +567,10 @@ fn color(path: &dyn fmt::Display, c: Color) -> Checked<Color> {
 fn build(f: SceneFile, dir: &Path) -> Checked<Scene> {
     let sources = sources_of(&f, dir);
     let camera = check_camera(f.camera)?;
+    let animation = f
+        .animation
+        .map(|a| check_animation(a, &camera))
+        .transpose()?;
     let background = color(&"background", f.background)?;
     let ambient = color(&"ambient", f.ambient)?;
     if f.max_depth > MAX_DEPTH_LIMIT {
@@ -605,6 +650,7 @@ fn build(f: SceneFile, dir: &Path) -> Checked<Scene> {
         lights,
         objects,
         sources,
+        animation,
     })
 }
 
@@ -711,28 +757,158 @@ fn unique_names<'de, D: Deserializer<'de>>(
 fn check_camera(c: Camera) -> Checked<Camera> {
     finite_vec(&"camera.eye", c.eye)?;
     finite_vec(&"camera.look_at", c.look_at)?;
-    // The difference of two coordinates within MAX_MAGNITUDE may be twice that: it is scaled
-    // down before it is normalised, not checked against the limit (an eye at 1e150 looking at
-    // -1e150 is a fine camera).
-    let offset = c.look_at - c.eye;
-    let view = (offset / offset.abs().max_element())
-        .try_normalize()
+    // The difference of two coordinates within MAX_MAGNITUDE may be twice that: it is not
+    // checked against the limit (an eye at 1e150 looking at -1e150 is a fine camera).
+    let view = c
+        .view()
         .ok_or_else(|| invalid("camera.look_at", "must differ from camera.eye"))?;
     let up = direction(&"camera.up", c.up)?;
-    if view.cross(up).length() < 1e-9 {
+    if view.cross(up).length() < MIN_UP_SINE {
         return Err(invalid(
             "camera.up",
             "must not be parallel to the view direction",
         ));
     }
-    finite(&"camera.fov_y_deg", &[c.fov_y_deg])?;
-    if !(c.fov_y_deg > 0.0 && c.fov_y_deg < 180.0) {
+    field_of_view(&"camera.fov_y_deg", c.fov_y_deg)?;
+    Ok(Camera { up, ..c })
+}
+
+/// A camera path for the scene camera `camera` (checked already), which gives the defaults: an
+/// orbit's centre and axis, the keys' up and missing fields of view.
+fn check_animation(a: AnimationDef, camera: &Camera) -> Checked<CameraPath> {
+    match a {
+        AnimationDef::Orbit {
+            frames,
+            center,
+            axis,
+            turns,
+        } => {
+            let at = "animation.Orbit";
+            if frames == 0 {
+                return Err(invalid(format!("{at}.frames"), "must be at least 1, got 0"));
+            }
+            let center = center
+                .map(|c| finite_vec(&format_args!("{at}.center"), c))
+                .transpose()?;
+            let axis = axis
+                .map(|a| direction(&format_args!("{at}.axis"), a))
+                .transpose()?;
+            finite(&format_args!("{at}.turns"), &[turns])?;
+            // Every point the orbit carries must stay within the limits that keep the
+            // scene's squares finite: a point p keeps its distance from the centre c, so no
+            // coordinate of it passes |c| + |p − c|.
+            let c = center.unwrap_or(camera.look_at);
+            for (name, p) in [
+                ("camera.eye", camera.eye),
+                ("camera.look_at", camera.look_at),
+            ] {
+                let reach = c.abs().max_element() + (p - c).length();
+                if reach > MAX_MAGNITUDE {
+                    return Err(invalid(
+                        at,
+                        format!(
+                            "the orbit carries {name} up to {reach:e} from the origin, beyond the limit of {MAX_MAGNITUDE:e}"
+                        ),
+                    ));
+                }
+            }
+            Ok(CameraPath::Orbit(Orbit {
+                frames,
+                center,
+                axis,
+                turns,
+            }))
+        }
+        AnimationDef::Keys { fps, keys } => check_keys(fps, keys, camera).map(CameraPath::Keys),
+    }
+}
+
+/// Keyframes for the scene camera `camera`: at least two, in strictly increasing time, each a
+/// camera that makes an image with `camera`'s up and, where the key gives none, its field of
+/// view.
+fn check_keys(fps: Real, keys: Vec<KeyDef>, camera: &Camera) -> Checked<Keyframes> {
+    let at = "animation.Keys";
+    let fps = positive(&format_args!("{at}.fps"), fps)?;
+    if keys.len() < 2 {
         return Err(invalid(
-            "camera.fov_y_deg",
-            format!("must be between 0 and 180 degrees, got {}", c.fov_y_deg),
+            format!("{at}.keys"),
+            format!(
+                "needs at least 2 keys, got {} (a camera that stays put needs no animation)",
+                keys.len()
+            ),
         ));
     }
-    Ok(Camera { up, ..c })
+    let mut checked: Vec<Keyframe> = Vec::with_capacity(keys.len());
+    for (i, key) in keys.into_iter().enumerate() {
+        let at = format!("{at}.keys[{i}]");
+        finite(&format_args!("{at}.time"), &[key.time])?;
+        if let Some(before) = checked.last() {
+            if key.time <= before.time {
+                return Err(invalid(
+                    format!("{at}.time"),
+                    format!(
+                        "must be later than keys[{}].time ({}), got {}",
+                        i - 1,
+                        before.time,
+                        key.time
+                    ),
+                ));
+            }
+        }
+        let eye = finite_vec(&format_args!("{at}.eye"), key.eye)?;
+        let look_at = finite_vec(&format_args!("{at}.look_at"), key.look_at)?;
+        if let Some(fov) = key.fov_y_deg {
+            field_of_view(&format_args!("{at}.fov_y_deg"), fov)?;
+        }
+        let view = Camera {
+            eye,
+            look_at,
+            ..camera.clone()
+        }
+        .view()
+        .ok_or_else(|| invalid(format!("{at}.look_at"), "must differ from eye"))?;
+        if view.cross(camera.up).length() < MIN_UP_SINE {
+            return Err(invalid(
+                format!("{at}.look_at"),
+                "the view from eye to look_at must not be parallel to camera.up",
+            ));
+        }
+        checked.push(Keyframe {
+            time: key.time,
+            eye,
+            look_at,
+            fov_y_deg: key.fov_y_deg,
+        });
+    }
+    let (first, last) = (checked[0].time, checked[checked.len() - 1].time);
+    let path = Keyframes { fps, keys: checked };
+    // frames() saturates at u32::MAX: a longer path would lose its end. (Times and fps are
+    // finite, so the span is not NaN; in f32 it may be infinite, and is refused.)
+    let span = (last - first) * fps;
+    if span >= u32::MAX as Real - 1.0 {
+        return Err(invalid(
+            at,
+            format!(
+                "the keys' {} s at {fps} frames a second are more than {} frames",
+                last - first,
+                u32::MAX
+            ),
+        ));
+    }
+    Ok(path)
+}
+
+/// A field of view in degrees, between 0 and 180 exclusive.
+fn field_of_view(path: &dyn fmt::Display, fov_y_deg: Real) -> Checked<Real> {
+    finite(path, &[fov_y_deg])?;
+    if fov_y_deg > 0.0 && fov_y_deg < 180.0 {
+        Ok(fov_y_deg)
+    } else {
+        Err(invalid(
+            path,
+            format!("must be between 0 and 180 degrees, got {fov_y_deg}"),
+        ))
+    }
 }
 
 fn check_fog(fog: Fog) -> Checked<Fog> {
