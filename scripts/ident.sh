@@ -19,7 +19,12 @@ work=$(mktemp -d)
 trap 'rm -rf "$work"' EXIT
 
 scenes=("")
-for f in "$root"/assets/scenes/*.ron; do scenes+=("$f"); done
+for f in "$root"/assets/scenes/*.ron; do
+    # A scene's animation leaves its still image alone (the scene's camera), and a binary older
+    # than the field refuses the file: such a scene adds no case of its own.
+    grep -q '^ *animation:' "$f" && continue
+    scenes+=("$f")
+done
 
 cases=(
     "1" "2" "3" "4" "8"

@@ -1,6 +1,7 @@
 //! The scene loader never panics: 10,000 seeded mutations of the example files (truncations,
 //! byte flips, swapped tokens, extreme numbers, stray brackets) must each give a scene or a typed
-//! error, and every scene that loads must shade a pixel without panicking.
+//! error, and every scene that loads must shade a pixel, and compute its camera path's frames,
+//! without panicking.
 
 use proptest::prelude::*;
 use proptest::test_runner::{Config, RngAlgorithm, TestRng, TestRunner};
@@ -11,14 +12,35 @@ use whitted::scene::parse;
 use whitted::trace::Tracer;
 use whitted::visibility::Linear;
 
-const FILES: [&str; 6] = [
+const FILES: [&str; 8] = [
     include_str!("../assets/scenes/default.ron"),
     include_str!("../assets/scenes/minimal.ron"),
     include_str!("../assets/scenes/spotlight.ron"),
     include_str!("../assets/scenes/glass.ron"),
     include_str!("../assets/scenes/julia.ron"),
     include_str!("../assets/scenes/many-spheres.ron"),
+    ORBIT,
+    KEYS,
 ];
+
+/// Small scenes whose camera paths the mutations can reach (in the default scene's file the
+/// orbit is one line of many).
+const ORBIT: &str = "(
+    camera: (eye: (0, 5, 10), look_at: (0, 0, -40), up: (0, 1, 0), fov_y_deg: 40),
+    animation: Orbit(frames: 120, center: (0, 0, -60), axis: (0, 1, 0.1), turns: -1.5),
+    lights: [Point(position: (-20, 30, 10), color: (1, 1, 1))],
+    objects: [(shape: Sphere(center: (0, 0, -60), radius: 8), material: ())],
+)";
+const KEYS: &str = "(
+    camera: (eye: (0, 5, 10), look_at: (0, 0, -40), up: (0, 1, 0), fov_y_deg: 40),
+    animation: Keys(fps: 12, keys: [
+        (time: 0, eye: (0, 0, 0), look_at: (0, 0, -40)),
+        (time: 0.5, eye: (20, 5, -20), look_at: (0, 0, -60), fov_y_deg: 30),
+        (time: 2.25, eye: (0, 10, -100), look_at: (0, 0, -60)),
+    ]),
+    lights: [Point(position: (-20, 30, 10), color: (1, 1, 1))],
+    objects: [(shape: Sphere(center: (0, 0, -60), radius: 8), material: ())],
+)";
 
 const EXTREMES: [&str; 14] = [
     "1e308",
@@ -179,6 +201,14 @@ fn loader_never_panics_on_10000_mutated_scene_files() {
                 let plan = Plan::new(&scene);
                 Tracer::new(&scene, &plan).trace(&ray);
                 Tracer::new(&scene, &Linear).trace(&ray);
+                // And so must every frame of its camera path be computed, first, last and past.
+                if let Some(path) = &scene.animation {
+                    let last = path.frames() - 1;
+                    for frame in [0, 1, last / 2, last, last.saturating_add(1), u32::MAX] {
+                        let camera = path.camera(&scene.camera, frame);
+                        camera.projection(3, 3).ray(1.5, 1.5);
+                    }
+                }
             }
             Err(e) => {
                 refused.fetch_add(1, Ordering::Relaxed);

@@ -24,8 +24,9 @@ fn small(samples: u32) -> RenderSettings {
     }
 }
 
-const EXAMPLES: [&str; 8] = [
+const EXAMPLES: [&str; 9] = [
     "default",
+    "default-orbit",
     "minimal",
     "spotlight",
     "glass",
@@ -499,6 +500,28 @@ fn the_format_documents_animations_load() {
         let scene =
             parse(&animated(value), "docs/scene-format.md").unwrap_or_else(|e| panic!("{e}"));
         assert!(scene.animation.is_some());
+    }
+}
+
+/// `default-orbit.ron` is the built-in scene with an orbit whose frames keep the scene in view.
+#[test]
+fn the_default_orbit_is_the_default_scene_turning_about_its_middle() {
+    let scene = load_file(&scenes_dir().join("default-orbit.ron")).unwrap();
+    let path = scene.animation.as_ref().expect("an animation");
+    assert_eq!(path.frames(), 120);
+    assert_eq!(path.camera(&scene.camera, 0), scene.camera);
+    let a = render_image(&scene, small(1)).unwrap();
+    assert!(a == render_image(&default_scene(), small(1)).unwrap());
+    for frame in [30, 60, 90] {
+        let camera = path.camera(&scene.camera, frame);
+        let image = whitted::render::Renderer::with_camera(&scene, &camera, small(1))
+            .unwrap()
+            .render(|_| {})
+            .unwrap()
+            .0;
+        let first = &image.pixels[..3];
+        let distinct = image.pixels.chunks_exact(3).filter(|p| p != &first).count();
+        assert!(distinct > 48 * 48 / 4, "frame {frame} is nearly uniform");
     }
 }
 
