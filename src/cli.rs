@@ -7,6 +7,7 @@
 //! at the first conflict and answers with a usage block.
 
 use crate::assemble::{assemble_files, AssembleError};
+use crate::camera::Camera;
 use crate::fps_test::fps_test;
 use crate::math::Real;
 use crate::output::{self, ImageFormat, OutputError, IMAGE_EXTENSIONS};
@@ -146,6 +147,17 @@ pub struct Args {
     #[arg(long)]
     pub skip_existing: bool,
 
+    /// With --output: render frames A to B (both included, counted from 0) of the scene's
+    /// camera path (`animation` in the scene file), each to --output with its number in place
+    /// of %d or %0Nd (e.g. out-%04d.png)
+    #[arg(long, value_name = "A..B", value_parser = parse_frames)]
+    pub frames: Option<(u32, u32)>,
+
+    /// With --output: render frame K (counted from 0) of the scene's camera path; --output may
+    /// hold its number as --frames' does
+    #[arg(long, value_name = "K")]
+    pub frame: Option<u32>,
+
     /// Put the tiles of one render together: `whitted assemble -o whole.png TILE.png...`
     #[command(subcommand)]
     pub command: Option<Command>,
@@ -198,6 +210,21 @@ fn parse_threshold(s: &str) -> Result<Real, String> {
             "'{s}' is not a contrast threshold between 0 (exclusive) and 1"
         )),
     }
+}
+
+fn parse_frames(s: &str) -> Result<(u32, u32), String> {
+    let bad = || format!("'{s}' is not a frame range A..B (both included, e.g. 0..119)");
+    let (a, b) = s.split_once("..").ok_or_else(bad)?;
+    // `A..=B` is read as `A..B`: both are inclusive here, as POV-Ray's +SF/+EF are.
+    let b = b.strip_prefix('=').unwrap_or(b);
+    let (a, b): (u32, u32) = (
+        a.trim().parse().map_err(|_| bad())?,
+        b.trim().parse().map_err(|_| bad())?,
+    );
+    if a > b {
+        return Err(format!("'{s}': the first frame is after the last"));
+    }
+    Ok((a, b))
 }
 
 fn parse_size(s: &str) -> Result<(u32, u32), String> {
@@ -324,6 +351,21 @@ const RULES: &[Rule] = &[
         why: "the window shows no sample map",
     },
     Rule {
+        flag: "--frames",
+        refuses: Refuses::Any(&["--frame", "--sample-map", "--stats-json"]),
+        why: "it writes one image a frame; for one frame's sample map or stats use --frame",
+    },
+    Rule {
+        flag: "--frames",
+        refuses: Refuses::Without("--output"),
+        why: "it writes numbered image files; the window plays the path with Space",
+    },
+    Rule {
+        flag: "--frame",
+        refuses: Refuses::Without("--output"),
+        why: "it writes an image file; the window plays the path with Space",
+    },
+    Rule {
         flag: "--region",
         refuses: Refuses::Any(&["--crop-window"]),
         why: "both say which pixels to render; give one",
@@ -374,6 +416,8 @@ const FLAGS: &[(&str, IsGiven)] = &[
     ("--region", |a| a.region.is_some()),
     ("--crop-window", |a| a.crop_window.is_some()),
     ("--skip-existing", |a| a.skip_existing),
+    ("--frames", |a| a.frames.is_some()),
+    ("--frame", |a| a.frame.is_some()),
 ];
 
 /// Whether `args` gives `flag`, one of [`FLAGS`].
@@ -423,11 +467,15 @@ pub fn validate(args: &Args) -> Result<(), CliError> {
         ("--output", &args.output),
         ("--sample-map", &args.sample_map),
     ])?;
-    let partial = args.region.is_some() || args.crop_window.is_some() || args.skip_existing;
+    let partial = args.region.is_some()
+        || args.crop_window.is_some()
+        || args.skip_existing
+        || args.frames.is_some()
+        || args.frame.is_some();
     if let Some(path) = args.output.as_deref().filter(|_| partial) {
         if image_format(path) != ImageFormat::Png {
             return Err(CliError::Usage(format!(
-                "--output '{}': a region or --skip-existing needs a .png output, which records the render it holds",
+                "--output '{}': a region, a frame or --skip-existing needs a .png output, which records the render it holds",
                 path.display()
             )));
         }
@@ -589,18 +637,34 @@ pub fn run(args: &Args) -> Result<(), CliError> {
         pattern: args.pattern.unwrap_or_default(),
         texture_filter: args.texture_filter.unwrap_or_default(),
     };
+    let frames = frames_of(args, &scene)?;
     // Fail on a bad path now, not after a long render.
-    for path in [&args.output, &args.stats_json, &args.sample_map]
+    let first_output = match (&args.output, frames) {
+        (Some(pattern), Some((first, _))) => Some(frame_path(pattern, first)?),
+        (output, _) => output.clone(),
+    };
+    for path in [&first_output, &args.stats_json, &args.sample_map]
         .into_iter()
         .flatten()
     {
         output::check_writable(path)?;
     }
+    if let (Some(pattern), Some(range)) = (&args.output, frames) {
+        if args.frames.is_some() {
+            return render_frames(args, &scene, settings, (region, digest), pattern, range);
+        }
+    }
     let max_depth = scene.max_depth;
     let stats = match &args.output {
         Some(path) => {
-            let record = Record::new(&settings, region, args.adaptive, None, digest);
-            match render_to_file(args, &scene, settings, &record, path)? {
+            let frame = args.frame;
+            let record = Record::new(&settings, region, args.adaptive, frame, digest);
+            let path = &match frame {
+                Some(k) => frame_path(path, k)?,
+                None => path.clone(),
+            };
+            let camera = camera_of(&scene, frame);
+            match render_to_file(args, &scene, (settings, &camera), &record, path)? {
                 Some(stats) => stats,
                 None => return Ok(()),
             }
@@ -678,7 +742,7 @@ fn already_rendered(path: &Path, record: &Record) -> bool {
 fn render_to_file(
     args: &Args,
     scene: &Scene,
-    settings: RenderSettings,
+    (settings, camera): (RenderSettings, &Camera),
     record: &Record,
     path: &Path,
 ) -> Result<Option<RenderStats>, CliError> {
@@ -689,13 +753,17 @@ fn render_to_file(
         );
         return Ok(None);
     }
-    let mut renderer = Renderer::new(scene, settings)?.region(record.region)?;
+    let mut renderer = Renderer::with_camera(scene, camera, settings)?.region(record.region)?;
     if let Some(threshold) = args.adaptive {
         renderer = renderer.adaptive(threshold);
     }
     let order = args.order.unwrap_or_default();
     renderer = renderer.order(order);
-    let progress = Progress::new(renderer.lines(), order.unit());
+    let progress = match args.frames {
+        // Frames report their own progress, a frame at a time.
+        Some(_) => Progress::hidden(),
+        None => Progress::new(renderer.lines(), order.unit()),
+    };
     let (image, map, stats) = match &args.sample_map {
         Some(_) => {
             let (image, map, stats) = renderer.render_with_sample_map(|_| progress.line_done())?;
@@ -719,8 +787,154 @@ fn render_to_file(
             map.max()
         );
     }
-    println!("{}", summary_line(&settings, &stats));
+    let summary = summary_line(&settings, &stats);
+    match record.frame {
+        Some(k) => println!("frame {k}: {summary}"),
+        None => println!("{summary}"),
+    }
     Ok(Some(stats))
+}
+
+/// The frames `--frames` or `--frame` asks for (first and last, both included), checked
+/// against the scene's camera path; `None` for a still.
+fn frames_of(args: &Args, scene: &Scene) -> Result<Option<(u32, u32)>, CliError> {
+    let (range, flag) = match (args.frames, args.frame) {
+        (Some(range), _) => (range, "--frames"),
+        (None, Some(k)) => ((k, k), "--frame"),
+        (None, None) => return Ok(None),
+    };
+    let path = scene.animation.as_ref().ok_or_else(|| {
+        CliError::Usage(format!(
+            "{flag}: the scene has no camera path; give it an `animation` (an Orbit or Keys, \
+             docs/scene-format.md#animation)"
+        ))
+    })?;
+    let frames = path.frames();
+    if range.1 >= frames {
+        return Err(CliError::Usage(format!(
+            "{flag}: the scene's camera path has {frames} frame{}, 0..{}; frame {} is past its end",
+            if frames == 1 { "" } else { "s" },
+            frames - 1,
+            range.1
+        )));
+    }
+    Ok(Some(range))
+}
+
+/// The camera of `frame` of the scene's path, or the scene's own.
+fn camera_of(scene: &Scene, frame: Option<u32>) -> Camera {
+    match (frame, &scene.animation) {
+        (Some(k), Some(path)) => path.camera(&scene.camera, k),
+        _ => scene.camera.clone(),
+    }
+}
+
+/// The output file of frame `k`: `pattern` with `k` in place of its `%d` or `%0Nd` (`%%` is a
+/// `%`), or `pattern` itself if it has neither. Only the file name may hold one, so that a
+/// directory named `100%` is safe.
+pub fn frame_path(pattern: &Path, k: u32) -> Result<PathBuf, CliError> {
+    let usage = |why: &str| {
+        CliError::Usage(format!(
+            "--output '{}': {why}; a frame's number goes in as %d or %0Nd, e.g. out-%04d.png",
+            pattern.display()
+        ))
+    };
+    let Some(name) = pattern.file_name() else {
+        return Err(usage("no file name"));
+    };
+    let name = name
+        .to_str()
+        .ok_or_else(|| usage("the file name is not UTF-8"))?;
+    let (mut out, mut rest, mut numbers) = (String::new(), name, 0);
+    while let Some(at) = rest.find('%') {
+        out.push_str(&rest[..at]);
+        let spec = &rest[at + 1..];
+        if let Some(after) = spec.strip_prefix('%') {
+            out.push('%');
+            rest = after;
+            continue;
+        }
+        let digits = spec.bytes().take_while(u8::is_ascii_digit).count();
+        if spec.as_bytes().get(digits) != Some(&b'd') || (digits > 0 && !spec.starts_with('0')) {
+            return Err(usage("a '%' must start %d, %0Nd or %%"));
+        }
+        let width: usize = spec[..digits].parse().unwrap_or(0);
+        if width > 9 {
+            return Err(usage("at most 9 digits"));
+        }
+        out.push_str(&format!("{k:0width$}"));
+        numbers += 1;
+        rest = &spec[digits + 1..];
+    }
+    out.push_str(rest);
+    if numbers > 1 {
+        return Err(usage("more than one frame number"));
+    }
+    Ok(pattern.with_file_name(out))
+}
+
+/// Renders frames `first..=last` of the scene's camera path, each to its file (`pattern`
+/// numbered), with a frame-by-frame progress bar and, at the end, the time per frame.
+fn render_frames(
+    args: &Args,
+    scene: &Scene,
+    settings: RenderSettings,
+    (region, digest): (Region, u64),
+    pattern: &Path,
+    (first, last): (u32, u32),
+) -> Result<(), CliError> {
+    if first != last && frame_path(pattern, 0)? == frame_path(pattern, 1)? {
+        return Err(CliError::Usage(format!(
+            "--frames {first}..{last}: --output '{}' would be the same file for every frame; \
+             put the number in with %d or %0Nd, e.g. out-%04d.png",
+            pattern.display()
+        )));
+    }
+    let count = last - first + 1;
+    let progress = Progress::frames(count);
+    let start = std::time::Instant::now();
+    let (mut rendered, mut skipped, mut cut) = (0u32, 0u32, 0u64);
+    for k in first..=last {
+        let record = Record::new(&settings, region, args.adaptive, Some(k), digest);
+        let path = frame_path(pattern, k)?;
+        let camera = camera_of(scene, Some(k));
+        match render_to_file(args, scene, (settings, &camera), &record, &path)? {
+            Some(stats) => {
+                rendered += 1;
+                cut += stats.rays.samples_over_budget;
+            }
+            None => skipped += 1,
+        }
+        progress.line_done();
+    }
+    progress.finish();
+    let seconds = start.elapsed().as_secs_f64();
+    let skips = match skipped {
+        0 => String::new(),
+        n => format!(", {n} skipped (already rendered)"),
+    };
+    let rate = match rendered {
+        0 => String::new(),
+        n => {
+            let per_frame = seconds / n as f64;
+            format!(
+                ": {per_frame:.3} s a frame, {:.1} frames a minute",
+                60.0 / per_frame
+            )
+        }
+    };
+    println!(
+        "rendered {rendered} frame{} of {first}..{last}{skips} in {seconds:.2} s{rate}",
+        if rendered == 1 { "" } else { "s" },
+    );
+    let rays = RayCounts {
+        samples_over_budget: cut,
+        ..RayCounts::default()
+    };
+    if let Some(warning) = budget_warning(&rays, scene.max_depth) {
+        eprintln!("{warning}");
+    }
+    Ok(())
 }
 
 /// Shows the render in a window and prints the summary line once the first image is complete:
@@ -854,6 +1068,37 @@ mod tests {
             let warning = warning.expect("an invalid N warns");
             let given = bad.unwrap();
             assert!(warning.contains(given), "{warning} should name {given}");
+        }
+    }
+
+    #[test]
+    fn a_frame_number_goes_where_the_pattern_says() {
+        let path = |p: &str, k| frame_path(Path::new(p), k).map(|p| p.display().to_string());
+        assert_eq!(path("out-%04d.png", 7).unwrap(), "out-0007.png");
+        assert_eq!(path("dir/%d.png", 120).unwrap(), "dir/120.png");
+        assert_eq!(path("a%%-%02d.png", 3).unwrap(), "a%-03.png");
+        assert_eq!(
+            path("100%/still.png", 3).unwrap(),
+            "100%/still.png",
+            "names only"
+        );
+        assert_eq!(path("still.png", 3).unwrap(), "still.png");
+        assert_eq!(
+            path("f%d.png", 123456).unwrap(),
+            "f123456.png",
+            "wider than asked"
+        );
+        for bad in ["f%x.png", "f%4d.png", "f%d-%d.png", "f%010d.png", "f%.png"] {
+            assert!(path(bad, 1).is_err(), "{bad}");
+        }
+    }
+
+    #[test]
+    fn frame_ranges_include_both_ends() {
+        assert_eq!(parse_frames("0..119"), Ok((0, 119)));
+        assert_eq!(parse_frames("3..=3"), Ok((3, 3)));
+        for bad in ["3", "3..", "..3", "5..2", "a..b", "-1..2"] {
+            assert!(parse_frames(bad).is_err(), "{bad}");
         }
     }
 
