@@ -249,6 +249,10 @@ summary="$prog: $total jobs, $skipped skipped (already rendered), $((ok - skippe
 echo "$summary"
 if [[ $status -ne 0 || $failed -ne 0 || $((ok + failed)) -ne $total ]]; then
     grep -v $'\tok$' "$ended" | sort | sed "s/^/$prog: failed: /; s/\t/ (/; s/\$/)/" >&2
+    # whitted's exit status 2 is a bad argument or scene, which a rerun would meet again.
+    if grep -q $'\texit 2, signal 0$' "$ended"; then
+        fail "whitted refused a job's arguments or scene (its message is above); fix them, then rerun"
+    fi
     fail "some jobs failed; run the same command again to redo only those"
 fi
 

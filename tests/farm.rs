@@ -2,7 +2,7 @@
 //! image rendered as 3×3 tiles and assembled, and frames of a camera path rendered as separate
 //! jobs, are byte for byte the files one process writes; a tile job killed mid-render leaves no
 //! file under its name, and the rerun completes the image; a rerun with every tile present
-//! skips them all.
+//! skips them all; bad arguments are refused in one line.
 //!
 //! Needs GNU `parallel` (`.ci/run` installs it). Without it `build.rs` marks these tests
 //! ignored, and `cargo test` lists them so with the reason, except under `CI=true`, where a
@@ -311,4 +311,63 @@ fn a_rerun_with_every_tile_present_skips_them_all_and_leaves_them_untouched() {
         "{}",
         text(&other.stdout)
     );
+}
+
+/// Bad arguments are refused before any job starts (and before GNU parallel is looked for):
+/// status 2, a first line that names the problem, then the usage.
+#[test]
+fn bad_arguments_get_one_line_and_status_2() {
+    let dir = scratch("bad-arguments");
+    for (args, says) in [
+        (
+            &["tiles", "--grid", "3", "--", "-o", "w.png"][..],
+            "--grid must be CxR",
+        ),
+        (&["tiles", "--grid", "3x3", "--", "2"][..], "need -o FILE"),
+        (
+            &["frames", "0..7", "--", "-o", "out.png"][..],
+            "needs one frame number",
+        ),
+        (
+            &["frames", "7..0", "--", "-o", "o-%d.png"][..],
+            "runs backwards",
+        ),
+        (
+            &[
+                "tiles", "--grid", "2x2", "--", "--region", "0,1,0,1", "-o", "w.png",
+            ][..],
+            "--region",
+        ),
+        (
+            &[
+                "tiles",
+                "--grid",
+                "2x2",
+                "--",
+                "--stats-json",
+                "s.json",
+                "-o",
+                "w.png",
+            ][..],
+            "--stats-json",
+        ),
+        (
+            &["sideways", "--", "-o", "w.png"][..],
+            "unexpected argument 'sideways'",
+        ),
+    ] {
+        let o = farm(&dir, args);
+        let stderr = text(&o.stderr);
+        assert_eq!(o.status.code(), Some(2), "{args:?}: {stderr}");
+        let first = stderr.lines().next().unwrap_or_default();
+        assert!(
+            first.starts_with("farm-parallel: ") && first.contains(says),
+            "{args:?}: {first}"
+        );
+        assert!(
+            stderr.contains("usage: farm-parallel.sh"),
+            "{args:?}: {stderr}"
+        );
+    }
+    assert!(common::names(&dir).is_empty(), "nothing was written");
 }
