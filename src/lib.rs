@@ -1,18 +1,18 @@
 //! whitted: a Whitted-style recursive raytracer, ported from a COSC363 ray tracer written in C
 //! (see the README for the report it follows).
 //!
-//! Modules, from the bottom up: [`math`] (vectors, rays, boxes, Snell), [`bvh`] (a hierarchy
-//! over boxes: a scene's objects, a mesh's triangles), [`shape`] (geometry),
-//! [`material`] and [`light`] (appearance), [`camera`] and [`animation`] (the paths it may
-//! follow), [`texture`] (point or filtered lookups and their footprints), [`scene`] (the world), [`stats`] (ray
-//! counters), [`visibility`] (the ray queries the tracer may ask, and the linear reference),
-//! [`trace`] (the recursive algorithm: Phong, shadows, reflection, refraction, fog),
-//! [`accel`] (the fast visibility: plan, light buffers, screen tiles), [`sample`] (where a
-//! pixel's samples go: uniform N×N or adaptive), [`render`] (rows in parallel), [`image`],
-//! [`output`], [`progress`] and [`window`] (consumers of finished rows; the window with its
-//! camera controls, previews and schedule), [`fps_test`] (the window's previews as a
-//! benchmark), [`metrics`] (image error), [`error_chain`] (an error and its causes on one line),
-//! [`cli`] (the program).
+//! Modules, from the bottom up: [`math`] (vectors, rays, boxes, Snell), [`bvh`] (a hierarchy over
+//! boxes: a scene's objects, a mesh's triangles), [`shape`] (geometry), [`material`] and [`light`]
+//! (appearance), [`camera`] and [`animation`] (the paths it may follow), [`texture`] (point or
+//! filtered lookups and their footprints), [`scene`] (the world), [`stats`] (ray counters),
+//! [`visibility`] (the ray queries the tracer may ask, and the linear reference), [`trace`] (the
+//! recursive algorithm: Phong, shadows, reflection, refraction, fog), [`accel`] (the fast
+//! visibility: plan, light buffers, screen tiles), [`sample`] (where a pixel's samples go: uniform
+//! N×N or adaptive), [`render`] (rows in parallel, of the whole image or a [`region`] of it),
+//! [`image`], [`record`] (what render an image holds), [`assemble`] (tiles joined), [`output`],
+//! [`progress`] and [`window`] (consumers of finished rows; the window with its camera controls,
+//! previews and schedule), [`fps_test`] (the window's previews as a benchmark), [`metrics`] (image
+//! error), [`error_chain`] (an error and its causes on one line), [`cli`] (the program).
 
 #![forbid(unsafe_code)]
 #![warn(missing_docs)]
