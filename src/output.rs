@@ -111,6 +111,7 @@ pub fn write_recorded_png(path: &Path, image: &Image, record: &Record) -> Result
         let mut encoder = png::Encoder::new(w, image.width, image.height);
         encoder.set_color(png::ColorType::Rgb);
         encoder.set_depth(png::BitDepth::Eight);
+        encoder.set_compression(png::Compression::Fast);
         encoder
             .add_text_chunk(KEYWORD.to_string(), record.to_text())
             .map_err(encode_err)?;
