@@ -15,7 +15,6 @@
 
 use crate::image::Image;
 use crate::record::{Record, KEYWORD};
-use image::codecs::png::PngEncoder;
 use image::codecs::pnm::{PnmEncoder, PnmSubtype, SampleEncoding};
 use image::{ExtendedColorType, ImageEncoder};
 use std::fs::File;
@@ -81,27 +80,38 @@ impl std::fmt::Display for ImageFormat {
 
 /// Writes `image` to `path` in `format`, 8-bit RGB, atomically.
 pub fn write_image(path: &Path, image: &Image, format: ImageFormat) -> Result<(), OutputError> {
-    write_atomic(path, |w| {
-        let (pixels, width, height) = (&image.pixels, image.width, image.height);
-        let rgb = ExtendedColorType::Rgb8;
-        match format {
-            ImageFormat::Png => PngEncoder::new(w).write_image(pixels, width, height, rgb),
-            ImageFormat::Ppm => PnmEncoder::new(w)
+    match format {
+        ImageFormat::Png => write_png_with(path, image, None),
+        ImageFormat::Ppm => write_atomic(path, |w| {
+            let (pixels, width, height) = (&image.pixels, image.width, image.height);
+            PnmEncoder::new(w)
                 .with_subtype(PnmSubtype::Pixmap(SampleEncoding::Binary))
-                .write_image(pixels, width, height, rgb),
-        }
-        .map_err(|source| OutputError::Encode {
-            path: path.to_owned(),
-            format,
-            source,
-        })
-    })
+                .write_image(pixels, width, height, ExtendedColorType::Rgb8)
+                .map_err(|source| OutputError::Encode {
+                    path: path.to_owned(),
+                    format,
+                    source,
+                })
+        }),
+    }
 }
 
 /// Writes `image` to `path` as an 8-bit RGB PNG, atomically, with `record` (what render it
 /// is, [`crate::record`]) in a text chunk, ahead of the pixels so that a reader finds it
 /// without decoding them.
 pub fn write_recorded_png(path: &Path, image: &Image, record: &Record) -> Result<(), OutputError> {
+    write_png_with(path, image, Some(record))
+}
+
+/// Writes `image` to `path` as an 8-bit RGB PNG, atomically.
+pub fn write_png(path: &Path, image: &Image) -> Result<(), OutputError> {
+    write_png_with(path, image, None)
+}
+
+/// The one PNG writer. Compressed with the png crate's fast mode (fdeflate, a DEFLATE tuned
+/// for PNG): about a ninth of the default mode's encoding time on a 1000×1000 render, which
+/// is a quarter of a 2×2 render's wall time, for files about 30% larger.
+fn write_png_with(path: &Path, image: &Image, record: Option<&Record>) -> Result<(), OutputError> {
     let encode_err = |source: png::EncodingError| OutputError::Encode {
         path: path.to_owned(),
         format: ImageFormat::Png,
@@ -112,18 +122,15 @@ pub fn write_recorded_png(path: &Path, image: &Image, record: &Record) -> Result
         encoder.set_color(png::ColorType::Rgb);
         encoder.set_depth(png::BitDepth::Eight);
         encoder.set_compression(png::Compression::Fast);
-        encoder
-            .add_text_chunk(KEYWORD.to_string(), record.to_text())
-            .map_err(encode_err)?;
+        if let Some(record) = record {
+            encoder
+                .add_text_chunk(KEYWORD.to_string(), record.to_text())
+                .map_err(encode_err)?;
+        }
         let mut writer = encoder.write_header().map_err(encode_err)?;
         writer.write_image_data(&image.pixels).map_err(encode_err)?;
         writer.finish().map_err(encode_err)
     })
-}
-
-/// Writes `image` to `path` as an 8-bit RGB PNG, atomically.
-pub fn write_png(path: &Path, image: &Image) -> Result<(), OutputError> {
-    write_image(path, image, ImageFormat::Png)
 }
 
 /// Writes `bytes` to `path`, atomically.
