@@ -123,7 +123,11 @@ impl Input {
         size: (u32, u32),
     ) -> Option<Response> {
         match event {
-            WindowEvent::KeyboardInput { event, .. } => self.key(event),
+            WindowEvent::KeyboardInput {
+                event,
+                is_synthetic,
+                ..
+            } => self.key(event, *is_synthetic),
             WindowEvent::ModifiersChanged(modifiers) => {
                 self.shift = modifiers.state().shift_key();
                 self.fine = modifiers.state().control_key();
@@ -149,7 +153,9 @@ impl Input {
         }
     }
 
-    fn key(&mut self, event: &KeyEvent) -> Option<Response> {
+    /// Follows a key event; `synthetic` if winit made it up for a key already down when the
+    /// window gained the focus.
+    fn key(&mut self, event: &KeyEvent, synthetic: bool) -> Option<Response> {
         let pressed = event.state == ElementState::Pressed;
         if let PhysicalKey::Code(code) = event.physical_key {
             if let Some(fly) = Fly::from_key(code) {
@@ -161,7 +167,10 @@ impl Input {
                 return (!pressed && self.flight.release(fly)).then_some(Response::Released);
             }
         }
-        if !pressed || event.repeat {
+        // A synthetic press stands for a key already down as the focus came in, not a new
+        // press: a key that gives the window the focus (xdotool's windowfocus, then key) can
+        // arrive both ways, and Space would start and stop at once.
+        if !pressed || event.repeat || synthetic {
             return None;
         }
         Command::from_key(&event.logical_key).map(Response::Command)
