@@ -1,8 +1,8 @@
 //! The interactive window and `--fps-test`: synthetic mouse and key input (through XTEST, under
 //! a private Xvfb) moves the camera and changes the image, the image refines back to exactly the
-//! headless render, N, P and H do what they say, the window keeps answering during a refinement
-//! (held there by the test) and closes promptly; `--fps-test` prints its one line and renders the same
-//! frames on every run.
+//! headless render, N, P, H and Space (the scene's camera path) do what they say, the window
+//! keeps answering during a refinement (held there by the test) and closes promptly; `--fps-test`
+//! prints its one line and renders the same frames on every run.
 //!
 //! The window tests need `Xvfb` and `xdotool`; without them `build.rs` marks them ignored (see
 //! `tests/x11/mod.rs`).
@@ -436,6 +436,119 @@ fn the_window_answers_keys_and_closes_during_a_long_refinement() {
     eprintln!("closed in {:?} during a refinement", exit.took);
     assert_eq!(exit.code, Some(0), "{}", exit.stderr);
     assert!(!exit.stderr.contains("panicked"), "{}", exit.stderr);
+}
+
+/// The frame number in a "... at frame K ..." or "... from frame K ..." line.
+fn frame_in(line: &str) -> u32 {
+    let after = line
+        .split("frame ")
+        .nth(1)
+        .unwrap_or_else(|| panic!("no frame in {line:?}"));
+    let digits: String = after.chars().take_while(char::is_ascii_digit).collect();
+    digits
+        .parse()
+        .unwrap_or_else(|_| panic!("no frame in {line:?}"))
+}
+
+/// The orbit of `default-orbit.ron`.
+const ORBIT: &str =
+    "animation: Orbit(frames: 120, center: (0, 0, -108), axis: (0, 1, 0), turns: 1.0),";
+
+#[test]
+#[cfg_attr(no_xvfb, ignore = "needs Xvfb and xdotool (see build.rs)")]
+fn space_plays_the_camera_path_stops_on_a_frame_that_refines_and_reloads_play_on() {
+    let x = start_xvfb();
+    let shipped =
+        std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("assets/scenes/default-orbit.ron");
+    let text = std::fs::read_to_string(shipped).unwrap();
+    assert!(text.contains(ORBIT));
+    let dir = tempfile::tempdir().unwrap();
+    let file = dir.path().join("scene.ron");
+    std::fs::write(&file, &text).unwrap();
+    let scene = whitted::scene::load_file(&file).unwrap();
+    let path = scene.animation.clone().expect("an orbit");
+    let (w, h) = (160, 120);
+    let first = headless_of(&scene, &scene.camera, 1, w, h);
+    let args = ["1", "--size", "160x120", "--scene", file.to_str().unwrap()];
+    let mut run = x11::Running::start(&x, &args, None);
+    let window = run.window(&x);
+    run.wait_for_line("rendered");
+    let conn = x.connect();
+    wait_screenshot(&conn, window, "first frame", |s| *s == first);
+
+    // Space: the orbit plays from frame 0, and the picture turns with it.
+    x.key(window, "space");
+    let playing = run.wait_for_line("playing the camera path");
+    assert_eq!(frame_in(&playing), 0, "{playing}");
+    wait_screenshot(&conn, window, "a later frame", |s| {
+        differing(s, &first) > 0.2
+    });
+
+    // Space again: stopped, and that frame refines to exactly its headless image.
+    x.key(window, "space");
+    let stopped = run.wait_for_line("stopped the camera path");
+    let frame = frame_in(&stopped);
+    assert!(frame > 0, "{stopped}");
+    let camera = path.camera(&scene.camera, frame);
+    let refined = headless_of(&scene, &camera, 1, w, h);
+    wait_screenshot(&conn, window, "the frame it stopped at", |s| *s == refined);
+    wait_title(&conn, window, done);
+
+    // Space plays on from there; a drag stops it.
+    x.key(window, "space");
+    let playing = run.wait_for_line("playing the camera path");
+    assert_eq!(frame_in(&playing), frame, "{playing}");
+    x.drag(window, 1, None, (60, 60), (90, 65), 4);
+    let stopped = run.wait_for_line("stopped the camera path");
+    assert!(stopped.ends_with(": the camera moved"), "{stopped}");
+
+    // A save while it plays: it plays on along the new path, here 60 frames that stand still
+    // at the scene's camera.
+    x.key(window, "space");
+    run.wait_for_line("playing the camera path");
+    let still = ORBIT
+        .replace("frames: 120", "frames: 60")
+        .replace("turns: 1.0", "turns: 0.0");
+    save_by_rename(&file, &text.replace(ORBIT, &still));
+    wait_screenshot(&conn, window, "the new path's camera", |s| *s == first);
+    x.key(window, "space");
+    let stopped = run.wait_for_line("stopped the camera path");
+    assert!(
+        frame_in(&stopped) < 60,
+        "still playing, the new path: {stopped}"
+    );
+    wait_title(&conn, window, done);
+    assert_eq!(screenshot(&conn, window), first);
+
+    // A save without a path while it plays stops it.
+    x.key(window, "space");
+    run.wait_for_line("playing the camera path");
+    save_by_rename(&file, &text.replace(ORBIT, ""));
+    let stopped = run.wait_for_line("stopped the camera path");
+    assert!(
+        stopped.ends_with(": the reloaded scene has no `animation`"),
+        "{stopped}"
+    );
+    escape_exits_cleanly(&x, window, run);
+}
+
+#[test]
+#[cfg_attr(no_xvfb, ignore = "needs Xvfb and xdotool (see build.rs)")]
+fn space_on_a_scene_without_a_camera_path_says_so_and_changes_nothing() {
+    let x = start_xvfb();
+    let expected = headless(1, 160, 120);
+    let mut run = x11::Running::start(&x, &["1", "--size", "160x120"], None);
+    let window = run.window(&x);
+    run.wait_for_line("rendered");
+    let conn = x.connect();
+    wait_screenshot(&conn, window, "first frame", |s| *s == expected);
+    x.key(window, "space");
+    let line = run.wait_for_line("the scene has no `animation`");
+    assert!(line.contains("docs/scene-format.md"), "{line}");
+    std::thread::sleep(Duration::from_millis(300));
+    assert_eq!(screenshot(&conn, window), expected);
+    assert!(done(&x11::title(&conn, window)));
+    escape_exits_cleanly(&x, window, run);
 }
 
 /// The objects of the default scene that `camera` sees at `width`×`height`: those that at

@@ -1,13 +1,14 @@
 //! The winit application: it hands window events to the parts that answer them, the [`View`]
 //! (the window, its surface and the image on it), the [`Input`] (the camera and what the mouse
-//! and keys do to it) and the [`Link`] (the renderer's schedule, threads and reloads), and
-//! carries out what they ask of each other.
+//! and keys do to it), the [`Link`] (the renderer's schedule, threads and reloads) and the
+//! [`Playback`] of the scene's camera path, and carries out what they ask of each other.
 
 use super::controls::{key_help, Command};
 use super::error::WindowError;
 use super::event::{Event, Reload};
 use super::input::{Input, Response};
 use super::link::{Link, Reloaded};
+use super::play::{self, Playback};
 use super::present::FRAME_INTERVAL;
 use super::preview::Preview;
 use super::snapshot;
@@ -28,6 +29,8 @@ pub(super) struct App<F> {
     view: View,
     input: Input,
     link: Link,
+    /// The scene's camera path, played by Space.
+    playback: Playback,
     /// What the title calls the scene ([`Options::scene_name`]).
     scene_name: Option<String>,
     first: FirstRender<F>,
@@ -74,6 +77,7 @@ impl<F: FnMut(&RenderStats)> App<F> {
             view: View::new(settings.width, settings.height, options.order),
             input: Input::new(scene.camera.clone()),
             link: Link::new(scene, settings, options.adaptive, options.watch, proxy),
+            playback: Playback::new(),
             scene_name: options.scene_name,
             first: FirstRender {
                 due: None,
@@ -118,7 +122,8 @@ impl<F: FnMut(&RenderStats)> App<F> {
 
     /// Cancels what is stale and starts what is next.
     fn schedule(&mut self) {
-        let moving = self.input.moving();
+        // A path playing is a camera in motion: previews only, refinement when it stops.
+        let moving = self.input.moving() || self.playback.playing();
         let scheduled = self
             .link
             .schedule(&mut self.view.screen, self.input.camera(), moving);
@@ -134,6 +139,18 @@ impl<F: FnMut(&RenderStats)> App<F> {
             Reloaded::Scene(camera) => {
                 if let Some(camera) = camera {
                     self.input.rehome(camera);
+                }
+                if self.playback.playing() {
+                    // Playing on, along the new path from the new scene's camera.
+                    match self.link.scene().animation.as_ref().map(|p| p.frames()) {
+                        Some(frames) => {
+                            self.playback.fit(frames);
+                            self.show_frame();
+                        }
+                        None => {
+                            self.stop_playing(Some("the reloaded scene has no `animation`"));
+                        }
+                    }
                 }
                 // As if the camera had moved: a preview, then refinement.
                 self.input.moved();
@@ -197,15 +214,23 @@ impl<F: FnMut(&RenderStats)> App<F> {
 
     fn respond(&mut self, event_loop: &ActiveEventLoop, response: Response) {
         match response {
-            Response::Moved => self.camera_changed(),
+            Response::Moved => {
+                self.stop_playing(Some("the camera moved"));
+                self.camera_changed();
+            }
             Response::Released => self.schedule(),
             Response::Command(Command::Quit) => self.quit(event_loop),
             Response::Command(Command::Help) => println!("{}", key_help()),
             Response::Command(Command::Reset) => {
+                let stopped = self.stop_playing(Some("the camera moved"));
                 if self.input.reset() {
                     self.camera_changed();
+                } else if stopped {
+                    // At the scene's camera already: it refines now.
+                    self.schedule();
                 }
             }
+            Response::Command(Command::Play) => self.toggle_playing(),
             Response::Command(Command::Save) => self.save(),
             Response::Command(Command::Samples(n)) => {
                 if self.link.set_n(n) {
@@ -213,6 +238,74 @@ impl<F: FnMut(&RenderStats)> App<F> {
                 }
             }
         }
+    }
+
+    /// Space: plays the scene's camera path from the frame it is at, or stops it there (the
+    /// frame then refines, as when the camera stops).
+    fn toggle_playing(&mut self) {
+        if self.playback.playing() {
+            self.stop_playing(None);
+            return self.schedule();
+        }
+        let Some(path) = self.link.scene().animation.as_ref() else {
+            return println!(
+                "the scene has no `animation` (a camera path) to play: see docs/scene-format.md, Animation"
+            );
+        };
+        let (frames, fps) = (path.frames(), path.fps());
+        let frame = self.playback.start(frames, Instant::now());
+        println!(
+            "playing the camera path from frame {frame} (frames 0 to {}, {fps} a second)",
+            frames - 1
+        );
+        self.show_frame();
+    }
+
+    /// Stops the path if it is playing, saying where and, if not by Space, `why`; returns
+    /// whether it was playing.
+    fn stop_playing(&mut self, why: Option<&str>) -> bool {
+        let stopped = self.playback.stop();
+        if stopped {
+            let why = why.map(|w| format!(": {w}")).unwrap_or_default();
+            println!(
+                "stopped the camera path at frame {}{why}",
+                self.playback.frame()
+            );
+        }
+        stopped
+    }
+
+    /// Puts the camera at the path's current frame, from the scene's camera; a new camera is
+    /// rendered as a moving one.
+    fn show_frame(&mut self) {
+        let scene = self.link.scene();
+        let Some(path) = scene.animation.as_ref() else {
+            return;
+        };
+        let camera = path.camera(&scene.camera, self.playback.frame());
+        if self.input.place(camera) {
+            self.camera_changed();
+        } else {
+            self.schedule();
+        }
+    }
+
+    /// While the path plays and its frame is on screen: moves on to the next frame when it is
+    /// due at `now`. Returns when to look again: the next frame's time, or `None` while the
+    /// frame's preview is not in (its arrival wakes the loop).
+    fn play(&mut self, now: Instant) -> Option<Instant> {
+        if !self.playback.playing() || self.link.behind() {
+            return None;
+        }
+        let path = self.link.scene().animation.as_ref()?;
+        let (frames, interval) = (path.frames(), play::interval(path.fps()));
+        if self.playback.tick(frames, interval, now) {
+            self.show_frame();
+            if self.link.behind() {
+                return None;
+            }
+        }
+        self.playback.due(interval)
     }
 
     /// Saves the image on screen as a PNG in the working directory.
@@ -272,9 +365,13 @@ impl<F: FnMut(&RenderStats)> ApplicationHandler<Event> for App<F> {
         let mut wake: Option<Instant> = None;
         if let Some(moved) = self.input.fly(now) {
             if moved {
+                self.stop_playing(Some("the camera moved"));
                 self.camera_changed();
             }
             wake = earliest(wake, now + FRAME_INTERVAL);
+        }
+        if let Some(due) = self.play(now) {
+            wake = earliest(wake, due);
         }
         if self.link.wants_task() {
             match self.input.settles_at() {

@@ -26,6 +26,10 @@ pub const CONTROLS: &[(&str, &str)] = &[
     ),
     ("Page Up / Page Down (hold)", "fly up / down"),
     ("R", "reset to the scene's camera"),
+    (
+        "Space",
+        "play / stop the scene's camera path (its animation), looping",
+    ),
     ("1 … 8", "set N (N×N samples per pixel) and re-render"),
     ("P", "save the image as a PNG in the working directory"),
     ("H", "print this list"),
@@ -34,8 +38,8 @@ pub const CONTROLS: &[(&str, &str)] = &[
 
 /// What the window does besides following its controls, after the list.
 const KEY_HELP_NOTE: &str = "\
-While the camera moves, frames are 1 sample per pixel at reduced resolution; when it stops,
-the image refines to full resolution and N×N samples, row by row. With --scene FILE,
+While the camera moves (or the camera path plays), frames are 1 sample per pixel at reduced
+resolution; when it stops, the image refines to full resolution and N×N samples, row by row. With --scene FILE,
 saving the file (or a mesh or texture it loads) re-renders it.";
 
 /// The window's controls as text: [`CONTROLS`] in two columns, then what the window does.
@@ -80,6 +84,8 @@ pub(super) enum Command {
     Help,
     /// Back to the scene's camera.
     Reset,
+    /// Play or stop the scene's camera path.
+    Play,
     /// Save the image on screen.
     Save,
     /// Set N.
@@ -91,6 +97,7 @@ impl Command {
     pub(super) fn from_key(key: &Key) -> Option<Self> {
         match key {
             Key::Named(NamedKey::Escape) => Some(Command::Quit),
+            Key::Named(NamedKey::Space) => Some(Command::Play),
             Key::Character(c) => match c.to_ascii_lowercase().as_str() {
                 "q" => Some(Command::Quit),
                 "h" => Some(Command::Help),
@@ -266,6 +273,10 @@ mod tests {
         assert_eq!(key("h"), Some(Command::Help));
         assert_eq!(key("r"), Some(Command::Reset));
         assert_eq!(key("P"), Some(Command::Save));
+        assert_eq!(
+            Command::from_key(&Key::Named(NamedKey::Space)),
+            Some(Command::Play)
+        );
         assert_eq!(key("1"), Some(Command::Samples(1)));
         assert_eq!(key("8"), Some(Command::Samples(8)));
         for other in ["0", "9", "x", "-1"] {

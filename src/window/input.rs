@@ -81,6 +81,13 @@ impl Input {
         })
     }
 
+    /// Puts the camera at `camera`, a frame of the scene's camera path (see [`Rig::place`]);
+    /// returns whether it changed.
+    pub fn place(&mut self, camera: Camera) -> bool {
+        let changed = self.rig.place(camera);
+        self.moved_if(changed).is_some()
+    }
+
     /// Back to the scene's camera (R); returns whether the camera changed.
     pub fn reset(&mut self) -> bool {
         let changed = self.rig.reset();

@@ -120,6 +120,11 @@ impl Link {
         self.schedule.set_n(n)
     }
 
+    /// Whether the screen shows an older camera than the current one: its preview is not in.
+    pub fn behind(&self) -> bool {
+        self.schedule.behind()
+    }
+
     /// Whether nothing runs and the screen can be improved.
     pub fn wants_task(&self) -> bool {
         self.schedule.running().is_none() && !self.schedule.done()

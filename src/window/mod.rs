@@ -15,6 +15,9 @@
 //!   refinement, the workers stop within a pixel, and its rows are no longer copied: frames
 //!   reach the screen in the order of their cameras, and nothing rendered for an older camera
 //!   follows a newer camera's frame.
+//! - While the scene's camera path plays (Space, its `animation`): its frames as previews, one
+//!   after another as each is shown, at most at the path's rate, looping; stopped (Space again,
+//!   or any camera move), the frame on screen refines as when the camera stops.
 //! - When the `--scene` file is saved: the new scene, as if the camera had moved (preview, then
 //!   refinement), the moved camera kept unless the file's changed; a file that does not load
 //!   leaves the image and puts its error in the title (`watch`).
@@ -31,6 +34,7 @@
 //! - [`controls`]: which key and button does what, and how far it moves the camera.
 //! - [`orbit`]: the camera moves themselves, pure functions of a camera (public so that tests
 //!   can predict the window's frames).
+//! - `play`: the camera path played, which frame when.
 //! - `schedule`: what to render next, what to cancel, what may be shown; no threads.
 //! - `director`: the thread that runs one render at a time and reports back.
 //! - `watch`: live reload, the scene file watched and loaded again when it is saved.
@@ -51,6 +55,7 @@ pub mod fps_test;
 mod input;
 mod link;
 pub mod orbit;
+mod play;
 mod present;
 mod preview;
 mod schedule;

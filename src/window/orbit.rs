@@ -259,6 +259,12 @@ impl Rig {
         self.apply(|c| walk(c, forward, right, up))
     }
 
+    /// Puts the camera at `camera` (a frame of the scene's camera path), the scene's camera
+    /// and the pivot kept; returns whether it changed.
+    pub fn place(&mut self, camera: Camera) -> bool {
+        self.apply(move |_| camera)
+    }
+
     /// Back to the scene's camera, exactly, and the pivot to its look-at point; returns
     /// whether the camera changed.
     pub fn reset(&mut self) -> bool {
