@@ -510,13 +510,20 @@ fn space_plays_the_camera_path_stops_on_a_frame_that_refines_and_reloads_play_on
         .replace("frames: 120", "frames: 60")
         .replace("turns: 1.0", "turns: 0.0");
     save_by_rename(&file, &text.replace(ORBIT, &still));
-    wait_screenshot(&conn, window, "the new path's camera", |s| *s == first);
+    let reloaded = run.wait_for_line("playing the reloaded camera path");
+    assert!(reloaded.contains("(frames 0 to 59, "), "{reloaded}");
+    assert!(frame_in(&reloaded) < 60, "{reloaded}");
+    // Its previews are at whatever scale the machine's speed allows, so the picture is checked
+    // once stopped: any frame of the new path refines to the scene camera's image.
     x.key(window, "space");
     let stopped = run.wait_for_line("stopped the camera path");
     assert!(
         frame_in(&stopped) < 60,
         "still playing, the new path: {stopped}"
     );
+    wait_screenshot(&conn, window, "the new path's camera, refined", |s| {
+        *s == first
+    });
     wait_title(&conn, window, done);
     assert_eq!(screenshot(&conn, window), first);
 

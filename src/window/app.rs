@@ -142,9 +142,15 @@ impl<F: FnMut(&RenderStats)> App<F> {
                 }
                 if self.playback.playing() {
                     // Playing on, along the new path from the new scene's camera.
-                    match self.link.scene().animation.as_ref().map(|p| p.frames()) {
-                        Some(frames) => {
+                    let path = self.link.scene().animation.as_ref();
+                    match path.map(|p| (p.frames(), p.fps())) {
+                        Some((frames, fps)) => {
                             self.playback.fit(frames);
+                            println!(
+                                "playing the reloaded camera path from frame {} (frames 0 to {}, {fps} a second)",
+                                self.playback.frame(),
+                                frames - 1
+                            );
                             self.show_frame();
                         }
                         None => {
