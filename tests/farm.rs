@@ -116,11 +116,16 @@ fn single_and_tiled(name: &str, args: &[&str]) -> PathBuf {
     let mut single = args.to_vec();
     single.extend(["--size", SIZE, "-o", "single.png"]);
     assert_ok(&whitted(&dir, &single), "the single render");
+    assert_ok(&tiled(&dir, args), "the tiled render");
+    dir
+}
+
+/// Runs the script on `args` at [`SIZE`] as 3×3 tiles with 4 jobs, into `dir/whole.png`.
+fn tiled(dir: &Path, args: &[&str]) -> Output {
     let mut tiled = vec!["--jobs", "4", "tiles", "--grid", "3x3", "--"];
     tiled.extend(args);
     tiled.extend(["--size", SIZE, "-o", "whole.png"]);
-    assert_ok(&farm(&dir, &tiled), "the tiled render");
-    dir
+    farm(dir, &tiled)
 }
 
 #[test]
@@ -242,15 +247,7 @@ fn a_tile_job_killed_mid_render_leaves_no_tile_and_the_rerun_completes_the_image
     );
     assert!(!dir.join("whole.png").exists());
 
-    let rerun = farm(
-        &dir,
-        &[
-            &["--jobs", "4", "tiles", "--grid", "3x3", "--"][..],
-            &args,
-            &["--size", SIZE, "-o", "whole.png"],
-        ]
-        .concat(),
-    );
+    let rerun = tiled(&dir, &args);
     assert_ok(&rerun, "the rerun");
     let stdout = text(&rerun.stdout);
     assert!(
@@ -276,15 +273,7 @@ fn a_rerun_with_every_tile_present_skips_them_all_and_leaves_them_untouched() {
         )
     };
     let before: Vec<_> = tiles.iter().map(written).collect();
-    let rerun = farm(
-        &dir,
-        &[
-            &["--jobs", "4", "tiles", "--grid", "3x3", "--"][..],
-            &args,
-            &["--size", SIZE, "-o", "whole.png"],
-        ]
-        .concat(),
-    );
+    let rerun = tiled(&dir, &args);
     assert_ok(&rerun, "the rerun");
     let stdout = text(&rerun.stdout);
     assert!(
@@ -296,15 +285,7 @@ fn a_rerun_with_every_tile_present_skips_them_all_and_leaves_them_untouched() {
     assert_same_file(&dir.join("whole.png"), &dir.join("single.png"));
 
     // The same tiles for another render are not this one's: they are all rendered again.
-    let other = farm(
-        &dir,
-        &[
-            &["--jobs", "4", "tiles", "--grid", "3x3", "--"][..],
-            &["3", "--pattern", "sobol"],
-            &["--size", SIZE, "-o", "whole.png"],
-        ]
-        .concat(),
-    );
+    let other = tiled(&dir, &["3", "--pattern", "sobol"]);
     assert_ok(&other, "a render with another N");
     assert!(
         text(&other.stdout).contains("9 jobs, 0 skipped (already rendered), 9 run"),
