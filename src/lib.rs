@@ -14,7 +14,8 @@
 //! previews and schedule), [`fps_test`] (the window's previews as a benchmark), [`metrics`] (image
 //! error), [`error_chain`] (an error and its causes on one line), [`cli`] (the program).
 
-#![forbid(unsafe_code)]
+// `deny`, not `forbid`: the lanes prototype (src/lanes) allows its one call into AVX2 code.
+#![deny(unsafe_code)]
 #![warn(missing_docs)]
 
 pub mod accel;
@@ -27,6 +28,8 @@ pub mod edges;
 pub mod error_chain;
 pub use window::fps_test;
 pub mod image;
+#[allow(unsafe_code, missing_docs)]
+pub mod lanes;
 pub mod light;
 pub mod material;
 pub mod math;

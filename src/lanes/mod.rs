@@ -1,0 +1,584 @@
+//! PROTOTYPE (issue 32's kill criterion): the first bounce of primary rays in 8 × f32 lanes.
+//!
+//! Camera rays → nearest hit (the run's screen-tile candidates) → normal and surface, lanes
+//! grouped by object (checker, Julia escape time in lanes) → ambient + Phong per light with its
+//! shadow ray (tinted by transparent objects) → fog with the vignette. No secondary rays: what
+//! [`crate::trace::Tracer`] gives with `max_depth` 0. Geometry is camera-relative: the eye is
+//! subtracted in f64 once, then everything is f32.
+//!
+//! Shapes are handed in as [`LaneShape`]s, since a `dyn Shape` cannot be taken apart;
+//! [`LaneScene::new`] checks each against the scene's object by its bounds.
+
+pub mod f8;
+
+use crate::light::Light;
+use crate::math::{Aabb, Real, Vec3};
+use crate::scene::Scene;
+use f8::{F8, M8, V8};
+
+/// A shape of the default scene, in world coordinates (f64), as the scene file gives it.
+#[derive(Clone, Debug)]
+pub enum LaneShape {
+    Sphere { center: Vec3, radius: Real },
+    /// A rectangle (parallelogram) a, b, c, d; optional checker (size, two colours).
+    Quad { corners: [Vec3; 4], checker: Option<(Real, [Vec3; 2])> },
+    /// The report's Julia set on a rectangle: c = 0.32 + 0.5i, r = 1.3, 100 iterations.
+    Julia { corners: [Vec3; 4] },
+    /// Upright cone (axis +y).
+    Cone { base: Vec3, radius: Real, height: Real },
+    /// Axis-aligned box.
+    Box { min: Vec3, max: Vec3 },
+}
+
+/// The shapes of `assets/scenes/default.ron`, in its order.
+pub fn default_scene_shapes() -> Vec<LaneShape> {
+    let v = |x: Real, y: Real, z: Real| Vec3::new(x, y, z);
+    vec![
+        LaneShape::Quad {
+            corners: [v(-60., -15., -40.), v(60., -15., -40.), v(60., -15., -300.), v(-60., -15., -300.)],
+            checker: Some((5.0, [Vec3::splat(0.75), Vec3::splat(0.35)])),
+        },
+        LaneShape::Julia {
+            corners: [v(-80., -15., -250.), v(80., -15., -250.), v(80., 70., -250.), v(-80., 70., -250.)],
+        },
+        LaneShape::Sphere { center: v(-6., 2., -130.), radius: 12. },
+        LaneShape::Sphere { center: v(8., -9., -85.), radius: 4. },
+        LaneShape::Sphere { center: v(16., -10., -105.), radius: 5. },
+        LaneShape::Sphere { center: v(-17., -11., -95.), radius: 4. },
+        LaneShape::Cone { base: v(10., -15., -125.), radius: 5., height: 12. },
+        LaneShape::Box { min: v(-9., -15., -91.), max: v(-3., -9., -85.) },
+    ]
+}
+
+fn bounds_of(shape: &LaneShape) -> Aabb {
+    match shape {
+        LaneShape::Sphere { center, radius } => Aabb {
+            min: *center - Vec3::splat(*radius),
+            max: *center + Vec3::splat(*radius),
+        },
+        LaneShape::Quad { corners, .. } | LaneShape::Julia { corners } => Aabb::from_points(*corners),
+        LaneShape::Cone { base, radius, height } => Aabb::from_points([
+            *base - Vec3::new(*radius, 0.0, *radius),
+            *base + Vec3::new(*radius, 0.0, *radius),
+            *base + Vec3::Y * *height,
+        ]),
+        LaneShape::Box { min, max } => Aabb { min: *min, max: *max },
+    }
+}
+
+#[derive(Clone, Copy, Debug)]
+enum Kind {
+    Sphere { c: [f32; 3], r: f32, r2: f32 },
+    Quad { a: [f32; 3], n: [f32; 3], s: [f32; 3], t: [f32; 3], checker: Option<([f32; 2], [[f32; 3]; 2])> },
+    Julia { a: [f32; 3], n: [f32; 3], s: [f32; 3], t: [f32; 3] },
+    Cone { base: [f32; 3], alpha: f32, height: f32, slope: f32 },
+    Box { min: [f32; 3], max: [f32; 3] },
+}
+
+#[derive(Clone, Copy, Debug)]
+struct LaneObject {
+    kind: Kind,
+    color: [f32; 3],
+    ambient: f32,
+    diffuse: f32,
+    specular: f32,
+    /// Whole-number shininess (pow by squaring); the default scene's are 50 and 100.
+    shininess: u32,
+    transmits: bool,
+    shadow_filter: [f32; 3],
+    /// The object's size (its bounds' largest side): the spawn offset's scale.
+    size: f32,
+    /// Whether a shadow ray from its own surface cannot meet it again (convex or flat).
+    self_safe: bool,
+}
+
+#[derive(Clone, Copy, Debug)]
+struct LaneLight {
+    position: [f32; 3],
+    color: [f32; 3],
+    /// Direction and cosine of the cutoff, for a spotlight.
+    spot: Option<([f32; 3], f32)>,
+}
+
+/// The scene seen from its eye, in f32 camera-relative coordinates.
+#[derive(Clone, Debug)]
+pub struct LaneScene {
+    eye: Vec3,
+    objects: Vec<LaneObject>,
+    lights: Vec<LaneLight>,
+    ambient: [f32; 3],
+    miss: [f32; 3],
+    /// Colour, end, vignette² − 1, the camera's right.
+    fog: Option<([f32; 3], f32, f32, [f32; 3])>,
+    julia_palette: Vec<[f32; 3]>,
+}
+
+fn f3(v: Vec3) -> [f32; 3] {
+    [v.x as f32, v.y as f32, v.z as f32]
+}
+
+/// Julia colours: as `src/shape/julia.rs` makes them.
+fn palette(t: Real) -> [f32; 3] {
+    use crate::math::consts::TAU;
+    let (c, d) = ([1.0, 1.0, 0.5], [0.80, 0.90, 0.30]);
+    std::array::from_fn(|i| (0.5 + 0.5 * (TAU * (c[i] * t + d[i])).cos()) as f32)
+}
+
+impl LaneScene {
+    /// The lane form of `scene`, whose objects' shapes are `shapes` (checked by their bounds).
+    pub fn new(scene: &Scene, shapes: &[LaneShape]) -> Result<Self, String> {
+        if shapes.len() != scene.objects.len() {
+            return Err(format!("{} shapes for {} objects", shapes.len(), scene.objects.len()));
+        }
+        let eye = scene.camera.eye;
+        let rel = |p: Vec3| f3(p - eye);
+        let mut objects = Vec::new();
+        for (i, (shape, object)) in shapes.iter().zip(&scene.objects).enumerate() {
+            let (want, got) = (object.shape.bounds(), bounds_of(shape));
+            if (want.min - got.min).abs().max_element() > 1e-9 || (want.max - got.max).abs().max_element() > 1e-9 {
+                return Err(format!("object {i}: bounds {want:?}, the lane shape's {got:?}"));
+            }
+            let quad = |c: &[Vec3; 4]| {
+                let (ab, ad) = (c[1] - c[0], c[3] - c[0]);
+                let s = ab / ab.length_squared();
+                let t = ad / ad.length_squared();
+                (rel(c[0]), f3(ab.cross(ad).normalize()), f3(s), f3(t), ab.length(), ad.length())
+            };
+            let (kind, self_safe) = match shape {
+                LaneShape::Sphere { center, radius } => (
+                    Kind::Sphere { c: rel(*center), r: *radius as f32, r2: (radius * radius) as f32 },
+                    true,
+                ),
+                LaneShape::Quad { corners, checker } => {
+                    let (a, n, s, t, sl, tl) = quad(corners);
+                    // u = s / |s_axis| / size, and |s_axis| = 1/|ab|: u = s·|ab| / size.
+                    let checker = checker.map(|(size, colors)| {
+                        ([(sl / size) as f32, (tl / size) as f32], colors.map(f3))
+                    });
+                    (Kind::Quad { a, n, s, t, checker }, true)
+                }
+                LaneShape::Julia { corners } => {
+                    let (a, n, s, t, _, _) = quad(corners);
+                    (Kind::Julia { a, n, s, t }, true)
+                }
+                LaneShape::Cone { base, radius, height } => (
+                    Kind::Cone {
+                        base: rel(*base),
+                        alpha: ((radius / height) * (radius / height)) as f32,
+                        height: *height as f32,
+                        slope: (radius / height) as f32,
+                    },
+                    false,
+                ),
+                LaneShape::Box { min, max } => (Kind::Box { min: rel(*min), max: rel(*max) }, true),
+            };
+            let m = &object.material;
+            if m.shininess != m.shininess.trunc() || m.shininess < 0.0 {
+                return Err(format!("object {i}: shininess {} is not a whole number", m.shininess));
+            }
+            objects.push(LaneObject {
+                kind,
+                color: f3(m.color),
+                ambient: m.ambient as f32,
+                diffuse: m.diffuse as f32,
+                specular: m.specular as f32,
+                shininess: m.shininess as u32,
+                transmits: m.transmits(),
+                shadow_filter: f3(m.shadow_filter()),
+                size: object.size() as f32,
+                self_safe,
+            });
+        }
+        let lights = scene
+            .lights
+            .iter()
+            .map(|l| match l {
+                Light::Point { position, color } => LaneLight { position: rel(*position), color: f3(*color), spot: None },
+                Light::Spot { position, direction, cos_cutoff, color } => LaneLight {
+                    position: rel(*position),
+                    color: f3(*color),
+                    spot: Some((f3(*direction), *cos_cutoff as f32)),
+                },
+            })
+            .collect();
+        let fog = scene.fog.as_ref().map(|fog| {
+            let right = scene.camera.axes()[0];
+            (f3(fog.color), fog.end as f32, (fog.vignette * fog.vignette - 1.0) as f32, f3(right))
+        });
+        let miss = scene.fog.as_ref().map_or(scene.background, |f| f.color);
+        let max_it = 100u32;
+        let julia_palette = (0..=max_it)
+            .map(|n| if n == max_it { [0.02, 0.01, 0.05] } else { palette((n as Real / max_it as Real).sqrt()) })
+            .collect();
+        Ok(Self { eye, objects, lights, ambient: f3(scene.ambient), miss: f3(miss), fog, julia_palette })
+    }
+
+    /// The eye the rays must leave from.
+    pub fn eye(&self) -> Vec3 {
+        self.eye
+    }
+}
+
+/// A run of rays whose screen tiles list the same objects.
+#[derive(Clone, Debug)]
+pub struct Run {
+    pub start: usize,
+    pub len: usize,
+    pub candidates: Vec<u32>,
+}
+
+/// Unit ray directions in lanes (structure of arrays), padded to a multiple of 8 per run by
+/// the caller's layout ([`Rays::from_dirs`]).
+#[derive(Clone, Debug, Default)]
+pub struct Rays {
+    pub x: Vec<f32>,
+    pub y: Vec<f32>,
+    pub z: Vec<f32>,
+}
+
+/// The first-bounce colours of every ray of `runs` (directions `dirs`, f64, from the eye) into
+/// `out` (by ray index). Converts each run's directions to f32 lanes on the way (part of the
+/// cost measured). Runs the AVX2 build of the kernel where the CPU has it.
+pub fn first_bounce(scene: &LaneScene, runs: &[Run], dirs: &[Vec3], out: &mut [[f32; 3]]) {
+    #[cfg(target_arch = "x86_64")]
+    if is_x86_feature_detected!("avx2") && is_x86_feature_detected!("fma") {
+        // SAFETY: the CPU has AVX2 and FMA, checked just above.
+        unsafe { first_bounce_avx2(scene, runs, dirs, out) };
+        return;
+    }
+    first_bounce_in(scene, runs, dirs, out)
+}
+
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2,fma")]
+unsafe fn first_bounce_avx2(scene: &LaneScene, runs: &[Run], dirs: &[Vec3], out: &mut [[f32; 3]]) {
+    first_bounce_in(scene, runs, dirs, out)
+}
+
+#[inline(always)]
+fn first_bounce_in(scene: &LaneScene, runs: &[Run], dirs: &[Vec3], out: &mut [[f32; 3]]) {
+    for run in runs {
+        let mut k = 0;
+        while k < run.len {
+            let n = (run.len - k).min(8);
+            let base = run.start + k;
+            let mut d = V8::default();
+            for l in 0..8 {
+                // A partial packet repeats its last ray; its extra lanes are dropped.
+                let v = dirs[base + l.min(n - 1)];
+                (d.x.0[l], d.y.0[l], d.z.0[l]) = (v.x as f32, v.y as f32, v.z as f32);
+            }
+            let [r, g, b] = packet(scene, &run.candidates, d);
+            for l in 0..n {
+                out[base + l] = [r.0[l], g.0[l], b.0[l]];
+            }
+            k += n;
+        }
+    }
+}
+
+/// Nearest hit of rays from `o` along `d` with `shape`, in (t_min, t_max): t, or +inf.
+#[inline(always)]
+fn intersect(kind: &Kind, o: V8, d: V8, t_min: F8, t_max: F8) -> F8 {
+    let inf = F8::splat(f32::INFINITY);
+    let pick = |t0: F8, t1: F8, ok0: M8, ok1: M8| {
+        let in0 = ok0 & t0.gt(t_min) & t0.lt(t_max);
+        let in1 = ok1 & t1.gt(t_min) & t1.lt(t_max);
+        t0.or_else(in0, t1.or_else(in1, inf))
+    };
+    match *kind {
+        Kind::Sphere { c, r2, .. } => {
+            let f = o.minus(c);
+            let b = f.dot(d);
+            let perp = f.sub(d.scale(b));
+            let disc = F8::splat(r2) - perp.dot(perp);
+            let cc = f.dot(f) - r2;
+            let miss = disc.lt(F8::ZERO) | (cc.gt(F8::ZERO) & b.gt(F8::ZERO));
+            let q = -b - disc.sqrt().copysign(b);
+            let (t0, t1) = (cc / q, q);
+            let (lo, hi) = (t0.min(t1), t0.max(t1));
+            pick(lo, hi, !miss, !miss)
+        }
+        Kind::Quad { a, n, s, t, .. } | Kind::Julia { a, n, s, t } => {
+            let denom = d.dot3(n);
+            let towards = o.from_to(a).dot3(n);
+            let tt = towards / denom;
+            let p = o.along(tt, d).minus(a);
+            let (ps, pt) = (p.dot3(s), p.dot3(t));
+            let inside = ps.ge(F8::ZERO) & ps.le(F8::ONE) & pt.ge(F8::ZERO) & pt.le(F8::ONE);
+            let ok = inside & (towards * denom).ge(F8::ZERO) & denom.abs().gt(F8::splat(1e-20));
+            pick(tt, inf, ok, M8::NONE)
+        }
+        Kind::Cone { base, alpha, height, .. } => {
+            // The ray's point nearest the cone's middle as the origin of the quadratic.
+            let middle = [base[0], base[1] + 0.5 * height, base[2]];
+            let t_near = o.from_to(middle).dot(d);
+            let p = o.along(t_near, d).minus(base);
+            let h = F8::splat(height) - p.y;
+            let qa = d.x * d.x + d.z * d.z - d.y * d.y * alpha;
+            let qb = (d.x * p.x + d.z * p.z + d.y * h * alpha) * 2.0;
+            let qc = p.x * p.x + p.z * p.z - h * h * alpha;
+            let disc = qb * qb - qa * qc * 4.0;
+            let ok = disc.ge(F8::ZERO);
+            let q = (qb + disc.sqrt().copysign(qb)) * -0.5;
+            let (r0, r1) = (q / qa, qc / q);
+            let (lo, hi) = (r0.min(r1) + t_near, r0.max(r1) + t_near);
+            let y_ok = |t: F8| {
+                let y = o.y + t * d.y - base[1];
+                y.ge(F8::ZERO) & y.le(F8::splat(height))
+            };
+            pick(lo, hi, ok & y_ok(lo), ok & y_ok(hi))
+        }
+        Kind::Box { min, max } => {
+            let inv = V8 { x: F8::ONE / d.x, y: F8::ONE / d.y, z: F8::ONE / d.z };
+            let ta = o.from_to(min).mul(inv);
+            let tb = o.from_to(max).mul(inv);
+            let near = ta.x.min(tb.x).max(ta.y.min(tb.y).max(ta.z.min(tb.z)));
+            let far = ta.x.max(tb.x).min(ta.y.max(tb.y).min(ta.z.max(tb.z)));
+            let ok = near.le(far);
+            pick(near, far, ok, ok)
+        }
+    }
+}
+
+/// The escape counts of the report's Julia set from (x, y), lanes `alive` only.
+#[inline(always)]
+fn escape_counts(mut x: F8, mut y: F8, alive: M8) -> F8 {
+    let (cr, ci, r2) = (0.32f32, 0.5f32, 1.3f32 * 1.3);
+    let mut alive = alive;
+    let mut count = F8::ZERO;
+    for _ in 0..100 {
+        let m2 = x * x + y * y;
+        // NaN stays alive, as the scalar loop has it.
+        alive = alive & !m2.gt(F8::splat(r2));
+        count = count + F8::ONE.and(alive);
+        if !alive.any() {
+            break;
+        }
+        (x, y) = (x * x - y * y + cr, x * y * 2.0 + ci);
+    }
+    count
+}
+
+/// x^n for a whole n the same for the lanes that use it.
+#[inline(always)]
+fn power(mut base: F8, mut n: u32) -> F8 {
+    let mut p = F8::ONE;
+    while n > 0 {
+        if n & 1 == 1 {
+            p = p * base;
+        }
+        base = base * base;
+        n >>= 1;
+    }
+    p
+}
+
+/// The first-bounce colour of 8 rays from the eye along `d` that can hit only `candidates`.
+#[inline(always)]
+fn packet(scene: &LaneScene, candidates: &[u32], d: V8) -> [F8; 3] {
+    let o = V8::default();
+    let inf = F8::splat(f32::INFINITY);
+    // Nearest hit.
+    let mut t = inf;
+    let mut id = F8::splat(-1.0);
+    for &c in candidates {
+        let obj = &scene.objects[c as usize];
+        let tc = intersect(&obj.kind, o, d, F8::ZERO, t);
+        let nearer = tc.lt(t);
+        t = tc.or_else(nearer, t);
+        id = F8::splat(c as f32).or_else(nearer, id);
+    }
+    let hit = t.lt(inf);
+    let miss = scene.miss;
+    if !hit.any() {
+        return miss.map(F8::splat);
+    }
+    let t = t.and(hit);
+    let p = o.along(t, d);
+    let ids = id.to_i32();
+
+    // Normal, surface colour and material, object by object.
+    let mut n = V8::default();
+    let mut base = V8::default();
+    let (mut ambient, mut diffuse, mut specular) = (F8::ZERO, F8::ZERO, F8::ZERO);
+    let mut shin = [0u32; 8];
+    let mut reach_size = F8::ZERO;
+    let mut present: u32 = 0;
+    for &c in candidates {
+        let m = M8::of_i32(ids, c as i32);
+        if !m.any() {
+            continue;
+        }
+        present |= 1 << c.min(31);
+        let obj = &scene.objects[c as usize];
+        let (nc, color) = match obj.kind {
+            Kind::Sphere { c: center, r, .. } => {
+                let inv = F8::splat(1.0 / r);
+                (p.minus(center).scale(inv), V8::splat(obj.color))
+            }
+            Kind::Quad { a, n: nn, s, t: ta, checker } => {
+                let color = match checker {
+                    None => V8::splat(obj.color),
+                    Some((scale, colors)) => {
+                        let q = p.minus(a);
+                        let u = (q.dot3(s) * scale[0]).floor();
+                        let v = (q.dot3(ta) * scale[1]).floor();
+                        let sum = u + v;
+                        let odd = (sum - (sum * 0.5).floor() * 2.0).gt(F8::splat(0.5));
+                        V8::splat(colors[1]).or_else(odd, V8::splat(colors[0]))
+                    }
+                };
+                (V8::splat(nn), color)
+            }
+            Kind::Julia { a, n: nn, s, t: ta } => {
+                let q = p.minus(a);
+                let (ps, pt) = (q.dot3(s), q.dot3(ta));
+                let r = 1.3f32;
+                let x = (ps * 2.0 - 1.0) * r;
+                let y = (pt * 2.0 - 1.0) * r;
+                let counts = escape_counts(x, y, m).to_i32();
+                let mut color = V8::default();
+                for l in 0..8 {
+                    let k = (counts[l].clamp(0, 100)) as usize;
+                    let cc = scene.julia_palette[k];
+                    (color.x.0[l], color.y.0[l], color.z.0[l]) = (cc[0], cc[1], cc[2]);
+                }
+                (V8::splat(nn), color)
+            }
+            Kind::Cone { base: b, slope, .. } => {
+                let q = p.minus(b);
+                let r = (q.x * q.x + q.z * q.z).sqrt();
+                let v = V8 { x: q.x, y: r * slope, z: q.z };
+                let len = v.dot(v).sqrt();
+                let nn = v.scale(F8::ONE / len);
+                let apex = r.eq(F8::ZERO);
+                (V8::splat([0.0, 1.0, 0.0]).or_else(apex, nn), V8::splat(obj.color))
+            }
+            Kind::Box { min, max } => {
+                let centre = [0.5 * (min[0] + max[0]), 0.5 * (min[1] + max[1]), 0.5 * (min[2] + max[2])];
+                let half = [0.5 * (max[0] - min[0]), 0.5 * (max[1] - min[1]), 0.5 * (max[2] - min[2])];
+                let q = p.minus(centre);
+                let (qx, qy, qz) = (q.x * (1.0 / half[0]), q.y * (1.0 / half[1]), q.z * (1.0 / half[2]));
+                let (ax, ay, az) = (qx.abs(), qy.abs(), qz.abs());
+                let on_x = ax.ge(ay) & ax.ge(az);
+                let on_y = !on_x & ay.ge(az);
+                let on_z = !on_x & !on_y;
+                let sign = |v: F8| F8::ONE.copysign(v);
+                let nn = V8 { x: sign(qx).and(on_x), y: sign(qy).and(on_y), z: sign(qz).and(on_z) };
+                (nn, V8::splat(obj.color))
+            }
+        };
+        n = nc.or_else(m, n);
+        base = color.or_else(m, base);
+        ambient = F8::splat(obj.ambient).or_else(m, ambient);
+        diffuse = F8::splat(obj.diffuse).or_else(m, diffuse);
+        specular = F8::splat(obj.specular).or_else(m, specular);
+        reach_size = F8::splat(obj.size).or_else(m, reach_size);
+        for l in 0..8 {
+            if m.0[l] != 0 {
+                shin[l] = obj.shininess;
+            }
+        }
+    }
+    // Light the side the ray sees.
+    let flip = d.dot(n).gt(F8::ZERO);
+    let n = V8 { x: (-n.x).or_else(flip, n.x), y: (-n.y).or_else(flip, n.y), z: (-n.z).or_else(flip, n.z) };
+
+    let amb = scene.ambient;
+    let mut cr = ambient * amb[0] * base.x;
+    let mut cg = ambient * amb[1] * base.y;
+    let mut cb = ambient * amb[2] * base.z;
+
+    // Shadow rays leave from the lit side, offset by the f32 relative spawn offset.
+    let reach = t.max(reach_size).max(p.x.abs().max(p.y.abs()).max(p.z.abs()));
+    let origin = p.along(reach * 1e-4, n);
+    let first_shin = shin[0];
+    let one_shin = shin.iter().all(|&s| s == first_shin);
+    for light in &scene.lights {
+        let offset = p.from_to(light.position);
+        let mut active = hit & n.dot(offset).gt(F8::ZERO);
+        let dist = offset.dot(offset).sqrt();
+        if let Some((dir, cos)) = light.spot {
+            active = active & (-offset.dot3(dir)).ge(dist * cos);
+        }
+        if !active.any() {
+            continue;
+        }
+        let l = offset.scale(F8::ONE / dist);
+        let n_dot_l = n.dot(l);
+        active = active & n_dot_l.gt(F8::ZERO);
+        if !active.any() {
+            continue;
+        }
+        // The shadow ray against every object (no light buffer), its receiver skipped where
+        // it cannot shadow itself.
+        let t_max = dist * (1.0 - 1e-4);
+        let (mut fr, mut fg, mut fb) = (F8::ONE, F8::ONE, F8::ONE);
+        let mut open = active;
+        for (i, obj) in scene.objects.iter().enumerate() {
+            let mut test = open;
+            if obj.self_safe && present & (1 << i.min(31)) != 0 {
+                test = test.and_not(M8::of_i32(ids, i as i32));
+            }
+            if !test.any() {
+                continue;
+            }
+            let th = intersect(&obj.kind, origin, l, F8::ZERO, t_max);
+            let blocked = test & th.lt(F8::splat(f32::INFINITY));
+            if !blocked.any() {
+                continue;
+            }
+            if obj.transmits {
+                let f = obj.shadow_filter;
+                fr = (fr * f[0]).or_else(blocked, fr);
+                fg = (fg * f[1]).or_else(blocked, fg);
+                fb = (fb * f[2]).or_else(blocked, fb);
+            } else {
+                open = open.and_not(blocked);
+                if !open.any() {
+                    break;
+                }
+            }
+        }
+        if !open.any() {
+            continue;
+        }
+        // Phong.
+        let dif = diffuse * n_dot_l;
+        // r = reflect(−l, n); r·v with v = −d.
+        let r = V8 {
+            x: n.x * (n_dot_l * 2.0) - l.x,
+            y: n.y * (n_dot_l * 2.0) - l.y,
+            z: n.z * (n_dot_l * 2.0) - l.z,
+        };
+        let r_dot_v = -r.dot(d);
+        let hl = if one_shin {
+            power(r_dot_v, first_shin)
+        } else {
+            let mut h = F8::ZERO;
+            for l in 0..8 {
+                h.0[l] = power(F8::splat(r_dot_v.0[l]), shin[l]).0[0];
+            }
+            h
+        };
+        let spec = (specular * hl).and(r_dot_v.gt(F8::ZERO) & specular.gt(F8::ZERO));
+        let lc = light.color;
+        cr = cr + ((dif * base.x + spec) * fr * lc[0]).and(open);
+        cg = cg + ((dif * base.y + spec) * fg * lc[1]).and(open);
+        cb = cb + ((dif * base.z + spec) * fb * lc[2]).and(open);
+    }
+    if let Some((fog, end, stretch, right)) = scene.fog {
+        let side = p.dot3(right);
+        let len = (p.dot(p) + side * side * stretch).sqrt();
+        let amount = (len * (1.0 / end)).max(F8::ZERO).min(F8::ONE);
+        cr = cr + (F8::splat(fog[0]) - cr) * amount;
+        cg = cg + (F8::splat(fog[1]) - cg) * amount;
+        cb = cb + (F8::splat(fog[2]) - cb) * amount;
+    }
+    [
+        cr.or_else(hit, F8::splat(miss[0])),
+        cg.or_else(hit, F8::splat(miss[1])),
+        cb.or_else(hit, F8::splat(miss[2])),
+    ]
+}
