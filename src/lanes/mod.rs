@@ -16,6 +16,16 @@ use crate::math::{Aabb, Real, Vec3};
 use crate::scene::Scene;
 use f8::{F8, M8, V8};
 
+/// The kernel's stages: inlined into the AVX2 entry point, or with the `lanes-profile` feature
+/// kept apart (each compiled for AVX2 too), so that callgrind can say what each costs.
+macro_rules! stage {
+    ($(#[$m:meta])* fn $($rest:tt)*) => {
+        #[cfg_attr(feature = "lanes-profile", inline(never), target_feature(enable = "avx2,fma"))]
+        #[cfg_attr(not(feature = "lanes-profile"), inline(always))]
+        $(#[$m])* fn $($rest)*
+    };
+}
+
 /// A shape of the default scene, in world coordinates (f64), as the scene file gives it.
 #[derive(Clone, Debug)]
 pub enum LaneShape {
@@ -246,6 +256,9 @@ pub fn first_bounce(scene: &LaneScene, runs: &[Run], dirs: &[Vec3], out: &mut [[
         unsafe { first_bounce_avx2(scene, runs, dirs, out) };
         return;
     }
+    #[cfg(feature = "lanes-profile")]
+    panic!("the lanes-profile build needs AVX2 and FMA");
+    #[cfg(not(feature = "lanes-profile"))]
     first_bounce_in(scene, runs, dirs, out)
 }
 
@@ -255,7 +268,7 @@ unsafe fn first_bounce_avx2(scene: &LaneScene, runs: &[Run], dirs: &[Vec3], out:
     first_bounce_in(scene, runs, dirs, out)
 }
 
-#[inline(always)]
+stage! {
 fn first_bounce_in(scene: &LaneScene, runs: &[Run], dirs: &[Vec3], out: &mut [[f32; 3]]) {
     for run in runs {
         let mut k = 0;
@@ -275,6 +288,7 @@ fn first_bounce_in(scene: &LaneScene, runs: &[Run], dirs: &[Vec3], out: &mut [[f
             k += n;
         }
     }
+}
 }
 
 /// Nearest hit of rays from `o` along `d` with `shape`, in (t_min, t_max): t, or +inf.
@@ -374,13 +388,12 @@ fn power(mut base: F8, mut n: u32) -> F8 {
     p
 }
 
-/// The first-bounce colour of 8 rays from the eye along `d` that can hit only `candidates`.
-#[inline(always)]
-fn packet(scene: &LaneScene, candidates: &[u32], d: V8) -> [F8; 3] {
+stage! {
+/// The nearest hits of 8 rays from the eye along `d` among `candidates`: t (+inf for a miss)
+/// and the object's index (−1).
+fn nearest(scene: &LaneScene, candidates: &[u32], d: V8) -> (F8, F8) {
     let o = V8::default();
-    let inf = F8::splat(f32::INFINITY);
-    // Nearest hit.
-    let mut t = inf;
+    let mut t = F8::splat(f32::INFINITY);
     let mut id = F8::splat(-1.0);
     for &c in candidates {
         let obj = &scene.objects[c as usize];
@@ -389,6 +402,67 @@ fn packet(scene: &LaneScene, candidates: &[u32], d: V8) -> [F8; 3] {
         t = tc.or_else(nearer, t);
         id = F8::splat(c as f32).or_else(nearer, id);
     }
+    (t, id)
+}
+}
+
+stage! {
+/// The Julia colours at plane coordinates (s, t), lanes `m` only.
+fn julia_colors(scene: &LaneScene, ps: F8, pt: F8, m: M8) -> V8 {
+    let r = 1.3f32;
+    let x = (ps * 2.0 - 1.0) * r;
+    let y = (pt * 2.0 - 1.0) * r;
+    let counts = escape_counts(x, y, m).to_i32();
+    let mut color = V8::default();
+    for l in 0..8 {
+        let k = (counts[l].clamp(0, 100)) as usize;
+        let cc = scene.julia_palette[k];
+        (color.x.0[l], color.y.0[l], color.z.0[l]) = (cc[0], cc[1], cc[2]);
+    }
+    color
+}
+}
+
+stage! {
+/// The transmittance of the shadow rays from `origin` along `l` (distance `t_max`) for the
+/// lanes `open`: the lanes still open and their filter.
+fn shadow(scene: &LaneScene, origin: V8, l: V8, t_max: F8, mut open: M8, ids: [i32; 8], present: u32) -> (M8, [F8; 3]) {
+    let (mut fr, mut fg, mut fb) = (F8::ONE, F8::ONE, F8::ONE);
+    for (i, obj) in scene.objects.iter().enumerate() {
+        let mut test = open;
+        if obj.self_safe && present & (1 << i.min(31)) != 0 {
+            test = test.and_not(M8::of_i32(ids, i as i32));
+        }
+        if !test.any() {
+            continue;
+        }
+        let th = intersect(&obj.kind, origin, l, F8::ZERO, t_max);
+        let blocked = test & th.lt(F8::splat(f32::INFINITY));
+        if !blocked.any() {
+            continue;
+        }
+        if obj.transmits {
+            let f = obj.shadow_filter;
+            fr = (fr * f[0]).or_else(blocked, fr);
+            fg = (fg * f[1]).or_else(blocked, fg);
+            fb = (fb * f[2]).or_else(blocked, fb);
+        } else {
+            open = open.and_not(blocked);
+            if !open.any() {
+                break;
+            }
+        }
+    }
+    (open, [fr, fg, fb])
+}
+}
+
+stage! {
+/// The first-bounce colour of 8 rays from the eye along `d` that can hit only `candidates`.
+fn packet(scene: &LaneScene, candidates: &[u32], d: V8) -> [F8; 3] {
+    let o = V8::default();
+    let inf = F8::splat(f32::INFINITY);
+    let (t, id) = nearest(scene, candidates, d);
     let hit = t.lt(inf);
     let miss = scene.miss;
     if !hit.any() {
@@ -433,18 +507,7 @@ fn packet(scene: &LaneScene, candidates: &[u32], d: V8) -> [F8; 3] {
             }
             Kind::Julia { a, n: nn, s, t: ta } => {
                 let q = p.minus(a);
-                let (ps, pt) = (q.dot3(s), q.dot3(ta));
-                let r = 1.3f32;
-                let x = (ps * 2.0 - 1.0) * r;
-                let y = (pt * 2.0 - 1.0) * r;
-                let counts = escape_counts(x, y, m).to_i32();
-                let mut color = V8::default();
-                for l in 0..8 {
-                    let k = (counts[l].clamp(0, 100)) as usize;
-                    let cc = scene.julia_palette[k];
-                    (color.x.0[l], color.y.0[l], color.z.0[l]) = (cc[0], cc[1], cc[2]);
-                }
-                (V8::splat(nn), color)
+                (V8::splat(nn), julia_colors(scene, q.dot3(s), q.dot3(ta), m))
             }
             Kind::Cone { base: b, slope, .. } => {
                 let q = p.minus(b);
@@ -514,33 +577,7 @@ fn packet(scene: &LaneScene, candidates: &[u32], d: V8) -> [F8; 3] {
         // The shadow ray against every object (no light buffer), its receiver skipped where
         // it cannot shadow itself.
         let t_max = dist * (1.0 - 1e-4);
-        let (mut fr, mut fg, mut fb) = (F8::ONE, F8::ONE, F8::ONE);
-        let mut open = active;
-        for (i, obj) in scene.objects.iter().enumerate() {
-            let mut test = open;
-            if obj.self_safe && present & (1 << i.min(31)) != 0 {
-                test = test.and_not(M8::of_i32(ids, i as i32));
-            }
-            if !test.any() {
-                continue;
-            }
-            let th = intersect(&obj.kind, origin, l, F8::ZERO, t_max);
-            let blocked = test & th.lt(F8::splat(f32::INFINITY));
-            if !blocked.any() {
-                continue;
-            }
-            if obj.transmits {
-                let f = obj.shadow_filter;
-                fr = (fr * f[0]).or_else(blocked, fr);
-                fg = (fg * f[1]).or_else(blocked, fg);
-                fb = (fb * f[2]).or_else(blocked, fb);
-            } else {
-                open = open.and_not(blocked);
-                if !open.any() {
-                    break;
-                }
-            }
-        }
+        let (open, [fr, fg, fb]) = shadow(scene, origin, l, t_max, active, ids, present);
         if !open.any() {
             continue;
         }
@@ -581,4 +618,5 @@ fn packet(scene: &LaneScene, candidates: &[u32], d: V8) -> [F8; 3] {
         cg.or_else(hit, F8::splat(miss[1])),
         cb.or_else(hit, F8::splat(miss[2])),
     ]
+}
 }
