@@ -6,6 +6,8 @@
 //! cargo run --release --example lanes -- share ROUNDS [W H]  # interleaved: scalar whole trace vs its first bounce
 //! cargo run --release --example lanes -- one scalar|lanes|full [W H]   # once, for callgrind
 //! cargo run --release --example lanes -- accuracy [W H]      # lanes' pixels against the scalar first bounce's
+//! cargo run --release --example lanes -- fine ROUNDS W H [SLICES]       # as ab, each round in SLICES (64) interleaved pieces
+//! cargo run --release --example lanes -- fineshare ROUNDS W H [SLICES]  # as share, the same way
 //! ```
 //!
 //! The rays are those of a 2×2 grid render, batched as `Uniform` batches them: runs of at most
@@ -64,8 +66,13 @@ fn work(scene: &Scene, plan: &Plan, (w, h): (u32, u32)) -> Work {
 
 #[inline(never)]
 fn run_scalar(scene: &Scene, plan: &Plan, work: &Work, out: &mut [Color]) {
+    scalar_runs(scene, plan, work, &work.runs, out)
+}
+
+#[inline(never)]
+fn scalar_runs(scene: &Scene, plan: &Plan, work: &Work, runs: &[Run], out: &mut [Color]) {
     let mut tracer = Tracer::new(scene, plan);
-    for run in &work.runs {
+    for run in runs {
         let rays = &work.rays[run.start..run.start + run.len];
         let mut k = run.start;
         tracer.trace_primaries(
@@ -85,6 +92,42 @@ fn run_scalar(scene: &Scene, plan: &Plan, work: &Work, out: &mut [Color]) {
 #[inline(never)]
 fn run_lanes(scene: &LaneScene, work: &Work, out: &mut [[f32; 3]]) {
     first_bounce(scene, &work.runs, &work.dirs, out);
+}
+
+/// Rounds of A against B, each round the frame in `slices` pieces of runs, each piece timed A
+/// then B or B then A (alternating), so that the machine's drift of a few seconds hits both
+/// alike: per round, the ratio of B's rate to A's (A's time over B's), wall and CPU.
+fn fine(
+    rounds: u32,
+    slices: usize,
+    work: &Work,
+    mut a: impl FnMut(&[Run]),
+    mut b: impl FnMut(&[Run]),
+) -> (Vec<f64>, Vec<f64>, Vec<f64>, Vec<f64>) {
+    let per = work.runs.len().div_ceil(slices);
+    let (mut wall, mut cpu, mut ta, mut tb) = (vec![], vec![], vec![], vec![]);
+    for r in 0..rounds {
+        let (mut sa, mut sb) = ((0.0, 0.0), (0.0, 0.0));
+        for (i, chunk) in work.runs.chunks(per).enumerate() {
+            let add = |s: &mut (f64, f64), t: (f64, f64)| {
+                s.0 += t.0;
+                s.1 += t.1;
+            };
+            if (i + r as usize) % 2 == 0 {
+                add(&mut sa, timed(|| a(chunk)));
+                add(&mut sb, timed(|| b(chunk)));
+            } else {
+                add(&mut sb, timed(|| b(chunk)));
+                add(&mut sa, timed(|| a(chunk)));
+            }
+        }
+        println!("round {r}: A {:.3} s, B {:.3} s: B's rate {:.3}× A's (cpu {:.3}×)", sa.0, sb.0, sa.0 / sb.0, sa.1 / sb.1);
+        wall.push(sa.0 / sb.0);
+        cpu.push(sa.1 / sb.1);
+        ta.push(sa.0);
+        tb.push(sb.0);
+    }
+    (wall, cpu, ta, tb)
 }
 
 fn cpu_now() -> f64 {
@@ -136,7 +179,7 @@ fn main() {
     let mode = args.first().map(String::as_str).unwrap_or("ab");
     let num = |i: usize, d: u32| args.get(i).and_then(|s| s.parse().ok()).unwrap_or(d);
     let base = if mode == "one" || mode == "accuracy" { if mode == "one" { 2 } else { 1 } } else { 2 };
-    let rounds = if mode == "ab" || mode == "share" { num(1, 15) } else { 1 };
+    let rounds = if ["ab", "share", "fine", "fineshare"].contains(&mode) { num(1, 15) } else { 1 };
     let size = (num(base, 1000), num(base + 1, 1000));
 
     let full = default_scene();
@@ -180,6 +223,27 @@ fn main() {
             summary("lanes' rate over scalar's, cpu", &mut ratio_cpu);
             summary("scalar first bounce Mrays/s", &mut sr);
             summary("lanes first bounce Mrays/s", &mut lr);
+        }
+        "fine" | "fineshare" => {
+            let slices = num(4, 64) as usize;
+            let mut full_out = vec![Color::ZERO; count];
+            let (mut wall, mut cpu, ta, tb) = if mode == "fine" {
+                println!("A: scalar first bounce, B: lanes; {slices} slices a round");
+                fine(rounds, slices, &work,
+                    |runs| scalar_runs(&first, &plan0, &work, runs, &mut scalar_out),
+                    |runs| first_bounce(&lane_scene, runs, &work.dirs, &mut lanes_out))
+            } else {
+                println!("A: scalar whole trace (depth 5), B: scalar first bounce (depth 0); {slices} slices a round");
+                fine(rounds, slices, &work,
+                    |runs| scalar_runs(&full, &plan, &work, runs, &mut full_out),
+                    |runs| scalar_runs(&first, &plan0, &work, runs, &mut scalar_out))
+            };
+            summary("B's rate over A's, wall", &mut wall);
+            summary("B's rate over A's, cpu", &mut cpu);
+            let mut ra: Vec<f64> = ta.iter().map(|&t| mrays(t)).collect();
+            let mut rb: Vec<f64> = tb.iter().map(|&t| mrays(t)).collect();
+            summary("A Mrays/s", &mut ra);
+            summary("B Mrays/s", &mut rb);
         }
         "share" => {
             let mut full_out = vec![Color::ZERO; count];
