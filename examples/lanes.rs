@@ -8,6 +8,8 @@
 //! cargo run --release --example lanes -- accuracy [W H]      # lanes' pixels against the scalar first bounce's
 //! cargo run --release --example lanes -- fine ROUNDS W H [SLICES]       # as ab, each round in SLICES (64) interleaved pieces
 //! cargo run --release --example lanes -- fineshare ROUNDS W H [SLICES]  # as share, the same way
+//! cargo run --release --example lanes -- finehand ROUNDS W H [SLICES]   # as fine, the lanes paying the hand-off of their hits too
+//! cargo run --release --example lanes -- one handoff [W H]   # the hand-off alone (after an untimed lanes run), for callgrind
 //! ```
 //!
 //! The rays are those of a 2×2 grid render, batched as `Uniform` batches them: runs of at most
@@ -18,7 +20,7 @@
 use std::hint::black_box;
 use std::time::Instant;
 use whitted::accel::Plan;
-use whitted::lanes::{default_scene_shapes, first_bounce, LaneScene, Run};
+use whitted::lanes::{default_scene_shapes, first_bounce, LaneSample, LaneScene, Run};
 use whitted::math::{Color, Ray, Real, Vec3};
 use whitted::sample::{Eye, Pattern, PixelPattern};
 use whitted::scene::{default_scene, Scene};
@@ -90,8 +92,42 @@ fn scalar_runs(scene: &Scene, plan: &Plan, work: &Work, runs: &[Run], out: &mut 
 }
 
 #[inline(never)]
-fn run_lanes(scene: &LaneScene, work: &Work, out: &mut [[f32; 3]]) {
+fn run_lanes(scene: &LaneScene, work: &Work, out: &mut [LaneSample]) {
     first_bounce(scene, &work.runs, &work.dirs, out);
+}
+
+/// The hand-off the lanes would owe the scalar secondary rays: for each sample of `runs` whose
+/// first hit reflects or transmits, its hit found again in f64 (the object's intersection
+/// along the f64 ray near the lanes' t, then `Scene::hit`), as `shade` would need it.
+#[inline(never)]
+fn run_hand_off(scene: &Scene, work: &Work, samples: &[LaneSample]) -> usize {
+    hand_off(scene, work, &work.runs, samples)
+}
+
+#[inline(never)]
+fn hand_off(scene: &Scene, work: &Work, runs: &[Run], samples: &[LaneSample]) -> usize {
+    let mut found = 0;
+    for run in runs {
+        for k in run.start..run.start + run.len {
+            let s = &samples[k];
+            if s.object < 0 {
+                continue;
+            }
+            let object = &scene.objects[s.object as usize];
+            let m = &object.material;
+            if !(m.reflectivity > 0.0 || m.transmits()) {
+                continue;
+            }
+            let ray = &work.rays[k];
+            let t = s.t as Real;
+            // The f64 root within the f32 one's error.
+            let window = (t * (1.0 - 1e-4))..(t * (1.0 + 1e-4) + 1e-4);
+            let t = object.shape.intersect(ray, window).unwrap_or(t);
+            black_box(scene.hit(ray, t, s.object as usize));
+            found += 1;
+        }
+    }
+    found
 }
 
 /// Rounds of A against B, each round the frame in `slices` pieces of runs, each piece timed A
@@ -179,7 +215,7 @@ fn main() {
     let mode = args.first().map(String::as_str).unwrap_or("ab");
     let num = |i: usize, d: u32| args.get(i).and_then(|s| s.parse().ok()).unwrap_or(d);
     let base = if mode == "one" || mode == "accuracy" { if mode == "one" { 2 } else { 1 } } else { 2 };
-    let rounds = if ["ab", "share", "fine", "fineshare"].contains(&mode) { num(1, 15) } else { 1 };
+    let rounds = if ["ab", "share", "fine", "fineshare", "finehand"].contains(&mode) { num(1, 15) } else { 1 };
     let size = (num(base, 1000), num(base + 1, 1000));
 
     let full = default_scene();
@@ -192,7 +228,7 @@ fn main() {
     let count = work.rays.len();
     eprintln!("{}×{} 2×2: {} rays in {} runs", work.size.0, work.size.1, count, work.runs.len());
     let mut scalar_out = vec![Color::ZERO; count];
-    let mut lanes_out = vec![[0f32; 3]; count];
+    let mut lanes_out = vec![LaneSample::default(); count];
     let mrays = |s: f64| count as f64 / s / 1e6;
 
     match mode {
@@ -223,6 +259,22 @@ fn main() {
             summary("lanes' rate over scalar's, cpu", &mut ratio_cpu);
             summary("scalar first bounce Mrays/s", &mut sr);
             summary("lanes first bounce Mrays/s", &mut lr);
+        }
+        "finehand" => {
+            let slices = num(4, 64) as usize;
+            println!("A: scalar first bounce, B: lanes and the hand-off of their hits to secondary rays; {slices} slices a round");
+            let (mut wall, mut cpu, ta, tb) = fine(rounds, slices, &work,
+                |runs| scalar_runs(&first, &plan0, &work, runs, &mut scalar_out),
+                |runs| {
+                    first_bounce(&lane_scene, runs, &work.dirs, &mut lanes_out);
+                    black_box(hand_off(&first, &work, runs, &lanes_out));
+                });
+            summary("B's rate over A's, wall", &mut wall);
+            summary("B's rate over A's, cpu", &mut cpu);
+            let mut ra: Vec<f64> = ta.iter().map(|&t| mrays(t)).collect();
+            let mut rb: Vec<f64> = tb.iter().map(|&t| mrays(t)).collect();
+            summary("A Mrays/s", &mut ra);
+            summary("B Mrays/s", &mut rb);
         }
         "fine" | "fineshare" => {
             let slices = num(4, 64) as usize;
@@ -263,10 +315,16 @@ fn main() {
             let (wall, _) = match which {
                 "scalar" => timed(|| run_scalar(&first, &plan0, &work, &mut scalar_out)),
                 "full" => timed(|| run_scalar(&full, &plan, &work, &mut scalar_out)),
+                "handoff" => {
+                    run_lanes(&lane_scene, &work, &mut lanes_out);
+                    timed(|| {
+                        black_box(run_hand_off(&first, &work, &lanes_out));
+                    })
+                }
                 _ => timed(|| run_lanes(&lane_scene, &work, &mut lanes_out)),
             };
             let sum: f64 = scalar_out.iter().map(|c| c.x + c.y + c.z).sum::<Real>()
-                + lanes_out.iter().map(|c| (c[0] + c[1] + c[2]) as f64).sum::<f64>();
+                + lanes_out.iter().map(|c| (c.color[0] + c.color[1] + c.color[2]) as f64).sum::<f64>();
             println!("{which}: {wall:.3} s, {:.2} Mrays/s (checksum {sum:.3})", mrays(wall));
         }
         "accuracy" => {
@@ -276,11 +334,11 @@ fn main() {
             let mut worst = 0f64;
             for (s, l) in scalar_out.iter().zip(&lanes_out) {
                 for i in 0..3 {
-                    worst = worst.max((s.to_array()[i] - l[i] as f64).abs());
+                    worst = worst.max((s.to_array()[i] - l.color[i] as f64).abs());
                 }
             }
             let a = pixels(|k| scalar_out[k].to_array(), count);
-            let b = pixels(|k| lanes_out[k].map(|v| v as f64), count);
+            let b = pixels(|k| lanes_out[k].color.map(|v| v as f64), count);
             let (mut max, mut se, mut over1, mut over4) = (0i32, 0f64, 0usize, 0usize);
             let mut hist = [0usize; 6];
             for (pa, pb) in a.iter().zip(&b) {
@@ -295,6 +353,24 @@ fn main() {
                 over4 += (pm > 4) as usize;
                 hist[match pm { 0 => 0, 1 => 1, 2..=3 => 2, 4..=15 => 3, 16..=63 => 4, _ => 5 }] += 1;
             }
+            // What the pixels off by more than 4 steps hit, by their first sample's ray.
+            let mut by_object = vec![0usize; first.objects.len() + 1];
+            let mut counts = whitted::stats::RayCounts::default();
+            for (p, (pa, pb)) in a.iter().zip(&b).enumerate() {
+                let e = (0..3).map(|i| (pa[i] as i32 - pb[i] as i32).abs()).max().unwrap();
+                if e > 4 {
+                    let hit = whitted::visibility::Visibility::nearest_hit(&plan0, &first, &work.rays[4 * p], &mut counts);
+                    by_object[hit.map_or(0, |h| h.index + 1)] += 1;
+                }
+            }
+            println!("pixels off by more than 4 steps, by the object their first sample hits (miss, then objects 0..): {by_object:?}");
+            let secondary = work.rays.iter().filter(|r| {
+                whitted::visibility::Visibility::nearest_hit(&plan0, &first, r, &mut counts).is_some_and(|h| {
+                    let m = &h.object.material;
+                    m.reflectivity > 0.0 || m.transmits()
+                })
+            }).count();
+            println!("samples whose first hit spawns secondary rays: {secondary} of {count} ({:.1}%)", 100.0 * secondary as f64 / count as f64);
             let mse = se / (a.len() * 3) as f64;
             let psnr = 10.0 * (255.0f64 * 255.0 / mse).log10();
             println!("{} pixels: max abs error {max} 8-bit steps, PSNR {psnr:.2} dB, {over1} pixels off by more than 1 step, {over4} by more than 4", a.len());

@@ -246,10 +246,20 @@ pub struct Rays {
     pub z: Vec<f32>,
 }
 
-/// The first-bounce colours of every ray of `runs` (directions `dirs`, f64, from the eye) into
+/// What the lanes give for one sample: its first-bounce colour and its hit record (the object
+/// hit, −1 for a miss, and the distance along the ray), from which the scalar path can take
+/// over the secondary rays (re-deriving the hit in f64).
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct LaneSample {
+    pub color: [f32; 3],
+    pub t: f32,
+    pub object: i32,
+}
+
+/// The first-bounce samples of every ray of `runs` (directions `dirs`, f64, from the eye) into
 /// `out` (by ray index). Converts each run's directions to f32 lanes on the way (part of the
 /// cost measured). Runs the AVX2 build of the kernel where the CPU has it.
-pub fn first_bounce(scene: &LaneScene, runs: &[Run], dirs: &[Vec3], out: &mut [[f32; 3]]) {
+pub fn first_bounce(scene: &LaneScene, runs: &[Run], dirs: &[Vec3], out: &mut [LaneSample]) {
     #[cfg(target_arch = "x86_64")]
     if is_x86_feature_detected!("avx2") && is_x86_feature_detected!("fma") {
         // SAFETY: the CPU has AVX2 and FMA, checked just above.
@@ -264,12 +274,12 @@ pub fn first_bounce(scene: &LaneScene, runs: &[Run], dirs: &[Vec3], out: &mut [[
 
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx2,fma")]
-unsafe fn first_bounce_avx2(scene: &LaneScene, runs: &[Run], dirs: &[Vec3], out: &mut [[f32; 3]]) {
+unsafe fn first_bounce_avx2(scene: &LaneScene, runs: &[Run], dirs: &[Vec3], out: &mut [LaneSample]) {
     first_bounce_in(scene, runs, dirs, out)
 }
 
 stage! {
-fn first_bounce_in(scene: &LaneScene, runs: &[Run], dirs: &[Vec3], out: &mut [[f32; 3]]) {
+fn first_bounce_in(scene: &LaneScene, runs: &[Run], dirs: &[Vec3], out: &mut [LaneSample]) {
     for run in runs {
         let mut k = 0;
         while k < run.len {
@@ -281,9 +291,9 @@ fn first_bounce_in(scene: &LaneScene, runs: &[Run], dirs: &[Vec3], out: &mut [[f
                 let v = dirs[base + l.min(n - 1)];
                 (d.x.0[l], d.y.0[l], d.z.0[l]) = (v.x as f32, v.y as f32, v.z as f32);
             }
-            let [r, g, b] = packet(scene, &run.candidates, d);
+            let ([r, g, b], t, id) = packet(scene, &run.candidates, d);
             for l in 0..n {
-                out[base + l] = [r.0[l], g.0[l], b.0[l]];
+                out[base + l] = LaneSample { color: [r.0[l], g.0[l], b.0[l]], t: t.0[l], object: id.0[l] as i32 };
             }
             k += n;
         }
@@ -459,14 +469,15 @@ fn shadow(scene: &LaneScene, origin: V8, l: V8, t_max: F8, mut open: M8, ids: [i
 
 stage! {
 /// The first-bounce colour of 8 rays from the eye along `d` that can hit only `candidates`.
-fn packet(scene: &LaneScene, candidates: &[u32], d: V8) -> [F8; 3] {
+fn packet(scene: &LaneScene, candidates: &[u32], d: V8) -> ([F8; 3], F8, F8) {
     let o = V8::default();
     let inf = F8::splat(f32::INFINITY);
     let (t, id) = nearest(scene, candidates, d);
     let hit = t.lt(inf);
     let miss = scene.miss;
+    let t_hit = t;
     if !hit.any() {
-        return miss.map(F8::splat);
+        return (miss.map(F8::splat), t, id);
     }
     let t = t.and(hit);
     let p = o.along(t, d);
@@ -613,10 +624,14 @@ fn packet(scene: &LaneScene, candidates: &[u32], d: V8) -> [F8; 3] {
         cg = cg + (F8::splat(fog[1]) - cg) * amount;
         cb = cb + (F8::splat(fog[2]) - cb) * amount;
     }
-    [
-        cr.or_else(hit, F8::splat(miss[0])),
-        cg.or_else(hit, F8::splat(miss[1])),
-        cb.or_else(hit, F8::splat(miss[2])),
-    ]
+    (
+        [
+            cr.or_else(hit, F8::splat(miss[0])),
+            cg.or_else(hit, F8::splat(miss[1])),
+            cb.or_else(hit, F8::splat(miss[2])),
+        ],
+        t_hit,
+        id,
+    )
 }
 }
