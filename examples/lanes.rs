@@ -9,6 +9,7 @@
 //! cargo run --release --example lanes -- fine ROUNDS W H [SLICES]       # as ab, each round in SLICES (64) interleaved pieces
 //! cargo run --release --example lanes -- fineshare ROUNDS W H [SLICES]  # as share, the same way
 //! cargo run --release --example lanes -- finehand ROUNDS W H [SLICES]   # as fine, the lanes paying the hand-off of their hits too
+//! cargo run --release --example lanes -- finesse ROUNDS W H [SLICES]    # as fine, the lanes built for the baseline (SSE)
 //! cargo run --release --example lanes -- one handoff [W H]   # the hand-off alone (after an untimed lanes run), for callgrind
 //! ```
 //!
@@ -215,7 +216,7 @@ fn main() {
     let mode = args.first().map(String::as_str).unwrap_or("ab");
     let num = |i: usize, d: u32| args.get(i).and_then(|s| s.parse().ok()).unwrap_or(d);
     let base = if mode == "one" || mode == "accuracy" { if mode == "one" { 2 } else { 1 } } else { 2 };
-    let rounds = if ["ab", "share", "fine", "fineshare", "finehand"].contains(&mode) { num(1, 15) } else { 1 };
+    let rounds = if ["ab", "share", "fine", "fineshare", "finehand", "finesse"].contains(&mode) { num(1, 15) } else { 1 };
     let size = (num(base, 1000), num(base + 1, 1000));
 
     let full = default_scene();
@@ -259,6 +260,19 @@ fn main() {
             summary("lanes' rate over scalar's, cpu", &mut ratio_cpu);
             summary("scalar first bounce Mrays/s", &mut sr);
             summary("lanes first bounce Mrays/s", &mut lr);
+        }
+        "finesse" => {
+            let slices = num(4, 64) as usize;
+            println!("A: scalar first bounce, B: lanes built for the baseline (SSE, no AVX2); {slices} slices a round");
+            let (mut wall, mut cpu, ta, tb) = fine(rounds, slices, &work,
+                |runs| scalar_runs(&first, &plan0, &work, runs, &mut scalar_out),
+                |runs| whitted::lanes::first_bounce_baseline(&lane_scene, runs, &work.dirs, &mut lanes_out));
+            summary("B's rate over A's, wall", &mut wall);
+            summary("B's rate over A's, cpu", &mut cpu);
+            let mut ra: Vec<f64> = ta.iter().map(|&t| mrays(t)).collect();
+            let mut rb: Vec<f64> = tb.iter().map(|&t| mrays(t)).collect();
+            summary("A Mrays/s", &mut ra);
+            summary("B Mrays/s", &mut rb);
         }
         "finehand" => {
             let slices = num(4, 64) as usize;

@@ -272,6 +272,13 @@ pub fn first_bounce(scene: &LaneScene, runs: &[Run], dirs: &[Vec3], out: &mut [L
     first_bounce_in(scene, runs, dirs, out)
 }
 
+/// [`first_bounce`] built for the baseline (x86-64-v2: each 8-lane operation as two SSE ones),
+/// for comparison.
+#[cfg(not(feature = "lanes-profile"))]
+pub fn first_bounce_baseline(scene: &LaneScene, runs: &[Run], dirs: &[Vec3], out: &mut [LaneSample]) {
+    first_bounce_in(scene, runs, dirs, out)
+}
+
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx2,fma")]
 unsafe fn first_bounce_avx2(scene: &LaneScene, runs: &[Run], dirs: &[Vec3], out: &mut [LaneSample]) {
