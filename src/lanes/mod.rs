@@ -642,3 +642,62 @@ fn packet(scene: &LaneScene, candidates: &[u32], d: V8) -> ([F8; 3], F8, F8) {
     )
 }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::accel::Plan;
+    use crate::math::Color;
+    use crate::scene::default_scene;
+    use crate::trace::{Detail, Tracer};
+    use crate::visibility::Candidates;
+
+    /// The lanes' first bounce of the default scene, 64×64 at 2×2, against the scalar path's
+    /// (`max_depth` 0): the same objects hit, colours close (f32 and the Julia set's chaos
+    /// allow a few samples to differ).
+    #[test]
+    fn lanes_first_bounce_matches_the_scalar_path() {
+        let mut scene = default_scene();
+        scene.max_depth = 0;
+        let plan = Plan::new(&scene);
+        let lanes = LaneScene::new(&scene, &default_scene_shapes()).unwrap();
+        let projection = scene.camera.projection(64, 64);
+        let rays: Vec<_> = (0..64 * 64 * 4)
+            .map(|k| {
+                let (p, s) = (k / 4, k % 4);
+                let x = (p % 64) as Real + 0.25 + 0.5 * (s % 2) as Real;
+                let y = (p / 64) as Real + 0.25 + 0.5 * (s / 2) as Real;
+                projection.ray(x, y)
+            })
+            .collect();
+        let all: Vec<u32> = (0..scene.objects.len() as u32).collect();
+        let runs: Vec<Run> = (0..rays.len())
+            .step_by(64)
+            .map(|start| Run { start, len: 64.min(rays.len() - start), candidates: all.clone() })
+            .collect();
+        let mut scalar = Vec::new();
+        let mut tracer = Tracer::new(&scene, &plan);
+        for run in &runs {
+            let batch = rays[run.start..run.start + run.len].iter().copied();
+            tracer.trace_primaries(batch, Candidates::Among(&all), None, (Detail::Colour, None), |s| {
+                scalar.push((s.color, s.first.object as i32 - 1))
+            });
+        }
+        let dirs: Vec<Vec3> = rays.iter().map(|r| r.dir).collect();
+        let mut out = vec![LaneSample::default(); rays.len()];
+        first_bounce(&lanes, &runs, &dirs, &mut out);
+        let (mut other_object, mut far, mut se) = (0, 0, 0.0);
+        for ((color, object), lane) in scalar.iter().zip(&out) {
+            other_object += usize::from(*object != lane.object);
+            let lane_color = Color::new(lane.color[0] as Real, lane.color[1] as Real, lane.color[2] as Real);
+            let e = (*color - lane_color).abs().max_element();
+            far += usize::from(e > 4.0 / 255.0);
+            se += e * e;
+        }
+        let n = rays.len();
+        assert!(other_object * 1000 <= n, "{other_object} of {n} samples hit another object");
+        assert!(far * 100 <= n, "{far} of {n} samples off by more than 4/255");
+        let psnr = 10.0 * (1.0 / (se / n as Real)).log10();
+        assert!(psnr >= 35.0, "PSNR {psnr:.1} dB");
+    }
+}
