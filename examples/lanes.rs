@@ -58,13 +58,25 @@ fn work(scene: &Scene, plan: &Plan, (w, h): (u32, u32)) -> Work {
                 x += 1;
                 count += 1;
             }
-            runs.push(Run { start, len: rays.len() - start, candidates: cands.to_vec() });
+            runs.push(Run {
+                start,
+                len: rays.len() - start,
+                candidates: cands.to_vec(),
+            });
         }
     }
     let e = scene.camera.eye;
-    assert!(rays.iter().all(|r| r.origin == e), "every primary ray leaves the eye");
+    assert!(
+        rays.iter().all(|r| r.origin == e),
+        "every primary ray leaves the eye"
+    );
     let dirs = rays.iter().map(|r| r.dir).collect();
-    Work { rays, dirs, runs, size: (w, h) }
+    Work {
+        rays,
+        dirs,
+        runs,
+        size: (w, h),
+    }
 }
 
 #[inline(never)]
@@ -109,8 +121,7 @@ fn run_hand_off(scene: &Scene, work: &Work, samples: &[LaneSample]) -> usize {
 fn hand_off(scene: &Scene, work: &Work, runs: &[Run], samples: &[LaneSample]) -> usize {
     let mut found = 0;
     for run in runs {
-        for k in run.start..run.start + run.len {
-            let s = &samples[k];
+        for (k, s) in samples.iter().enumerate().skip(run.start).take(run.len) {
             if s.object < 0 {
                 continue;
             }
@@ -150,7 +161,7 @@ fn fine(
                 s.0 += t.0;
                 s.1 += t.1;
             };
-            if (i + r as usize) % 2 == 0 {
+            if (i + r as usize).is_multiple_of(2) {
                 add(&mut sa, timed(|| a(chunk)));
                 add(&mut sb, timed(|| b(chunk)));
             } else {
@@ -158,7 +169,13 @@ fn fine(
                 add(&mut sa, timed(|| a(chunk)));
             }
         }
-        println!("round {r}: A {:.3} s, B {:.3} s: B's rate {:.3}× A's (cpu {:.3}×)", sa.0, sb.0, sa.0 / sb.0, sa.1 / sb.1);
+        println!(
+            "round {r}: A {:.3} s, B {:.3} s: B's rate {:.3}× A's (cpu {:.3}×)",
+            sa.0,
+            sb.0,
+            sa.0 / sb.0,
+            sa.1 / sb.1
+        );
         wall.push(sa.0 / sb.0);
         cpu.push(sa.1 / sb.1);
         ta.push(sa.0);
@@ -168,7 +185,10 @@ fn fine(
 }
 
 fn cpu_now() -> f64 {
-    let mut ts = libc::timespec { tv_sec: 0, tv_nsec: 0 };
+    let mut ts = libc::timespec {
+        tv_sec: 0,
+        tv_nsec: 0,
+    };
     // SAFETY: a valid timespec to fill.
     unsafe { libc::clock_gettime(libc::CLOCK_THREAD_CPUTIME_ID, &mut ts) };
     ts.tv_sec as f64 + ts.tv_nsec as f64 * 1e-9
@@ -192,7 +212,12 @@ fn median(v: &mut [f64]) -> f64 {
 
 fn summary(name: &str, v: &mut [f64]) {
     let m = median(v);
-    println!("{name}: median {m:.3} (range {:.3}–{:.3}, {} rounds)", v[0], v[v.len() - 1], v.len());
+    println!(
+        "{name}: median {m:.3} (range {:.3}–{:.3}, {} rounds)",
+        v[0],
+        v[v.len() - 1],
+        v.len()
+    );
 }
 
 /// Pixels: each the mean of its 4 samples clamped to [0, 1], to 8 bits.
@@ -215,8 +240,20 @@ fn main() {
     let args: Vec<String> = std::env::args().skip(1).collect();
     let mode = args.first().map(String::as_str).unwrap_or("ab");
     let num = |i: usize, d: u32| args.get(i).and_then(|s| s.parse().ok()).unwrap_or(d);
-    let base = if mode == "one" || mode == "accuracy" { if mode == "one" { 2 } else { 1 } } else { 2 };
-    let rounds = if ["ab", "share", "fine", "fineshare", "finehand", "finesse"].contains(&mode) { num(1, 15) } else { 1 };
+    let base = if mode == "one" || mode == "accuracy" {
+        if mode == "one" {
+            2
+        } else {
+            1
+        }
+    } else {
+        2
+    };
+    let rounds = if ["ab", "share", "fine", "fineshare", "finehand", "finesse"].contains(&mode) {
+        num(1, 15)
+    } else {
+        1
+    };
     let size = (num(base, 1000), num(base + 1, 1000));
 
     let full = default_scene();
@@ -227,7 +264,13 @@ fn main() {
     let lane_scene = LaneScene::new(&first, &default_scene_shapes()).expect("the default scene");
     let work = work(&first, &plan0, size);
     let count = work.rays.len();
-    eprintln!("{}×{} 2×2: {} rays in {} runs", work.size.0, work.size.1, count, work.runs.len());
+    eprintln!(
+        "{}×{} 2×2: {} rays in {} runs",
+        work.size.0,
+        work.size.1,
+        count,
+        work.runs.len()
+    );
     let mut scalar_out = vec![Color::ZERO; count];
     let mut lanes_out = vec![LaneSample::default(); count];
     let mrays = |s: f64| count as f64 / s / 1e6;
@@ -264,9 +307,20 @@ fn main() {
         "finesse" => {
             let slices = num(4, 64) as usize;
             println!("A: scalar first bounce, B: lanes built for the baseline (SSE, no AVX2); {slices} slices a round");
-            let (mut wall, mut cpu, ta, tb) = fine(rounds, slices, &work,
+            let (mut wall, mut cpu, ta, tb) = fine(
+                rounds,
+                slices,
+                &work,
                 |runs| scalar_runs(&first, &plan0, &work, runs, &mut scalar_out),
-                |runs| whitted::lanes::first_bounce_baseline(&lane_scene, runs, &work.dirs, &mut lanes_out));
+                |runs| {
+                    whitted::lanes::first_bounce_baseline(
+                        &lane_scene,
+                        runs,
+                        &work.dirs,
+                        &mut lanes_out,
+                    )
+                },
+            );
             summary("B's rate over A's, wall", &mut wall);
             summary("B's rate over A's, cpu", &mut cpu);
             let mut ra: Vec<f64> = ta.iter().map(|&t| mrays(t)).collect();
@@ -277,12 +331,16 @@ fn main() {
         "finehand" => {
             let slices = num(4, 64) as usize;
             println!("A: scalar first bounce, B: lanes and the hand-off of their hits to secondary rays; {slices} slices a round");
-            let (mut wall, mut cpu, ta, tb) = fine(rounds, slices, &work,
+            let (mut wall, mut cpu, ta, tb) = fine(
+                rounds,
+                slices,
+                &work,
                 |runs| scalar_runs(&first, &plan0, &work, runs, &mut scalar_out),
                 |runs| {
                     first_bounce(&lane_scene, runs, &work.dirs, &mut lanes_out);
                     black_box(hand_off(&first, &work, runs, &lanes_out));
-                });
+                },
+            );
             summary("B's rate over A's, wall", &mut wall);
             summary("B's rate over A's, cpu", &mut cpu);
             let mut ra: Vec<f64> = ta.iter().map(|&t| mrays(t)).collect();
@@ -295,14 +353,22 @@ fn main() {
             let mut full_out = vec![Color::ZERO; count];
             let (mut wall, mut cpu, ta, tb) = if mode == "fine" {
                 println!("A: scalar first bounce, B: lanes; {slices} slices a round");
-                fine(rounds, slices, &work,
+                fine(
+                    rounds,
+                    slices,
+                    &work,
                     |runs| scalar_runs(&first, &plan0, &work, runs, &mut scalar_out),
-                    |runs| first_bounce(&lane_scene, runs, &work.dirs, &mut lanes_out))
+                    |runs| first_bounce(&lane_scene, runs, &work.dirs, &mut lanes_out),
+                )
             } else {
                 println!("A: scalar whole trace (depth 5), B: scalar first bounce (depth 0); {slices} slices a round");
-                fine(rounds, slices, &work,
+                fine(
+                    rounds,
+                    slices,
+                    &work,
                     |runs| scalar_runs(&full, &plan, &work, runs, &mut full_out),
-                    |runs| scalar_runs(&first, &plan0, &work, runs, &mut scalar_out))
+                    |runs| scalar_runs(&first, &plan0, &work, runs, &mut scalar_out),
+                )
             };
             summary("B's rate over A's, wall", &mut wall);
             summary("B's rate over A's, cpu", &mut cpu);
@@ -317,7 +383,12 @@ fn main() {
             for r in 0..rounds {
                 let f = timed(|| run_scalar(&full, &plan, &work, &mut full_out));
                 let s = timed(|| run_scalar(&first, &plan0, &work, &mut scalar_out));
-                println!("round {r}: full {:.3} s, first bounce {:.3} s: {:.3}", f.0, s.0, s.0 / f.0);
+                println!(
+                    "round {r}: full {:.3} s, first bounce {:.3} s: {:.3}",
+                    f.0,
+                    s.0,
+                    s.0 / f.0
+                );
                 share.push(s.0 / f.0);
                 share_cpu.push(s.1 / f.1);
             }
@@ -338,8 +409,14 @@ fn main() {
                 _ => timed(|| run_lanes(&lane_scene, &work, &mut lanes_out)),
             };
             let sum: f64 = scalar_out.iter().map(|c| c.x + c.y + c.z).sum::<Real>()
-                + lanes_out.iter().map(|c| (c.color[0] + c.color[1] + c.color[2]) as f64).sum::<f64>();
-            println!("{which}: {wall:.3} s, {:.2} Mrays/s (checksum {sum:.3})", mrays(wall));
+                + lanes_out
+                    .iter()
+                    .map(|c| (c.color[0] + c.color[1] + c.color[2]) as f64)
+                    .sum::<f64>();
+            println!(
+                "{which}: {wall:.3} s, {:.2} Mrays/s (checksum {sum:.3})",
+                mrays(wall)
+            );
         }
         "accuracy" => {
             run_scalar(&first, &plan0, &work, &mut scalar_out);
@@ -365,26 +442,49 @@ fn main() {
                 max = max.max(pm);
                 over1 += (pm > 1) as usize;
                 over4 += (pm > 4) as usize;
-                hist[match pm { 0 => 0, 1 => 1, 2..=3 => 2, 4..=15 => 3, 16..=63 => 4, _ => 5 }] += 1;
+                hist[match pm {
+                    0 => 0,
+                    1 => 1,
+                    2..=3 => 2,
+                    4..=15 => 3,
+                    16..=63 => 4,
+                    _ => 5,
+                }] += 1;
             }
             // What the pixels off by more than 4 steps hit, by their first sample's ray.
             let mut by_object = vec![0usize; first.objects.len() + 1];
             let mut counts = whitted::stats::RayCounts::default();
             for (p, (pa, pb)) in a.iter().zip(&b).enumerate() {
-                let e = (0..3).map(|i| (pa[i] as i32 - pb[i] as i32).abs()).max().unwrap();
+                let e = (0..3)
+                    .map(|i| (pa[i] as i32 - pb[i] as i32).abs())
+                    .max()
+                    .unwrap();
                 if e > 4 {
-                    let hit = whitted::visibility::Visibility::nearest_hit(&plan0, &first, &work.rays[4 * p], &mut counts);
+                    let hit = whitted::visibility::Visibility::nearest_hit(
+                        &plan0,
+                        &first,
+                        &work.rays[4 * p],
+                        &mut counts,
+                    );
                     by_object[hit.map_or(0, |h| h.index + 1)] += 1;
                 }
             }
             println!("pixels off by more than 4 steps, by the object their first sample hits (miss, then objects 0..): {by_object:?}");
-            let secondary = work.rays.iter().filter(|r| {
-                whitted::visibility::Visibility::nearest_hit(&plan0, &first, r, &mut counts).is_some_and(|h| {
-                    let m = &h.object.material;
-                    m.reflectivity > 0.0 || m.transmits()
+            let secondary = work
+                .rays
+                .iter()
+                .filter(|r| {
+                    whitted::visibility::Visibility::nearest_hit(&plan0, &first, r, &mut counts)
+                        .is_some_and(|h| {
+                            let m = &h.object.material;
+                            m.reflectivity > 0.0 || m.transmits()
+                        })
                 })
-            }).count();
-            println!("samples whose first hit spawns secondary rays: {secondary} of {count} ({:.1}%)", 100.0 * secondary as f64 / count as f64);
+                .count();
+            println!(
+                "samples whose first hit spawns secondary rays: {secondary} of {count} ({:.1}%)",
+                100.0 * secondary as f64 / count as f64
+            );
             let mse = se / (a.len() * 3) as f64;
             let psnr = 10.0 * (255.0f64 * 255.0 / mse).log10();
             println!("{} pixels: max abs error {max} 8-bit steps, PSNR {psnr:.2} dB, {over1} pixels off by more than 1 step, {over4} by more than 4", a.len());
@@ -402,7 +502,10 @@ fn main() {
                 }
                 let mut bytes = format!("P6\n{} {}\n255\n", size.0, size.1).into_bytes();
                 for (pa, pb) in a.iter().zip(&b) {
-                    let e = (0..3).map(|i| (pa[i] as i32 - pb[i] as i32).unsigned_abs()).max().unwrap();
+                    let e = (0..3)
+                        .map(|i| (pa[i] as i32 - pb[i] as i32).unsigned_abs())
+                        .max()
+                        .unwrap();
                     bytes.extend_from_slice(&[(e * 16).min(255) as u8; 3]);
                 }
                 std::fs::write(format!("{stem}-diff.ppm"), bytes).unwrap();

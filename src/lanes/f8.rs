@@ -44,16 +44,26 @@ impl F8 {
     }
     #[inline(always)]
     pub fn abs(self) -> F8 {
-        F8(lanes!(|i| f32::from_bits(self.0[i].to_bits() & 0x7fff_ffff)))
+        F8(lanes!(|i| f32::from_bits(
+            self.0[i].to_bits() & 0x7fff_ffff
+        )))
     }
     /// The smaller, as `minps` takes it (the second if either is NaN).
     #[inline(always)]
     pub fn min(self, o: F8) -> F8 {
-        F8(lanes!(|i| if self.0[i] < o.0[i] { self.0[i] } else { o.0[i] }))
+        F8(lanes!(|i| if self.0[i] < o.0[i] {
+            self.0[i]
+        } else {
+            o.0[i]
+        }))
     }
     #[inline(always)]
     pub fn max(self, o: F8) -> F8 {
-        F8(lanes!(|i| if self.0[i] > o.0[i] { self.0[i] } else { o.0[i] }))
+        F8(lanes!(|i| if self.0[i] > o.0[i] {
+            self.0[i]
+        } else {
+            o.0[i]
+        }))
     }
     #[inline(always)]
     pub fn lt(self, o: F8) -> M8 {
@@ -85,7 +95,9 @@ impl F8 {
     /// `self` where `m`, else 0.
     #[inline(always)]
     pub fn and(self, m: M8) -> F8 {
-        F8(lanes!(|i| f32::from_bits(self.0[i].to_bits() & m.0[i] as u32)))
+        F8(lanes!(|i| f32::from_bits(
+            self.0[i].to_bits() & m.0[i] as u32
+        )))
     }
     /// `self` with the sign of `s`.
     #[inline(always)]
@@ -105,7 +117,14 @@ impl M8 {
     pub const ALL: M8 = M8([-1; 8]);
     #[inline(always)]
     pub fn any(self) -> bool {
-        (self.0[0] | self.0[1] | self.0[2] | self.0[3] | self.0[4] | self.0[5] | self.0[6] | self.0[7])
+        (self.0[0]
+            | self.0[1]
+            | self.0[2]
+            | self.0[3]
+            | self.0[4]
+            | self.0[5]
+            | self.0[6]
+            | self.0[7])
             != 0
     }
     #[inline(always)]
@@ -197,22 +216,6 @@ impl V8 {
     pub fn dot3(self, o: [f32; 3]) -> F8 {
         self.x * o[0] + self.y * o[1] + self.z * o[2]
     }
-    #[inline(always)]
-    pub fn add(self, o: V8) -> V8 {
-        V8 {
-            x: self.x + o.x,
-            y: self.y + o.y,
-            z: self.z + o.z,
-        }
-    }
-    #[inline(always)]
-    pub fn sub(self, o: V8) -> V8 {
-        V8 {
-            x: self.x - o.x,
-            y: self.y - o.y,
-            z: self.z - o.z,
-        }
-    }
     /// `o` − self, for a point `o` the same in every lane.
     #[inline(always)]
     pub fn from_to(self, o: [f32; 3]) -> V8 {
@@ -239,14 +242,6 @@ impl V8 {
         }
     }
     #[inline(always)]
-    pub fn mul(self, o: V8) -> V8 {
-        V8 {
-            x: self.x * o.x,
-            y: self.y * o.y,
-            z: self.z * o.z,
-        }
-    }
-    #[inline(always)]
     pub fn or_else(self, m: M8, o: V8) -> V8 {
         V8 {
             x: self.x.or_else(m, o.x),
@@ -269,6 +264,42 @@ impl V8 {
             x: self.x + s * d.x,
             y: self.y + s * d.y,
             z: self.z + s * d.z,
+        }
+    }
+}
+
+impl Add for V8 {
+    type Output = V8;
+    #[inline(always)]
+    fn add(self, o: V8) -> V8 {
+        V8 {
+            x: self.x + o.x,
+            y: self.y + o.y,
+            z: self.z + o.z,
+        }
+    }
+}
+
+impl Sub for V8 {
+    type Output = V8;
+    #[inline(always)]
+    fn sub(self, o: V8) -> V8 {
+        V8 {
+            x: self.x - o.x,
+            y: self.y - o.y,
+            z: self.z - o.z,
+        }
+    }
+}
+
+impl Mul for V8 {
+    type Output = V8;
+    #[inline(always)]
+    fn mul(self, o: V8) -> V8 {
+        V8 {
+            x: self.x * o.x,
+            y: self.y * o.y,
+            z: self.z * o.z,
         }
     }
 }

@@ -9,6 +9,9 @@
 //! Shapes are handed in as [`LaneShape`]s, since a `dyn Shape` cannot be taken apart;
 //! [`LaneScene::new`] checks each against the scene's object by its bounds.
 
+// Lane loops index several per-lane arrays (and lane masks) by the same lane number.
+#![allow(clippy::needless_range_loop)]
+
 pub mod f8;
 
 use crate::light::Light;
@@ -29,15 +32,30 @@ macro_rules! stage {
 /// A shape of the default scene, in world coordinates (f64), as the scene file gives it.
 #[derive(Clone, Debug)]
 pub enum LaneShape {
-    Sphere { center: Vec3, radius: Real },
+    Sphere {
+        center: Vec3,
+        radius: Real,
+    },
     /// A rectangle (parallelogram) a, b, c, d; optional checker (size, two colours).
-    Quad { corners: [Vec3; 4], checker: Option<(Real, [Vec3; 2])> },
+    Quad {
+        corners: [Vec3; 4],
+        checker: Option<(Real, [Vec3; 2])>,
+    },
     /// The report's Julia set on a rectangle: c = 0.32 + 0.5i, r = 1.3, 100 iterations.
-    Julia { corners: [Vec3; 4] },
+    Julia {
+        corners: [Vec3; 4],
+    },
     /// Upright cone (axis +y).
-    Cone { base: Vec3, radius: Real, height: Real },
+    Cone {
+        base: Vec3,
+        radius: Real,
+        height: Real,
+    },
     /// Axis-aligned box.
-    Box { min: Vec3, max: Vec3 },
+    Box {
+        min: Vec3,
+        max: Vec3,
+    },
 }
 
 /// The shapes of `assets/scenes/default.ron`, in its order.
@@ -45,18 +63,47 @@ pub fn default_scene_shapes() -> Vec<LaneShape> {
     let v = |x: Real, y: Real, z: Real| Vec3::new(x, y, z);
     vec![
         LaneShape::Quad {
-            corners: [v(-60., -15., -40.), v(60., -15., -40.), v(60., -15., -300.), v(-60., -15., -300.)],
+            corners: [
+                v(-60., -15., -40.),
+                v(60., -15., -40.),
+                v(60., -15., -300.),
+                v(-60., -15., -300.),
+            ],
             checker: Some((5.0, [Vec3::splat(0.75), Vec3::splat(0.35)])),
         },
         LaneShape::Julia {
-            corners: [v(-80., -15., -250.), v(80., -15., -250.), v(80., 70., -250.), v(-80., 70., -250.)],
+            corners: [
+                v(-80., -15., -250.),
+                v(80., -15., -250.),
+                v(80., 70., -250.),
+                v(-80., 70., -250.),
+            ],
         },
-        LaneShape::Sphere { center: v(-6., 2., -130.), radius: 12. },
-        LaneShape::Sphere { center: v(8., -9., -85.), radius: 4. },
-        LaneShape::Sphere { center: v(16., -10., -105.), radius: 5. },
-        LaneShape::Sphere { center: v(-17., -11., -95.), radius: 4. },
-        LaneShape::Cone { base: v(10., -15., -125.), radius: 5., height: 12. },
-        LaneShape::Box { min: v(-9., -15., -91.), max: v(-3., -9., -85.) },
+        LaneShape::Sphere {
+            center: v(-6., 2., -130.),
+            radius: 12.,
+        },
+        LaneShape::Sphere {
+            center: v(8., -9., -85.),
+            radius: 4.,
+        },
+        LaneShape::Sphere {
+            center: v(16., -10., -105.),
+            radius: 5.,
+        },
+        LaneShape::Sphere {
+            center: v(-17., -11., -95.),
+            radius: 4.,
+        },
+        LaneShape::Cone {
+            base: v(10., -15., -125.),
+            radius: 5.,
+            height: 12.,
+        },
+        LaneShape::Box {
+            min: v(-9., -15., -91.),
+            max: v(-3., -9., -85.),
+        },
     ]
 }
 
@@ -66,23 +113,55 @@ fn bounds_of(shape: &LaneShape) -> Aabb {
             min: *center - Vec3::splat(*radius),
             max: *center + Vec3::splat(*radius),
         },
-        LaneShape::Quad { corners, .. } | LaneShape::Julia { corners } => Aabb::from_points(*corners),
-        LaneShape::Cone { base, radius, height } => Aabb::from_points([
+        LaneShape::Quad { corners, .. } | LaneShape::Julia { corners } => {
+            Aabb::from_points(*corners)
+        }
+        LaneShape::Cone {
+            base,
+            radius,
+            height,
+        } => Aabb::from_points([
             *base - Vec3::new(*radius, 0.0, *radius),
             *base + Vec3::new(*radius, 0.0, *radius),
             *base + Vec3::Y * *height,
         ]),
-        LaneShape::Box { min, max } => Aabb { min: *min, max: *max },
+        LaneShape::Box { min, max } => Aabb {
+            min: *min,
+            max: *max,
+        },
     }
 }
 
 #[derive(Clone, Copy, Debug)]
 enum Kind {
-    Sphere { c: [f32; 3], r: f32, r2: f32 },
-    Quad { a: [f32; 3], n: [f32; 3], s: [f32; 3], t: [f32; 3], checker: Option<([f32; 2], [[f32; 3]; 2])> },
-    Julia { a: [f32; 3], n: [f32; 3], s: [f32; 3], t: [f32; 3] },
-    Cone { base: [f32; 3], alpha: f32, height: f32, slope: f32 },
-    Box { min: [f32; 3], max: [f32; 3] },
+    Sphere {
+        c: [f32; 3],
+        r: f32,
+        r2: f32,
+    },
+    Quad {
+        a: [f32; 3],
+        n: [f32; 3],
+        s: [f32; 3],
+        t: [f32; 3],
+        checker: Option<([f32; 2], [[f32; 3]; 2])>,
+    },
+    Julia {
+        a: [f32; 3],
+        n: [f32; 3],
+        s: [f32; 3],
+        t: [f32; 3],
+    },
+    Cone {
+        base: [f32; 3],
+        alpha: f32,
+        height: f32,
+        slope: f32,
+    },
+    Box {
+        min: [f32; 3],
+        max: [f32; 3],
+    },
 }
 
 #[derive(Clone, Copy, Debug)]
@@ -138,25 +217,44 @@ impl LaneScene {
     /// The lane form of `scene`, whose objects' shapes are `shapes` (checked by their bounds).
     pub fn new(scene: &Scene, shapes: &[LaneShape]) -> Result<Self, String> {
         if shapes.len() != scene.objects.len() {
-            return Err(format!("{} shapes for {} objects", shapes.len(), scene.objects.len()));
+            return Err(format!(
+                "{} shapes for {} objects",
+                shapes.len(),
+                scene.objects.len()
+            ));
         }
         let eye = scene.camera.eye;
         let rel = |p: Vec3| f3(p - eye);
         let mut objects = Vec::new();
         for (i, (shape, object)) in shapes.iter().zip(&scene.objects).enumerate() {
             let (want, got) = (object.shape.bounds(), bounds_of(shape));
-            if (want.min - got.min).abs().max_element() > 1e-9 || (want.max - got.max).abs().max_element() > 1e-9 {
-                return Err(format!("object {i}: bounds {want:?}, the lane shape's {got:?}"));
+            if (want.min - got.min).abs().max_element() > 1e-9
+                || (want.max - got.max).abs().max_element() > 1e-9
+            {
+                return Err(format!(
+                    "object {i}: bounds {want:?}, the lane shape's {got:?}"
+                ));
             }
             let quad = |c: &[Vec3; 4]| {
                 let (ab, ad) = (c[1] - c[0], c[3] - c[0]);
                 let s = ab / ab.length_squared();
                 let t = ad / ad.length_squared();
-                (rel(c[0]), f3(ab.cross(ad).normalize()), f3(s), f3(t), ab.length(), ad.length())
+                (
+                    rel(c[0]),
+                    f3(ab.cross(ad).normalize()),
+                    f3(s),
+                    f3(t),
+                    ab.length(),
+                    ad.length(),
+                )
             };
             let (kind, self_safe) = match shape {
                 LaneShape::Sphere { center, radius } => (
-                    Kind::Sphere { c: rel(*center), r: *radius as f32, r2: (radius * radius) as f32 },
+                    Kind::Sphere {
+                        c: rel(*center),
+                        r: *radius as f32,
+                        r2: (radius * radius) as f32,
+                    },
                     true,
                 ),
                 LaneShape::Quad { corners, checker } => {
@@ -165,13 +263,26 @@ impl LaneScene {
                     let checker = checker.map(|(size, colors)| {
                         ([(sl / size) as f32, (tl / size) as f32], colors.map(f3))
                     });
-                    (Kind::Quad { a, n, s, t, checker }, true)
+                    (
+                        Kind::Quad {
+                            a,
+                            n,
+                            s,
+                            t,
+                            checker,
+                        },
+                        true,
+                    )
                 }
                 LaneShape::Julia { corners } => {
                     let (a, n, s, t, _, _) = quad(corners);
                     (Kind::Julia { a, n, s, t }, true)
                 }
-                LaneShape::Cone { base, radius, height } => (
+                LaneShape::Cone {
+                    base,
+                    radius,
+                    height,
+                } => (
                     Kind::Cone {
                         base: rel(*base),
                         alpha: ((radius / height) * (radius / height)) as f32,
@@ -180,11 +291,20 @@ impl LaneScene {
                     },
                     false,
                 ),
-                LaneShape::Box { min, max } => (Kind::Box { min: rel(*min), max: rel(*max) }, true),
+                LaneShape::Box { min, max } => (
+                    Kind::Box {
+                        min: rel(*min),
+                        max: rel(*max),
+                    },
+                    true,
+                ),
             };
             let m = &object.material;
             if m.shininess != m.shininess.trunc() || m.shininess < 0.0 {
-                return Err(format!("object {i}: shininess {} is not a whole number", m.shininess));
+                return Err(format!(
+                    "object {i}: shininess {} is not a whole number",
+                    m.shininess
+                ));
             }
             objects.push(LaneObject {
                 kind,
@@ -203,8 +323,17 @@ impl LaneScene {
             .lights
             .iter()
             .map(|l| match l {
-                Light::Point { position, color } => LaneLight { position: rel(*position), color: f3(*color), spot: None },
-                Light::Spot { position, direction, cos_cutoff, color } => LaneLight {
+                Light::Point { position, color } => LaneLight {
+                    position: rel(*position),
+                    color: f3(*color),
+                    spot: None,
+                },
+                Light::Spot {
+                    position,
+                    direction,
+                    cos_cutoff,
+                    color,
+                } => LaneLight {
                     position: rel(*position),
                     color: f3(*color),
                     spot: Some((f3(*direction), *cos_cutoff as f32)),
@@ -213,14 +342,33 @@ impl LaneScene {
             .collect();
         let fog = scene.fog.as_ref().map(|fog| {
             let right = scene.camera.axes()[0];
-            (f3(fog.color), fog.end as f32, (fog.vignette * fog.vignette - 1.0) as f32, f3(right))
+            (
+                f3(fog.color),
+                fog.end as f32,
+                (fog.vignette * fog.vignette - 1.0) as f32,
+                f3(right),
+            )
         });
         let miss = scene.fog.as_ref().map_or(scene.background, |f| f.color);
         let max_it = 100u32;
         let julia_palette = (0..=max_it)
-            .map(|n| if n == max_it { [0.02, 0.01, 0.05] } else { palette((n as Real / max_it as Real).sqrt()) })
+            .map(|n| {
+                if n == max_it {
+                    [0.02, 0.01, 0.05]
+                } else {
+                    palette((n as Real / max_it as Real).sqrt())
+                }
+            })
             .collect();
-        Ok(Self { eye, objects, lights, ambient: f3(scene.ambient), miss: f3(miss), fog, julia_palette })
+        Ok(Self {
+            eye,
+            objects,
+            lights,
+            ambient: f3(scene.ambient),
+            miss: f3(miss),
+            fog,
+            julia_palette,
+        })
     }
 
     /// The eye the rays must leave from.
@@ -275,13 +423,23 @@ pub fn first_bounce(scene: &LaneScene, runs: &[Run], dirs: &[Vec3], out: &mut [L
 /// [`first_bounce`] built for the baseline (x86-64-v2: each 8-lane operation as two SSE ones),
 /// for comparison.
 #[cfg(not(feature = "lanes-profile"))]
-pub fn first_bounce_baseline(scene: &LaneScene, runs: &[Run], dirs: &[Vec3], out: &mut [LaneSample]) {
+pub fn first_bounce_baseline(
+    scene: &LaneScene,
+    runs: &[Run],
+    dirs: &[Vec3],
+    out: &mut [LaneSample],
+) {
     first_bounce_in(scene, runs, dirs, out)
 }
 
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx2,fma")]
-unsafe fn first_bounce_avx2(scene: &LaneScene, runs: &[Run], dirs: &[Vec3], out: &mut [LaneSample]) {
+unsafe fn first_bounce_avx2(
+    scene: &LaneScene,
+    runs: &[Run],
+    dirs: &[Vec3],
+    out: &mut [LaneSample],
+) {
     first_bounce_in(scene, runs, dirs, out)
 }
 
@@ -321,7 +479,7 @@ fn intersect(kind: &Kind, o: V8, d: V8, t_min: F8, t_max: F8) -> F8 {
         Kind::Sphere { c, r2, .. } => {
             let f = o.minus(c);
             let b = f.dot(d);
-            let perp = f.sub(d.scale(b));
+            let perp = f - d.scale(b);
             let disc = F8::splat(r2) - perp.dot(perp);
             let cc = f.dot(f) - r2;
             let miss = disc.lt(F8::ZERO) | (cc.gt(F8::ZERO) & b.gt(F8::ZERO));
@@ -340,7 +498,12 @@ fn intersect(kind: &Kind, o: V8, d: V8, t_min: F8, t_max: F8) -> F8 {
             let ok = inside & (towards * denom).ge(F8::ZERO) & denom.abs().gt(F8::splat(1e-20));
             pick(tt, inf, ok, M8::NONE)
         }
-        Kind::Cone { base, alpha, height, .. } => {
+        Kind::Cone {
+            base,
+            alpha,
+            height,
+            ..
+        } => {
             // The ray's point nearest the cone's middle as the origin of the quadratic.
             let middle = [base[0], base[1] + 0.5 * height, base[2]];
             let t_near = o.from_to(middle).dot(d);
@@ -361,9 +524,13 @@ fn intersect(kind: &Kind, o: V8, d: V8, t_min: F8, t_max: F8) -> F8 {
             pick(lo, hi, ok & y_ok(lo), ok & y_ok(hi))
         }
         Kind::Box { min, max } => {
-            let inv = V8 { x: F8::ONE / d.x, y: F8::ONE / d.y, z: F8::ONE / d.z };
-            let ta = o.from_to(min).mul(inv);
-            let tb = o.from_to(max).mul(inv);
+            let inv = V8 {
+                x: F8::ONE / d.x,
+                y: F8::ONE / d.y,
+                z: F8::ONE / d.z,
+            };
+            let ta = o.from_to(min) * inv;
+            let tb = o.from_to(max) * inv;
             let near = ta.x.min(tb.x).max(ta.y.min(tb.y).max(ta.z.min(tb.z)));
             let far = ta.x.max(tb.x).min(ta.y.max(tb.y).min(ta.z.max(tb.z)));
             let ok = near.le(far);
@@ -673,15 +840,23 @@ mod tests {
         let all: Vec<u32> = (0..scene.objects.len() as u32).collect();
         let runs: Vec<Run> = (0..rays.len())
             .step_by(64)
-            .map(|start| Run { start, len: 64.min(rays.len() - start), candidates: all.clone() })
+            .map(|start| Run {
+                start,
+                len: 64.min(rays.len() - start),
+                candidates: all.clone(),
+            })
             .collect();
         let mut scalar = Vec::new();
         let mut tracer = Tracer::new(&scene, &plan);
         for run in &runs {
             let batch = rays[run.start..run.start + run.len].iter().copied();
-            tracer.trace_primaries(batch, Candidates::Among(&all), None, (Detail::Colour, None), |s| {
-                scalar.push((s.color, s.first.object as i32 - 1))
-            });
+            tracer.trace_primaries(
+                batch,
+                Candidates::Among(&all),
+                None,
+                (Detail::Colour, None),
+                |s| scalar.push((s.color, s.first.object as i32 - 1)),
+            );
         }
         let dirs: Vec<Vec3> = rays.iter().map(|r| r.dir).collect();
         let mut out = vec![LaneSample::default(); rays.len()];
@@ -689,14 +864,24 @@ mod tests {
         let (mut other_object, mut far, mut se) = (0, 0, 0.0);
         for ((color, object), lane) in scalar.iter().zip(&out) {
             other_object += usize::from(*object != lane.object);
-            let lane_color = Color::new(lane.color[0] as Real, lane.color[1] as Real, lane.color[2] as Real);
+            let lane_color = Color::new(
+                lane.color[0] as Real,
+                lane.color[1] as Real,
+                lane.color[2] as Real,
+            );
             let e = (*color - lane_color).abs().max_element();
             far += usize::from(e > 4.0 / 255.0);
             se += e * e;
         }
         let n = rays.len();
-        assert!(other_object * 1000 <= n, "{other_object} of {n} samples hit another object");
-        assert!(far * 100 <= n, "{far} of {n} samples off by more than 4/255");
+        assert!(
+            other_object * 1000 <= n,
+            "{other_object} of {n} samples hit another object"
+        );
+        assert!(
+            far * 100 <= n,
+            "{far} of {n} samples off by more than 4/255"
+        );
         let psnr = 10.0 * (1.0 / (se / n as Real)).log10();
         assert!(psnr >= 35.0, "PSNR {psnr:.1} dB");
     }
