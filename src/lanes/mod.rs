@@ -385,15 +385,6 @@ pub struct Run {
     pub candidates: Vec<u32>,
 }
 
-/// Unit ray directions in lanes (structure of arrays), padded to a multiple of 8 per run by
-/// the caller's layout ([`Rays::from_dirs`]).
-#[derive(Clone, Debug, Default)]
-pub struct Rays {
-    pub x: Vec<f32>,
-    pub y: Vec<f32>,
-    pub z: Vec<f32>,
-}
-
 /// What the lanes give for one sample: its first-bounce colour and its hit record (the object
 /// hit, −1 for a miss, and the distance along the ray), from which the scalar path can take
 /// over the secondary rays (re-deriving the hit in f64).
