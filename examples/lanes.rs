@@ -262,6 +262,18 @@ fn main() {
     let plan = Plan::new(&full);
     let plan0 = Plan::new(&first);
     let lane_scene = LaneScene::new(&first, &default_scene_shapes()).expect("the default scene");
+    // LANES_EXACT=1: the checker's and the Julia set's colours in f64 (LaneScene::exact_textures).
+    // LANES_EXACT=julia: the Julia set's only.
+    let exact = std::env::var("LANES_EXACT").unwrap_or_default();
+    let lane_scene = match exact.as_str() {
+        "1" | "julia" => {
+            eprintln!("textures in f64 (LANES_EXACT={exact})");
+            let mut s = lane_scene.exact_textures(default_scene());
+            s.exact_checker = exact == "1";
+            s
+        }
+        _ => lane_scene,
+    };
     let work = work(&first, &plan0, size);
     let count = work.rays.len();
     eprintln!(

@@ -200,6 +200,13 @@ pub struct LaneScene {
     /// Colour, end, vignette² − 1, the camera's right.
     fog: Option<([f32; 3], f32, f32, [f32; 3])>,
     julia_palette: Vec<[f32; 3]>,
+    /// With [`LaneScene::exact_textures`]: the scene whose shapes give the checker's and the
+    /// Julia set's colours in f64, at the hit re-derived in f64 from the lanes' f32 one.
+    exact: Option<std::sync::Arc<Scene>>,
+    /// With exact textures: the checker too (else only the Julia set).
+    pub exact_checker: bool,
+    /// Each object's Julia set in f64 (for exact textures), built from its lane shape.
+    julia64: Vec<Option<crate::shape::JuliaPlane>>,
 }
 
 fn f3(v: Vec3) -> [f32; 3] {
@@ -350,6 +357,17 @@ impl LaneScene {
             )
         });
         let miss = scene.fog.as_ref().map_or(scene.background, |f| f.color);
+        let julia64 = shapes
+            .iter()
+            .map(|shape| match shape {
+                LaneShape::Julia {
+                    corners: [a, b, c, d],
+                } => Some(crate::shape::JuliaPlane::new(crate::shape::Plane::new(
+                    *a, *b, *c, *d,
+                ))),
+                _ => None,
+            })
+            .collect();
         let max_it = 100u32;
         let julia_palette = (0..=max_it)
             .map(|n| {
@@ -368,7 +386,39 @@ impl LaneScene {
             miss: f3(miss),
             fog,
             julia_palette,
+            exact: None,
+            exact_checker: true,
+            julia64,
         })
+    }
+
+    /// Textured surfaces (checker, Julia set) coloured in f64 as the scalar path colours them:
+    /// each lane's hit re-derived by `scene`'s shape from the f32 distance, then the shape's
+    /// own `surfaces`. Texture cells then never flip with f32's rounding.
+    /// `scene` is the one the lane scene was made from (loaded again: a scene is not `Clone`).
+    pub fn exact_textures(mut self, scene: Scene) -> Self {
+        assert_eq!(
+            scene.objects.len(),
+            self.objects.len(),
+            "the lane scene's own scene"
+        );
+        // The f64 Julia sets are built from the lane shapes: they must colour as the scene's do.
+        for (object, julia) in scene.objects.iter().zip(&self.julia64) {
+            let Some(julia) = julia else { continue };
+            let b = object.shape.bounds();
+            for k in 0..64 {
+                let f = |i: u32| (((k * 7 + i * 13) % 61) as Real + 0.5) / 61.0;
+                let p = b.min + (b.max - b.min) * Vec3::new(f(0), f(1), f(2));
+                let base = object.material.color;
+                assert_eq!(
+                    crate::shape::Shape::surface(julia, p, base),
+                    object.shape.surface(p, base),
+                    "the f64 Julia set of the lanes colours as the scene's"
+                );
+            }
+        }
+        self.exact = Some(std::sync::Arc::new(scene));
+        self
     }
 
     /// The eye the rays must leave from.
@@ -447,7 +497,7 @@ fn first_bounce_in(scene: &LaneScene, runs: &[Run], dirs: &[Vec3], out: &mut [La
                 let v = dirs[base + l.min(n - 1)];
                 (d.x.0[l], d.y.0[l], d.z.0[l]) = (v.x as f32, v.y as f32, v.z as f32);
             }
-            let ([r, g, b], t, id) = packet(scene, &run.candidates, d);
+            let ([r, g, b], t, id) = packet(scene, &run.candidates, d, &dirs[base..base + n]);
             for l in 0..n {
                 out[base + l] = LaneSample { color: [r.0[l], g.0[l], b.0[l]], t: t.0[l], object: id.0[l] as i32 };
             }
@@ -632,9 +682,69 @@ fn shadow(scene: &LaneScene, origin: V8, l: V8, t_max: F8, mut open: M8, ids: [i
 }
 }
 
+/// The Julia set's colours at the hits of lanes `m` (directions `d64` from `eye`, f32
+/// distances `t`), in f64 as the scalar path finds them: each hit found again in f64 near
+/// the f32 distance, its escape count from [`crate::shape::JuliaPlane::escape_times`], inlined
+/// here so that its orbits run in this kernel's registers.
+#[inline(always)]
+fn exact_julia(julia: &crate::shape::JuliaPlane, eye: Vec3, d64: &[Vec3], t: F8, m: M8) -> V8 {
+    use crate::shape::Shape;
+    let first = (0..8).find(|&l| m.0[l] != 0).unwrap_or(0);
+    let starts: [(Real, Real); 8] = std::array::from_fn(|l| {
+        let l = if m.0[l] != 0 { l } else { first };
+        let ray = crate::math::Ray {
+            origin: eye,
+            dir: d64[l.min(d64.len() - 1)],
+        };
+        let t32 = t.0[l] as Real;
+        let window = (t32 * (1.0 - 1e-4))..(t32 * (1.0 + 1e-4) + 1e-4);
+        julia.start(ray.at(julia.intersect(&ray, window).unwrap_or(t32)))
+    });
+    let counts = julia.escape_times(starts);
+    let mut color = V8::default();
+    for l in 0..8 {
+        let c = f3(julia.cell(counts[l]).color);
+        (color.x.0[l], color.y.0[l], color.z.0[l]) = (c[0], c[1], c[2]);
+    }
+    color
+}
+
+/// The colours of object `index` at the hits of lanes `m` (directions `d64` from the eye, f32
+/// distances `t`), from the f64 scene of [`LaneScene::exact_textures`]: each hit found again
+/// by the shape in f64 near the f32 distance (the f32 one if not found), then the shape's
+/// `surfaces` side by side, as the scalar path calls them.
+#[inline(never)]
+fn exact_colors(scene: &LaneScene, index: usize, d64: &[Vec3], t: F8, m: M8) -> V8 {
+    let exact = scene.exact.as_ref().expect("exact textures");
+    let object = &exact.objects[index];
+    let first = (0..8).find(|&l| m.0[l] != 0).unwrap_or(0);
+    let points: [Vec3; 8] = std::array::from_fn(|l| {
+        // Lanes not on this object repeat the first lane's point: no orbit of their own.
+        let l = if m.0[l] != 0 { l } else { first };
+        let ray = crate::math::Ray {
+            origin: exact.camera.eye,
+            dir: d64[l.min(d64.len() - 1)],
+        };
+        let t32 = t.0[l] as Real;
+        // f32's relative error is 6e-8: the f64 root lies well within 1e-4 of it.
+        let window = (t32 * (1.0 - 1e-4))..(t32 * (1.0 + 1e-4) + 1e-4);
+        ray.at(object.shape.intersect(&ray, window).unwrap_or(t32))
+    });
+    let mut found = [crate::shape::Surface::default(); 8];
+    object
+        .shape
+        .surfaces(&points, object.material.color, &mut found);
+    let mut color = V8::default();
+    for l in 0..8 {
+        let c = f3(found[l].color);
+        (color.x.0[l], color.y.0[l], color.z.0[l]) = (c[0], c[1], c[2]);
+    }
+    color
+}
+
 stage! {
 /// The first-bounce colour of 8 rays from the eye along `d` that can hit only `candidates`.
-fn packet(scene: &LaneScene, candidates: &[u32], d: V8) -> ([F8; 3], F8, F8) {
+fn packet(scene: &LaneScene, candidates: &[u32], d: V8, d64: &[Vec3]) -> ([F8; 3], F8, F8) {
     let o = V8::default();
     let inf = F8::splat(f32::INFINITY);
     let (t, id) = nearest(scene, candidates, d);
@@ -666,6 +776,13 @@ fn packet(scene: &LaneScene, candidates: &[u32], d: V8) -> ([F8; 3], F8, F8) {
             Kind::Sphere { c: center, r, .. } => {
                 let inv = F8::splat(1.0 / r);
                 (p.minus(center).scale(inv), V8::splat(obj.color))
+            }
+            Kind::Quad { n: nn, checker: Some(_), .. } if scene.exact.is_some() && scene.exact_checker => {
+                (V8::splat(nn), exact_colors(scene, c as usize, d64, t, m))
+            }
+            Kind::Julia { n: nn, .. } if scene.exact.is_some() => {
+                let julia = scene.julia64[c as usize].as_ref().expect("a Julia set");
+                (V8::splat(nn), exact_julia(julia, scene.eye, d64, t, m))
             }
             Kind::Quad { a, n: nn, s, t: ta, checker } => {
                 let color = match checker {
@@ -810,15 +927,17 @@ mod tests {
     use crate::trace::{Detail, Tracer};
     use crate::visibility::Candidates;
 
-    /// The lanes' first bounce of the default scene, 64×64 at 2×2, against the scalar path's
-    /// (`max_depth` 0): the same objects hit, colours close (f32 and the Julia set's chaos
-    /// allow a few samples to differ).
-    #[test]
-    fn lanes_first_bounce_matches_the_scalar_path() {
+    /// The scalar path's (`max_depth` 0) and the lanes' first bounce of the default scene,
+    /// 64×64 at 2×2: each sample's colour and object (−1 for none), scalar then lanes.
+    fn scalar_and_lanes(exact: bool) -> Vec<((Color, i32), LaneSample)> {
         let mut scene = default_scene();
         scene.max_depth = 0;
         let plan = Plan::new(&scene);
-        let lanes = LaneScene::new(&scene, &default_scene_shapes()).unwrap();
+        let mut lanes = LaneScene::new(&scene, &default_scene_shapes()).unwrap();
+        if exact {
+            lanes = lanes.exact_textures(default_scene());
+            lanes.exact_checker = false;
+        }
         let projection = scene.camera.projection(64, 64);
         let rays: Vec<_> = (0..64 * 64 * 4)
             .map(|k| {
@@ -852,19 +971,30 @@ mod tests {
         let dirs: Vec<Vec3> = rays.iter().map(|r| r.dir).collect();
         let mut out = vec![LaneSample::default(); rays.len()];
         first_bounce(&lanes, &runs, &dirs, &mut out);
+        scalar.into_iter().zip(out).collect()
+    }
+
+    fn as_color(lane: &LaneSample) -> Color {
+        Color::new(
+            lane.color[0] as Real,
+            lane.color[1] as Real,
+            lane.color[2] as Real,
+        )
+    }
+
+    /// The lanes against the scalar path: the same objects hit, colours close (f32 and the
+    /// Julia set's chaos allow a few samples to differ).
+    #[test]
+    fn lanes_first_bounce_matches_the_scalar_path() {
+        let samples = scalar_and_lanes(false);
         let (mut other_object, mut far, mut se) = (0, 0, 0.0);
-        for ((color, object), lane) in scalar.iter().zip(&out) {
+        for ((color, object), lane) in &samples {
             other_object += usize::from(*object != lane.object);
-            let lane_color = Color::new(
-                lane.color[0] as Real,
-                lane.color[1] as Real,
-                lane.color[2] as Real,
-            );
-            let e = (*color - lane_color).abs().max_element();
+            let e = (*color - as_color(lane)).abs().max_element();
             far += usize::from(e > 4.0 / 255.0);
             se += e * e;
         }
-        let n = rays.len();
+        let n = samples.len();
         assert!(
             other_object * 1000 <= n,
             "{other_object} of {n} samples hit another object"
@@ -875,5 +1005,36 @@ mod tests {
         );
         let psnr = 10.0 * (1.0 / (se / n as Real)).log10();
         assert!(psnr >= 35.0, "PSNR {psnr:.1} dB");
+    }
+
+    /// With the Julia set in f64 (`exact_textures`), the samples both paths see on the Julia
+    /// wall have the scalar path's escape counts: what still differs beyond f32 shading (far
+    /// less than a step of the palette) is where a shadow edge moved. In f32 counts flip too.
+    #[test]
+    fn exact_julia_counts_are_the_scalar_paths() {
+        const WALL: i32 = 1;
+        let off = |exact: bool| {
+            let samples = scalar_and_lanes(exact);
+            let on_wall: Vec<_> = samples
+                .iter()
+                .filter(|((_, o), lane)| *o == WALL && lane.object == WALL)
+                .collect();
+            let differ = on_wall
+                .iter()
+                .filter(|((c, _), lane)| (*c - as_color(lane)).abs().max_element() > 1e-4)
+                .count();
+            (on_wall.len(), differ)
+        };
+        let (seen, differ) = off(true);
+        let (_, differ_f32) = off(false);
+        eprintln!(
+            "{seen} samples on the wall: {differ} differ with exact counts, {differ_f32} in f32"
+        );
+        assert!(seen > 1000, "{seen} samples on the wall");
+        assert!(differ * 1000 <= seen, "{differ} of {seen} differ");
+        assert!(
+            differ_f32 > 4 * differ.max(1),
+            "in f32 counts flip: {differ_f32} differ"
+        );
     }
 }

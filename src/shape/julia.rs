@@ -62,7 +62,7 @@ impl JuliaPlane {
     }
 
     /// The colour of escape count `n`, and the count as the texture cell.
-    fn cell(&self, n: u32) -> Surface {
+    pub fn cell(&self, n: u32) -> Surface {
         Surface {
             color: self.colors[n as usize],
             cell: n,
@@ -73,6 +73,9 @@ impl JuliaPlane {
     /// of dependent products, so one orbit leaves the multipliers idle most of the time;
     /// interleaving independent orbits fills them. Every lane computes exactly what
     /// `escape_time` does.
+    // Always inlined, so that a caller compiled for wider vectors (the lanes prototype's AVX2
+    // kernel, `crate::lanes`) runs the orbits in its registers.
+    #[inline(always)]
     pub fn escape_times<const LANES: usize>(&self, starts: [(Real, Real); LANES]) -> [u32; LANES] {
         let (mut x, mut y) = (starts.map(|s| s.0), starts.map(|s| s.1));
         let r2 = self.r * self.r;
@@ -109,7 +112,8 @@ impl JuliaPlane {
     }
 
     /// The point of the complex plane that surface point `p` maps to.
-    fn start(&self, p: Vec3) -> (Real, Real) {
+    #[inline(always)]
+    pub fn start(&self, p: Vec3) -> (Real, Real) {
         let (s, t) = self.plane.st(p);
         ((2.0 * s - 1.0) * self.r, (2.0 * t - 1.0) * self.r)
     }
