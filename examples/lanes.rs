@@ -210,6 +210,19 @@ fn median(v: &mut [f64]) -> f64 {
     }
 }
 
+/// The summaries of a [`fine`] run: B's rate over A's (wall and CPU), and each one's rate.
+fn report_fine(
+    (wall, cpu, ta, tb): (&mut [f64], &mut [f64], &[f64], &[f64]),
+    mrays: impl Fn(f64) -> f64,
+) {
+    summary("B's rate over A's, wall", wall);
+    summary("B's rate over A's, cpu", cpu);
+    let mut ra: Vec<f64> = ta.iter().map(|&t| mrays(t)).collect();
+    let mut rb: Vec<f64> = tb.iter().map(|&t| mrays(t)).collect();
+    summary("A Mrays/s", &mut ra);
+    summary("B Mrays/s", &mut rb);
+}
+
 fn summary(name: &str, v: &mut [f64]) {
     let m = median(v);
     println!(
@@ -333,12 +346,7 @@ fn main() {
                     )
                 },
             );
-            summary("B's rate over A's, wall", &mut wall);
-            summary("B's rate over A's, cpu", &mut cpu);
-            let mut ra: Vec<f64> = ta.iter().map(|&t| mrays(t)).collect();
-            let mut rb: Vec<f64> = tb.iter().map(|&t| mrays(t)).collect();
-            summary("A Mrays/s", &mut ra);
-            summary("B Mrays/s", &mut rb);
+            report_fine((&mut wall, &mut cpu, &ta, &tb), mrays);
         }
         "finehand" => {
             let slices = num(4, 64) as usize;
@@ -353,12 +361,7 @@ fn main() {
                     black_box(hand_off(&first, &work, runs, &lanes_out));
                 },
             );
-            summary("B's rate over A's, wall", &mut wall);
-            summary("B's rate over A's, cpu", &mut cpu);
-            let mut ra: Vec<f64> = ta.iter().map(|&t| mrays(t)).collect();
-            let mut rb: Vec<f64> = tb.iter().map(|&t| mrays(t)).collect();
-            summary("A Mrays/s", &mut ra);
-            summary("B Mrays/s", &mut rb);
+            report_fine((&mut wall, &mut cpu, &ta, &tb), mrays);
         }
         "fine" | "fineshare" => {
             let slices = num(4, 64) as usize;
@@ -382,12 +385,7 @@ fn main() {
                     |runs| scalar_runs(&first, &plan0, &work, runs, &mut scalar_out),
                 )
             };
-            summary("B's rate over A's, wall", &mut wall);
-            summary("B's rate over A's, cpu", &mut cpu);
-            let mut ra: Vec<f64> = ta.iter().map(|&t| mrays(t)).collect();
-            let mut rb: Vec<f64> = tb.iter().map(|&t| mrays(t)).collect();
-            summary("A Mrays/s", &mut ra);
-            summary("B Mrays/s", &mut rb);
+            report_fine((&mut wall, &mut cpu, &ta, &tb), mrays);
         }
         "share" => {
             let mut full_out = vec![Color::ZERO; count];

@@ -712,7 +712,9 @@ fn exact_julia(julia: &crate::shape::JuliaPlane, eye: Vec3, d64: &[Vec3], t: F8,
 /// The colours of object `index` at the hits of lanes `m` (directions `d64` from the eye, f32
 /// distances `t`), from the f64 scene of [`LaneScene::exact_textures`]: each hit found again
 /// by the shape in f64 near the f32 distance (the f32 one if not found), then the shape's
-/// `surfaces` side by side, as the scalar path calls them.
+/// `surfaces` side by side, as the scalar path calls them. Its hits are found as
+/// [`exact_julia`]'s are; a helper shared by both cost the Julia kernel 6–8% more instructions
+/// (callgrind, `LANES_EXACT=julia … one lanes 1000 1000`), so each keeps its own.
 #[inline(never)]
 fn exact_colors(scene: &LaneScene, index: usize, d64: &[Vec3], t: F8, m: M8) -> V8 {
     let exact = scene.exact.as_ref().expect("exact textures");
