@@ -146,10 +146,11 @@ impl<F: FnMut(&RenderStats)> App<F> {
                     match path.map(|p| (p.frames(), p.fps())) {
                         Some((frames, fps)) => {
                             self.playback.fit(frames);
-                            println!(
-                                "playing the reloaded camera path from frame {} (frames 0 to {}, {fps} a second)",
+                            say_playing(
+                                "the reloaded camera path",
                                 self.playback.frame(),
-                                frames - 1
+                                frames,
+                                fps,
                             );
                             self.show_frame();
                         }
@@ -260,10 +261,7 @@ impl<F: FnMut(&RenderStats)> App<F> {
         };
         let (frames, fps) = (path.frames(), path.fps());
         let frame = self.playback.start(frames, Instant::now());
-        println!(
-            "playing the camera path from frame {frame} (frames 0 to {}, {fps} a second)",
-            frames - 1
-        );
+        say_playing("the camera path", frame, frames, fps);
         self.show_frame();
     }
 
@@ -390,4 +388,12 @@ impl<F: FnMut(&RenderStats)> ApplicationHandler<Event> for App<F> {
         }
         event_loop.set_control_flow(wake.map_or(ControlFlow::Wait, ControlFlow::WaitUntil));
     }
+}
+
+/// The console line for a path that plays from `frame` of its `frames` at `fps`.
+fn say_playing(what: &str, frame: u32, frames: u32, fps: crate::math::Real) {
+    println!(
+        "playing {what} from frame {frame} (frames 0 to {}, {fps} a second)",
+        frames - 1
+    );
 }
