@@ -141,6 +141,17 @@ impl Projection {
     }
 }
 
+/// A camera that is not axis-aligned, so that no test of camera motion passes by symmetry alone.
+#[cfg(test)]
+pub(crate) fn oblique() -> Camera {
+    Camera {
+        eye: Vec3::new(3.0, 7.0, 20.0),
+        look_at: Vec3::new(-2.0, 1.0, -35.0),
+        up: Vec3::new(0.1, 1.0, 0.05),
+        fov_y_deg: 40.0,
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

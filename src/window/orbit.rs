@@ -296,15 +296,7 @@ pub fn scripted_orbit(home: &Camera, frame: u32, frames: u32) -> Camera {
 mod tests {
     use super::*;
 
-    /// A camera that is not axis-aligned, so that no test passes by symmetry alone.
-    fn oblique() -> Camera {
-        Camera {
-            eye: Vec3::new(3.0, 7.0, 20.0),
-            look_at: Vec3::new(-2.0, 1.0, -35.0),
-            up: Vec3::new(0.1, 1.0, 0.05),
-            fov_y_deg: 40.0,
-        }
-    }
+    use crate::camera::oblique;
 
     fn view(c: &Camera) -> Vec3 {
         (c.look_at - c.eye).normalize()
