@@ -18,7 +18,7 @@ use std::sync::Arc;
 use std::time::Instant;
 use whitted::fps_test::{fps_test, FpsReport};
 use whitted::metrics::median;
-use whitted::render::{RenderSettings, Renderer, Stage};
+use whitted::render::{Lanes, RenderSettings, Renderer, Stage};
 use whitted::scene::default_scene;
 
 const ROUNDS: usize = 3;
@@ -84,8 +84,10 @@ fn main() {
     for _ in 0..ROUNDS {
         let (_, stats) = headless.render(|_| {}).expect("render");
         let rate = stats.rays.total() as f64 / stats.seconds;
-        let at_full = fps_test(&mut stage, side, side, frames, Some(1)).expect("fps-test");
-        let at_preview = fps_test(&mut stage, side, side, frames, None).expect("fps-test");
+        let at_full =
+            fps_test(&mut stage, side, side, frames, (Some(1), Lanes::Auto)).expect("fps-test");
+        let at_preview =
+            fps_test(&mut stage, side, side, frames, (None, Lanes::Auto)).expect("fps-test");
         rates.push(rate);
         full.push(ratio_to_rays(&at_full, rate));
         previews.push(ratio_to_rays(&at_preview, rate));

@@ -175,6 +175,7 @@ fn settings(n: u32, pattern: Pattern, texture_filter: TextureFilter) -> RenderSe
         threads: 0,
         pattern,
         texture_filter,
+        ..RenderSettings::default()
     }
 }
 

@@ -14,7 +14,7 @@ use crate::output::{self, ImageFormat, OutputError, IMAGE_EXTENSIONS};
 use crate::progress::Progress;
 use crate::record::{Record, SceneDigest};
 use crate::region::Region;
-use crate::render::{Order, RenderError, RenderSettings, RenderStats, Renderer, Stage};
+use crate::render::{Lanes, Order, RenderError, RenderSettings, RenderStats, Renderer, Stage};
 use crate::sample::Pattern;
 use crate::scene::{default_scene, load_file, parse, Scene, SceneError, DEFAULT_SCENE_RON};
 use crate::stats::RayCounts;
@@ -109,6 +109,13 @@ pub struct Args {
     /// [default: none]
     #[arg(long, value_enum, value_name = "FILTER")]
     pub texture_filter: Option<TextureFilter>,
+
+    /// How the first bounce of primary rays is traced: auto runs it in eight f32 lanes where
+    /// the scene allows (AVX2 where the CPU has it) and traces again in f64 every sample the
+    /// lanes are unsure of; portable the same without AVX2; off traces every ray in f64
+    /// [default: auto]
+    #[arg(long, value_enum, value_name = "HOW")]
+    pub lanes: Option<Lanes>,
 
     /// Print the default scene's RON on stdout (a starting point for your own) and exit
     #[arg(long)]
@@ -412,6 +419,7 @@ const FLAGS: &[(&str, IsGiven)] = &[
     ("--no-watch", |a| a.no_watch),
     ("--pattern", |a| a.pattern.is_some()),
     ("--texture-filter", |a| a.texture_filter.is_some()),
+    ("--lanes", |a| a.lanes.is_some()),
     ("--print-default-scene", |a| a.print_default_scene),
     ("--region", |a| a.region.is_some()),
     ("--crop-window", |a| a.crop_window.is_some()),
@@ -636,6 +644,7 @@ pub fn run(args: &Args) -> Result<(), CliError> {
         threads: args.threads(),
         pattern: args.pattern.unwrap_or_default(),
         texture_filter: args.texture_filter.unwrap_or_default(),
+        lanes: args.lanes.unwrap_or_default(),
     };
     let frames = frames_of(args, &scene)?;
     // Fail on a bad path now, not after a long render.
@@ -703,7 +712,13 @@ fn budget_warning(rays: &RayCounts, max_depth: u32) -> Option<String> {
 fn run_fps_test(args: &Args, scene: Scene, frames: u32) -> Result<(), CliError> {
     let (width, height) = args.size();
     let mut stage = Stage::new(Arc::new(scene), args.threads())?;
-    let report = fps_test(&mut stage, width, height, frames, args.preview_scale)?;
+    let report = fps_test(
+        &mut stage,
+        width,
+        height,
+        frames,
+        (args.preview_scale, args.lanes.unwrap_or_default()),
+    )?;
     let (pw, ph) = report.preview;
     eprintln!(
         "fps-test: {width}x{height} previews at 1/{} scale ({pw}x{ph}), 1 sample/px, {} threads, {:.0} rays/frame, {:.2} M rays/s; frames digest {:016x}",

@@ -9,7 +9,8 @@ use crate::accel::{Plan, PlanEdges};
 use crate::camera::Camera;
 use crate::edges::{Anywhere, EdgeOracle};
 pub use crate::image::{Image, Line, Order, SampleMap};
-use crate::math::Real;
+use crate::lanes::LaneScene;
+use crate::math::{Real, Vec3};
 use crate::region::Region;
 use crate::sample::adaptive::{self, Refinement};
 use crate::sample::{Adaptive, Eye, Pattern, Uniform};
@@ -39,6 +40,43 @@ pub struct RenderSettings {
     /// Whether textures are point sampled (the report's way, the default) or filtered by
     /// each sample's footprint.
     pub texture_filter: TextureFilter,
+    /// Whether the first bounce of primary rays runs in f32 lanes where the scene allows.
+    pub lanes: Lanes,
+}
+
+/// How the first bounce of primary rays is traced ([`crate::lanes`]): in eight f32 lanes where
+/// the scene's shapes have a lane form, with every sample the lanes are unsure of traced again
+/// in f64; or all in f64.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash, clap::ValueEnum)]
+pub enum Lanes {
+    /// Lanes where the scene allows, AVX2 where the CPU has it.
+    #[default]
+    Auto,
+    /// Lanes where the scene allows, in the portable build (SSE), even where the CPU has AVX2.
+    Portable,
+    /// Every ray in f64, as the report traces them.
+    Off,
+}
+
+impl Lanes {
+    /// The lane form of `scene` seen from `eye`, if these settings and the scene allow one.
+    pub fn scene(self, scene: &Scene, eye: Vec3) -> Option<LaneScene> {
+        if self == Lanes::Off {
+            return None;
+        }
+        let mut lanes = LaneScene::lower(scene, eye)?;
+        lanes.portable = self == Lanes::Portable;
+        Some(lanes)
+    }
+
+    /// Its name on the command line.
+    pub fn name(self) -> &'static str {
+        match self {
+            Lanes::Auto => "auto",
+            Lanes::Portable => "portable",
+            Lanes::Off => "off",
+        }
+    }
 }
 
 impl Default for RenderSettings {
@@ -51,6 +89,7 @@ impl Default for RenderSettings {
             threads: 0,
             pattern: Pattern::Grid,
             texture_filter: TextureFilter::None,
+            lanes: Lanes::Auto,
         }
     }
 }
@@ -214,6 +253,8 @@ pub struct Renderer<'a> {
     seed: u32,
     /// The pixels to render: the whole image unless [`Self::region`] says otherwise.
     region: Region,
+    /// The first bounce in f32 lanes, for this camera, if the settings and scene allow.
+    lanes: Option<LaneScene>,
 }
 
 impl<'a> Renderer<'a> {
@@ -287,6 +328,7 @@ impl<'a> Renderer<'a> {
             settings.width as u64 * settings.height as u64 * (settings.n as u64).pow(2),
         );
         Self {
+            lanes: settings.lanes.scene(scene, camera.eye),
             scene,
             plan,
             workers,
@@ -435,7 +477,7 @@ impl<'a> Renderer<'a> {
             filter: self.texture_filter(),
         });
         self.workers.pool.broadcast(|_| {
-            let mut tracer = Tracer::new(self.scene, visibility);
+            let mut tracer = Tracer::new(self.scene, visibility).with_lanes(self.lanes.as_ref());
             match &refinement {
                 Some(refinement) => {
                     self.adaptive_lines(refinement, &mut tracer, &next_line, cancel, &on_line)

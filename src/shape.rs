@@ -196,4 +196,11 @@ pub trait Shape: Hints + Send + Sync + Debug {
     fn occludes(&self, ray: &Ray, t_max: Real) -> bool {
         self.intersect(ray, 0.0..t_max).is_some()
     }
+
+    /// The shape as the first bounce's f32 lanes trace it ([`crate::lanes`]), if they can:
+    /// asked once a frame, when the lanes are set up. None (the default) keeps every scene
+    /// with this shape on the scalar path.
+    fn lane_shape(&self) -> Option<crate::lanes::LaneShape> {
+        None
+    }
 }

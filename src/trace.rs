@@ -140,6 +140,9 @@ pub struct Tracer<'a, V: ?Sized> {
     /// Reflected and refracted rays the sample being traced has spawned so far
     /// ([`RAY_TREE_BUDGET`]); one past the budget once the sample has been counted as cut.
     spawned: u32,
+    /// The first bounce in f32 lanes, for the scenes and cameras that have one
+    /// ([`Self::with_lanes`]).
+    lanes: Option<&'a crate::lanes::LaneScene>,
     /// Rays cast so far by this tracer.
     pub counts: RayCounts,
 }
@@ -155,8 +158,17 @@ impl<'a, V: Visibility + ?Sized> Tracer<'a, V> {
             media: Media::NONE,
             scratch: primary::Scratch::default(),
             spawned: 0,
+            lanes: None,
             counts: RayCounts::default(),
         }
+    }
+
+    /// The tracer with the first bounce of its primary rays in f32 lanes where `lanes` (the
+    /// same scene, seen from the camera whose rays it traces) can give it: samples whose
+    /// colour is all they need, textures point-sampled, no shadow hint. What the lanes doubt,
+    /// and hits that send secondary rays, the scalar path traces as before.
+    pub fn with_lanes(self, lanes: Option<&'a crate::lanes::LaneScene>) -> Self {
+        Self { lanes, ..self }
     }
 
     /// The scene traced.

@@ -53,6 +53,7 @@ fn render(scene: &Scene, case: Case, threads: usize, region: Region) -> (Image, 
         threads,
         pattern: case.pattern,
         texture_filter: case.filter,
+        ..RenderSettings::default()
     };
     let mut renderer = Renderer::new(scene, settings)
         .unwrap()

@@ -2,7 +2,7 @@
 //! which LLVM's SLP vectoriser turns into one 256-bit instruction inside a function compiled
 //! for AVX2 (`super::kernel`), and into two 128-bit ones elsewhere. No intrinsics, no unsafe.
 
-use std::ops::{Add, BitAnd, BitOr, Div, Mul, Neg, Not, Sub};
+use std::ops::{Add, BitAnd, BitOr, BitXor, Div, Mul, Neg, Not, Sub};
 
 /// Eight f32 lanes.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
@@ -181,6 +181,13 @@ impl BitOr for M8 {
     #[inline(always)]
     fn bitor(self, o: M8) -> M8 {
         M8(lanes!(|i| self.0[i] | o.0[i]))
+    }
+}
+impl BitXor for M8 {
+    type Output = M8;
+    #[inline(always)]
+    fn bitxor(self, o: M8) -> M8 {
+        M8(lanes!(|i| self.0[i] ^ o.0[i]))
     }
 }
 impl Not for M8 {

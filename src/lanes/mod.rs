@@ -144,6 +144,8 @@ enum Kind {
         n: [f32; 3],
         s: [f32; 3],
         t: [f32; 3],
+        /// |s| and |t|: a distance along the plane in units of s and t.
+        len: [f32; 2],
         checker: Option<([f32; 2], [[f32; 3]; 2])>,
     },
     Julia {
@@ -151,6 +153,7 @@ enum Kind {
         n: [f32; 3],
         s: [f32; 3],
         t: [f32; 3],
+        len: [f32; 2],
     },
     Cone {
         base: [f32; 3],
@@ -179,6 +182,9 @@ struct LaneObject {
     size: f32,
     /// Whether a shadow ray from its own surface cannot meet it again (convex or flat).
     self_safe: bool,
+    /// Whether a hit on it sends secondary rays (reflects or transmits, and the scene's depth
+    /// allows one): the lanes give only its direct light.
+    secondary: bool,
 }
 
 #[derive(Clone, Copy, Debug)]
@@ -189,10 +195,43 @@ struct LaneLight {
     spot: Option<([f32; 3], f32)>,
 }
 
+/// The distances within which the lanes doubt their own answers ([`intersect`]), and the
+/// offset of their shadow rays' origins, all from the scene's scale seen from the eye: the
+/// farthest corner of any object's bounds or light. f32's rounding error in a camera-relative
+/// point or direction is a few units of 2⁻²⁴ of that scale; the primary band is 128 times
+/// that. Shadow rays leave from a point offset by 2⁻¹⁷ of its reach (as the f64 path's
+/// [`crate::math::spawn_offset`] does at 1e-12: the least that keeps a cone's shadow rays off
+/// their own surface, 32 times the point's error), and their band is four times that offset,
+/// since the f64 ray leaves from a point up to that far away.
+#[derive(Clone, Copy, Debug)]
+pub struct Bands {
+    pub primary: f32,
+    pub shadow: f32,
+    /// Relative to a hit's reach.
+    pub offset: f32,
+}
+
+impl Bands {
+    fn at(scale: f32) -> Self {
+        Self {
+            primary: scale * (1.0 / 131_072.0),
+            shadow: scale * (1.0 / 32_768.0),
+            offset: 1.0 / 131_072.0,
+        }
+    }
+}
+
 /// The scene seen from its eye, in f32 camera-relative coordinates.
 #[derive(Clone, Debug)]
 pub struct LaneScene {
     eye: Vec3,
+    bands: Bands,
+    /// Colour the Julia set in f64 (as [`LaneScene::lower`] does): else in f32, which
+    /// flips escape counts near the set (the prototype's measure).
+    pub exact_julia: bool,
+    /// Run the portable build of the kernel even where the CPU has AVX2 (for comparing the
+    /// two: they must give the same image).
+    pub portable: bool,
     objects: Vec<LaneObject>,
     lights: Vec<LaneLight>,
     ambient: [f32; 3],
@@ -221,8 +260,60 @@ fn palette(t: Real) -> [f32; 3] {
 }
 
 impl LaneScene {
+    /// The lane form of `scene` as a camera at `eye` sees it, if every object has a lane
+    /// shape ([`crate::shape::Shape::lane_shape`]), no image texture and a whole shininess,
+    /// there are at most 32 of them, and the f64 Julia sets built from the lane shapes colour
+    /// as the scene's own: else none, and the scalar path traces everything. Cheap (a pass
+    /// over the objects and lights): made again for each frame's eye.
+    pub fn lower(scene: &Scene, eye: Vec3) -> Option<Self> {
+        if scene.objects.len() > 32 {
+            return None;
+        }
+        let shapes = scene
+            .objects
+            .iter()
+            .map(|o| o.shape.lane_shape().filter(|_| !o.is_textured()))
+            .collect::<Option<Vec<_>>>()?;
+        let mut lanes = Self::seen_from(scene, &shapes, eye).ok()?;
+        if !lanes.julia_sets_agree(scene) {
+            return None;
+        }
+        lanes.exact_julia = true;
+        Some(lanes)
+    }
+
+    /// Whether the f64 Julia sets built from the lane shapes colour as `scene`'s own, at 64
+    /// points spread over each one's bounds.
+    fn julia_sets_agree(&self, scene: &Scene) -> bool {
+        scene
+            .objects
+            .iter()
+            .zip(&self.julia64)
+            .all(|(object, julia)| {
+                let Some(julia) = julia else { return true };
+                let b = object.shape.bounds();
+                (0..64).all(|k| {
+                    let f = |i: u32| (((k * 7 + i * 13) % 61) as Real + 0.5) / 61.0;
+                    let p = b.min + (b.max - b.min) * Vec3::new(f(0), f(1), f(2));
+                    let base = object.material.color;
+                    crate::shape::Shape::surface(julia, p, base) == object.shape.surface(p, base)
+                })
+            })
+    }
+
+    /// Whether a hit on object `index` sends secondary rays, which the lanes do not trace.
+    #[inline]
+    pub fn sends_secondary(&self, index: usize) -> bool {
+        self.objects[index].secondary
+    }
+
     /// The lane form of `scene`, whose objects' shapes are `shapes` (checked by their bounds).
     pub fn new(scene: &Scene, shapes: &[LaneShape]) -> Result<Self, String> {
+        Self::seen_from(scene, shapes, scene.camera.eye)
+    }
+
+    /// [`Self::new`] for a camera at `eye`.
+    fn seen_from(scene: &Scene, shapes: &[LaneShape], eye: Vec3) -> Result<Self, String> {
         if shapes.len() != scene.objects.len() {
             return Err(format!(
                 "{} shapes for {} objects",
@@ -230,13 +321,13 @@ impl LaneScene {
                 scene.objects.len()
             ));
         }
-        let eye = scene.camera.eye;
         let rel = |p: Vec3| f3(p - eye);
         let mut objects = Vec::new();
         for (i, (shape, object)) in shapes.iter().zip(&scene.objects).enumerate() {
             let (want, got) = (object.shape.bounds(), bounds_of(shape));
-            if (want.min - got.min).abs().max_element() > 1e-9
-                || (want.max - got.max).abs().max_element() > 1e-9
+            let tolerance = 1e-9 * want.min.abs().max(want.max.abs()).max_element().max(1.0);
+            if (want.min - got.min).abs().max_element() > tolerance
+                || (want.max - got.max).abs().max_element() > tolerance
             {
                 return Err(format!(
                     "object {i}: bounds {want:?}, the lane shape's {got:?}"
@@ -276,14 +367,16 @@ impl LaneScene {
                             n,
                             s,
                             t,
+                            len: [(1.0 / sl) as f32, (1.0 / tl) as f32],
                             checker,
                         },
                         true,
                     )
                 }
                 LaneShape::Julia { corners } => {
-                    let (a, n, s, t, _, _) = quad(corners);
-                    (Kind::Julia { a, n, s, t }, true)
+                    let (a, n, s, t, sl, tl) = quad(corners);
+                    let len = [(1.0 / sl) as f32, (1.0 / tl) as f32];
+                    (Kind::Julia { a, n, s, t, len }, true)
                 }
                 LaneShape::Cone {
                     base,
@@ -324,6 +417,7 @@ impl LaneScene {
                 shadow_filter: f3(m.shadow_filter()),
                 size: object.size() as f32,
                 self_safe,
+                secondary: scene.max_depth > 0 && (m.reflectivity > 0.0 || m.transmits()),
             });
         }
         let lights = scene
@@ -378,8 +472,26 @@ impl LaneScene {
                 }
             })
             .collect();
+        // Every distance the lanes meet is within the farthest corner of an object's bounds or
+        // a light (a point on a shadow ray lies between the two).
+        let corner = |b: Aabb| (b.min - eye).abs().max((b.max - eye).abs()).max_element();
+        let scale = scene
+            .objects
+            .iter()
+            .map(|o| corner(o.shape.bounds()).max(o.size()))
+            .chain(
+                scene
+                    .lights
+                    .iter()
+                    .map(|l| (l.position() - eye).abs().max_element()),
+            )
+            .fold(0.0, Real::max)
+            * 3f64.sqrt();
         Ok(Self {
             eye,
+            bands: Bands::at(scale as f32),
+            exact_julia: false,
+            portable: false,
             objects,
             lights,
             ambient: f3(scene.ambient),
@@ -402,21 +514,10 @@ impl LaneScene {
             self.objects.len(),
             "the lane scene's own scene"
         );
-        // The f64 Julia sets are built from the lane shapes: they must colour as the scene's do.
-        for (object, julia) in scene.objects.iter().zip(&self.julia64) {
-            let Some(julia) = julia else { continue };
-            let b = object.shape.bounds();
-            for k in 0..64 {
-                let f = |i: u32| (((k * 7 + i * 13) % 61) as Real + 0.5) / 61.0;
-                let p = b.min + (b.max - b.min) * Vec3::new(f(0), f(1), f(2));
-                let base = object.material.color;
-                assert_eq!(
-                    crate::shape::Shape::surface(julia, p, base),
-                    object.shape.surface(p, base),
-                    "the f64 Julia set of the lanes colours as the scene's"
-                );
-            }
-        }
+        assert!(
+            self.julia_sets_agree(&scene),
+            "the f64 Julia sets of the lanes colour as the scene's"
+        );
         self.exact = Some(std::sync::Arc::new(scene));
         self
     }
@@ -443,6 +544,50 @@ pub struct LaneSample {
     pub color: [f32; 3],
     pub t: f32,
     pub object: i32,
+    /// Whether f32 decided as f64 would: no outline, edge, horizon or shadow edge within the
+    /// lanes' bands ([`Bands`]). A sample in doubt must be traced again by the scalar path.
+    pub sure: bool,
+}
+
+/// Whether this CPU runs the AVX2 build of the kernel.
+pub fn has_avx2() -> bool {
+    #[cfg(target_arch = "x86_64")]
+    return is_x86_feature_detected!("avx2") && is_x86_feature_detected!("fma");
+    #[cfg(not(target_arch = "x86_64"))]
+    false
+}
+
+/// The first-bounce samples of rays from the eye along `dirs` that can hit only `candidates`,
+/// into `out`: the renderer's entry ([`crate::trace::Tracer::trace_primaries`]). The AVX2 build
+/// where the CPU has it, unless the scene asks for the portable one.
+#[inline]
+pub fn first_bounce_among(
+    scene: &LaneScene,
+    candidates: &[u32],
+    dirs: &[Vec3],
+    out: &mut [LaneSample],
+) {
+    #[cfg(target_arch = "x86_64")]
+    if !scene.portable && has_avx2() {
+        // SAFETY: the CPU has AVX2 and FMA, checked just above.
+        unsafe { packets_avx2(scene, candidates, dirs, out) };
+        return;
+    }
+    #[cfg(feature = "lanes-profile")]
+    panic!("the lanes-profile build needs AVX2 and FMA");
+    #[cfg(not(feature = "lanes-profile"))]
+    packets(scene, candidates, dirs, out)
+}
+
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2,fma")]
+unsafe fn packets_avx2(
+    scene: &LaneScene,
+    candidates: &[u32],
+    dirs: &[Vec3],
+    out: &mut [LaneSample],
+) {
+    packets(scene, candidates, dirs, out)
 }
 
 /// The first-bounce samples of every ray of `runs` (directions `dirs`, f64, from the eye) into
@@ -487,37 +632,58 @@ unsafe fn first_bounce_avx2(
 stage! {
 fn first_bounce_in(scene: &LaneScene, runs: &[Run], dirs: &[Vec3], out: &mut [LaneSample]) {
     for run in runs {
-        let mut k = 0;
-        while k < run.len {
-            let n = (run.len - k).min(8);
-            let base = run.start + k;
-            let mut d = V8::default();
-            for l in 0..8 {
-                // A partial packet repeats its last ray; its extra lanes are dropped.
-                let v = dirs[base + l.min(n - 1)];
-                (d.x.0[l], d.y.0[l], d.z.0[l]) = (v.x as f32, v.y as f32, v.z as f32);
-            }
-            let ([r, g, b], t, id) = packet(scene, &run.candidates, d, &dirs[base..base + n]);
-            for l in 0..n {
-                out[base + l] = LaneSample { color: [r.0[l], g.0[l], b.0[l]], t: t.0[l], object: id.0[l] as i32 };
-            }
-            k += n;
-        }
+        let range = run.start..run.start + run.len;
+        packets(scene, &run.candidates, &dirs[range.clone()], &mut out[range]);
     }
 }
 }
 
-/// Nearest hit of rays from `o` along `d` with `shape`, in (t_min, t_max): t, or +inf.
+stage! {
+/// The first-bounce samples of rays along `dirs` that can hit only `candidates`, eight at a
+/// time.
+fn packets(scene: &LaneScene, candidates: &[u32], dirs: &[Vec3], out: &mut [LaneSample]) {
+    let mut k = 0;
+    while k < dirs.len() {
+        let n = (dirs.len() - k).min(8);
+        let mut d = V8::default();
+        for l in 0..8 {
+            // A partial packet repeats its last ray; its extra lanes are dropped.
+            let v = dirs[k + l.min(n - 1)];
+            (d.x.0[l], d.y.0[l], d.z.0[l]) = (v.x as f32, v.y as f32, v.z as f32);
+        }
+        let ([r, g, b], t, id, doubt) = packet(scene, candidates, d, &dirs[k..k + n]);
+        for l in 0..n {
+            out[k + l] = LaneSample {
+                color: [r.0[l], g.0[l], b.0[l]],
+                t: t.0[l],
+                object: id.0[l] as i32,
+                sure: doubt.0[l] == 0,
+            };
+        }
+        k += n;
+    }
+}
+}
+
+/// Nearest hit of rays from `o` along `d` with `shape`, in (t_min, t_max): t, or +inf; and
+/// the lanes in doubt, whose answer could change if the ray or the shape moved by `band` (a
+/// distance): the ray passes within `band` of the shape's outline, or a root lies within
+/// `band` of either end of the range. The f32 answer of a lane not in doubt is the f64 one,
+/// as long as `band` bounds f32's error and the origin's offset (see [`Bands`]).
 #[inline(always)]
-fn intersect(kind: &Kind, o: V8, d: V8, t_min: F8, t_max: F8) -> F8 {
+fn intersect(kind: &Kind, o: V8, d: V8, t_min: F8, t_max: F8, band: F8) -> (F8, M8) {
     let inf = F8::splat(f32::INFINITY);
     let pick = |t0: F8, t1: F8, ok0: M8, ok1: M8| {
         let in0 = ok0 & t0.gt(t_min) & t0.lt(t_max);
         let in1 = ok1 & t1.gt(t_min) & t1.lt(t_max);
         t0.or_else(in0, t1.or_else(in1, inf))
     };
+    // A root near an end of the range: a tie with the nearest hit so far, or a contact.
+    let at_end = |t: F8, ok: M8| ok & ((t - t_min).abs().lt(band) | (t - t_max).abs().lt(band));
+    // An outline the ray passes near matters where the shape's roots could fall in range.
+    let in_reach = |lo: F8, hi: F8| hi.gt(t_min - band) & lo.lt(t_max + band);
     match *kind {
-        Kind::Sphere { c, r2, .. } => {
+        Kind::Sphere { c, r, r2 } => {
             let f = o.minus(c);
             let b = f.dot(d);
             let perp = f - d.scale(b);
@@ -527,9 +693,16 @@ fn intersect(kind: &Kind, o: V8, d: V8, t_min: F8, t_max: F8) -> F8 {
             let q = -b - disc.sqrt().copysign(b);
             let (t0, t1) = (cc / q, q);
             let (lo, hi) = (t0.min(t1), t0.max(t1));
-            pick(lo, hi, !miss, !miss)
+            // r² − |perp|² ≈ 2r (r − |perp|): within the band of the outline.
+            let outline =
+                disc.abs().lt(band * (2.0 * r) + band * band) & in_reach(-b - band, -b + band);
+            let doubt = outline | at_end(lo, !miss) | at_end(hi, !miss);
+            (pick(lo, hi, !miss, !miss), doubt)
         }
-        Kind::Quad { a, n, s, t, .. } | Kind::Julia { a, n, s, t } => {
+        Kind::Quad {
+            a, n, s, t, len, ..
+        }
+        | Kind::Julia { a, n, s, t, len } => {
             let denom = d.dot3(n);
             let towards = o.from_to(a).dot3(n);
             let tt = towards / denom;
@@ -537,32 +710,66 @@ fn intersect(kind: &Kind, o: V8, d: V8, t_min: F8, t_max: F8) -> F8 {
             let (ps, pt) = (p.dot3(s), p.dot3(t));
             let inside = ps.ge(F8::ZERO) & ps.le(F8::ONE) & pt.ge(F8::ZERO) & pt.le(F8::ONE);
             let ok = inside & (towards * denom).ge(F8::ZERO) & denom.abs().gt(F8::splat(1e-20));
-            pick(tt, inf, ok, M8::NONE)
+            // The band in s and t; a grazing ray's hit moves along the plane by band / |cos|.
+            let slant = F8::ONE / denom.abs().max(F8::splat(1.0 / 1024.0));
+            let (bs, bt) = (band * slant * len[0], band * slant * len[1]);
+            let near_edge = |u: F8, b: F8| u.abs().lt(b) | (u - F8::ONE).abs().lt(b);
+            let around = ps.gt(-bs) & ps.lt(F8::ONE + bs) & pt.gt(-bt) & pt.lt(F8::ONE + bt);
+            let grazing = denom.abs().lt(F8::splat(1.0 / 1024.0));
+            let edge =
+                around & (near_edge(ps, bs) | near_edge(pt, bt) | grazing) & in_reach(tt, tt);
+            (pick(tt, inf, ok, M8::NONE), edge | at_end(tt, around))
         }
         Kind::Cone {
             base,
             alpha,
             height,
-            ..
+            slope,
         } => {
             // The ray's point nearest the cone's middle as the origin of the quadratic.
             let middle = [base[0], base[1] + 0.5 * height, base[2]];
             let t_near = o.from_to(middle).dot(d);
             let p = o.along(t_near, d).minus(base);
             let h = F8::splat(height) - p.y;
-            let qa = d.x * d.x + d.z * d.z - d.y * d.y * alpha;
-            let qb = (d.x * p.x + d.z * p.z + d.y * h * alpha) * 2.0;
-            let qc = p.x * p.x + p.z * p.z - h * h * alpha;
-            let disc = qb * qb - qa * qc * 4.0;
+            let xz2 = d.x * d.x + d.z * d.z;
+            let xz = d.x * p.x + d.z * p.z;
+            let p2 = p.x * p.x + p.z * p.z;
+            let disc_at = |alpha: F8| {
+                let qa = xz2 - d.y * d.y * alpha;
+                let qb = (xz + d.y * h * alpha) * 2.0;
+                let qc = p2 - h * h * alpha;
+                (qa, qb, qc, qb * qb - qa * qc * 4.0)
+            };
+            let (qa, qb, qc, disc) = disc_at(F8::splat(alpha));
             let ok = disc.ge(F8::ZERO);
             let q = (qb + disc.sqrt().copysign(qb)) * -0.5;
             let (r0, r1) = (q / qa, qc / q);
             let (lo, hi) = (r0.min(r1) + t_near, r0.max(r1) + t_near);
+            let y_at = |t: F8| o.y + t * d.y - base[1];
             let y_ok = |t: F8| {
-                let y = o.y + t * d.y - base[1];
+                let y = y_at(t);
                 y.ge(F8::ZERO) & y.le(F8::splat(height))
             };
-            pick(lo, hi, ok & y_ok(lo), ok & y_ok(hi))
+            // The outline: the cone widened and narrowed by the band disagree. Rims: a
+            // root within the band of the base's or the apex's height.
+            let widen = band * (1.0 / height);
+            let (wide, narrow) = (
+                F8::splat(slope) + widen,
+                (F8::splat(slope) - widen).max(F8::ZERO),
+            );
+            let (.., disc_w) = disc_at(wide * wide);
+            let (.., disc_n) = disc_at(narrow * narrow);
+            let outline = (disc_w.ge(F8::ZERO) ^ disc_n.ge(F8::ZERO))
+                & in_reach(t_near - F8::splat(height), t_near + F8::splat(height));
+            let rim = |t: F8| {
+                let y = y_at(t);
+                ok & (y.abs().lt(band) | (y - F8::splat(height)).abs().lt(band))
+                    & t.gt(t_min - band)
+                    & t.lt(t_max + band)
+            };
+            let doubt =
+                outline | rim(lo) | rim(hi) | at_end(lo, ok & y_ok(lo)) | at_end(hi, ok & y_ok(hi));
+            (pick(lo, hi, ok & y_ok(lo), ok & y_ok(hi)), doubt)
         }
         Kind::Box { min, max } => {
             let inv = V8 {
@@ -570,12 +777,29 @@ fn intersect(kind: &Kind, o: V8, d: V8, t_min: F8, t_max: F8) -> F8 {
                 y: F8::ONE / d.y,
                 z: F8::ONE / d.z,
             };
-            let ta = o.from_to(min) * inv;
-            let tb = o.from_to(max) * inv;
-            let near = ta.x.min(tb.x).max(ta.y.min(tb.y).max(ta.z.min(tb.z)));
-            let far = ta.x.max(tb.x).min(ta.y.max(tb.y).min(ta.z.max(tb.z)));
+            let slabs = |lo: V8, hi: V8| {
+                let ta = lo * inv;
+                let tb = hi * inv;
+                let near = ta.x.min(tb.x).max(ta.y.min(tb.y).max(ta.z.min(tb.z)));
+                let far = ta.x.max(tb.x).min(ta.y.max(tb.y).min(ta.z.max(tb.z)));
+                (near, far)
+            };
+            let (lo, hi) = (o.from_to(min), o.from_to(max));
+            let (near, far) = slabs(lo, hi);
             let ok = near.le(far);
-            pick(near, far, ok, ok)
+            // The box grown and shrunk by the band: where they disagree, the ray passes near
+            // an edge.
+            let by = |v: V8, e: F8| V8 {
+                x: v.x + e,
+                y: v.y + e,
+                z: v.z + e,
+            };
+            let (near_g, far_g) = slabs(by(lo, -band), by(hi, band));
+            let (near_s, far_s) = slabs(by(lo, band), by(hi, -band));
+            let hit_g = near_g.le(far_g) & in_reach(near_g, far_g);
+            let hit_s = near_s.le(far_s) & in_reach(near_s, far_s);
+            let doubt = hit_g.and_not(hit_s) | at_end(near, ok) | at_end(far, ok);
+            (pick(near, far, ok, ok), doubt)
         }
     }
 }
@@ -616,18 +840,22 @@ fn power(mut base: F8, mut n: u32) -> F8 {
 stage! {
 /// The nearest hits of 8 rays from the eye along `d` among `candidates`: t (+inf for a miss)
 /// and the object's index (−1).
-fn nearest(scene: &LaneScene, candidates: &[u32], d: V8) -> (F8, F8) {
+/// Also the lanes in doubt ([`intersect`]; a tie between two objects is one too).
+fn nearest(scene: &LaneScene, candidates: &[u32], d: V8) -> (F8, F8, M8) {
     let o = V8::default();
     let mut t = F8::splat(f32::INFINITY);
     let mut id = F8::splat(-1.0);
+    let mut doubt = M8::NONE;
+    let band = F8::splat(scene.bands.primary);
     for &c in candidates {
         let obj = &scene.objects[c as usize];
-        let tc = intersect(&obj.kind, o, d, F8::ZERO, t);
+        let (tc, unsure) = intersect(&obj.kind, o, d, F8::ZERO, t, band);
+        doubt = doubt | unsure;
         let nearer = tc.lt(t);
         t = tc.or_else(nearer, t);
         id = F8::splat(c as f32).or_else(nearer, id);
     }
-    (t, id)
+    (t, id, doubt)
 }
 }
 
@@ -650,9 +878,12 @@ fn julia_colors(scene: &LaneScene, ps: F8, pt: F8, m: M8) -> V8 {
 
 stage! {
 /// The transmittance of the shadow rays from `origin` along `l` (distance `t_max`) for the
-/// lanes `open`: the lanes still open and their filter.
-fn shadow(scene: &LaneScene, origin: V8, l: V8, t_max: F8, mut open: M8, ids: [i32; 8], present: u32) -> (M8, [F8; 3]) {
+/// lanes `open`: the lanes still open, their filter, and the lanes in doubt (not surely
+/// blocked, and near an occluder's outline: [`intersect`] with the shadow band).
+fn shadow(scene: &LaneScene, origin: V8, l: V8, t_max: F8, mut open: M8, ids: [i32; 8], present: u32) -> (M8, [F8; 3], M8) {
     let (mut fr, mut fg, mut fb) = (F8::ONE, F8::ONE, F8::ONE);
+    let band = F8::splat(scene.bands.shadow);
+    let (mut doubt, mut surely_blocked) = (M8::NONE, M8::NONE);
     for (i, obj) in scene.objects.iter().enumerate() {
         let mut test = open;
         if obj.self_safe && present & (1 << i.min(31)) != 0 {
@@ -661,7 +892,8 @@ fn shadow(scene: &LaneScene, origin: V8, l: V8, t_max: F8, mut open: M8, ids: [i
         if !test.any() {
             continue;
         }
-        let th = intersect(&obj.kind, origin, l, F8::ZERO, t_max);
+        let (th, unsure) = intersect(&obj.kind, origin, l, F8::ZERO, t_max, band);
+        doubt = doubt | (test & unsure);
         let blocked = test & th.lt(F8::splat(f32::INFINITY));
         if !blocked.any() {
             continue;
@@ -672,13 +904,14 @@ fn shadow(scene: &LaneScene, origin: V8, l: V8, t_max: F8, mut open: M8, ids: [i
             fg = (fg * f[1]).or_else(blocked, fg);
             fb = (fb * f[2]).or_else(blocked, fb);
         } else {
+            surely_blocked = surely_blocked | blocked.and_not(unsure);
             open = open.and_not(blocked);
             if !open.any() {
                 break;
             }
         }
     }
-    (open, [fr, fg, fb])
+    (open, [fr, fg, fb], doubt.and_not(surely_blocked))
 }
 }
 
@@ -687,10 +920,19 @@ fn shadow(scene: &LaneScene, origin: V8, l: V8, t_max: F8, mut open: M8, ids: [i
 /// the f32 distance, its escape count from [`crate::shape::JuliaPlane::escape_times`], inlined
 /// here so that its orbits run in this kernel's registers.
 #[inline(always)]
-fn exact_julia(julia: &crate::shape::JuliaPlane, eye: Vec3, d64: &[Vec3], t: F8, m: M8) -> V8 {
+fn exact_julia(
+    julia: &crate::shape::JuliaPlane,
+    eye: Vec3,
+    d64: &[Vec3],
+    t: F8,
+    m: M8,
+) -> (V8, M8) {
     use crate::shape::Shape;
     let first = (0..8).find(|&l| m.0[l] != 0).unwrap_or(0);
+    // Lanes whose hit f64 did not find again near the f32 distance.
+    let mut lost = M8::NONE;
     let starts: [(Real, Real); 8] = std::array::from_fn(|l| {
+        let lane = l;
         let l = if m.0[l] != 0 { l } else { first };
         let ray = crate::math::Ray {
             origin: eye,
@@ -698,7 +940,11 @@ fn exact_julia(julia: &crate::shape::JuliaPlane, eye: Vec3, d64: &[Vec3], t: F8,
         };
         let t32 = t.0[l] as Real;
         let window = (t32 * (1.0 - 1e-4))..(t32 * (1.0 + 1e-4) + 1e-4);
-        julia.start(ray.at(julia.intersect(&ray, window).unwrap_or(t32)))
+        let found = julia.intersect(&ray, window);
+        if found.is_none() && m.0[lane] != 0 {
+            lost.0[lane] = -1;
+        }
+        julia.start(ray.at(found.unwrap_or(t32)))
     });
     let counts = julia.escape_times(starts);
     let mut color = V8::default();
@@ -706,7 +952,7 @@ fn exact_julia(julia: &crate::shape::JuliaPlane, eye: Vec3, d64: &[Vec3], t: F8,
         let c = f3(julia.cell(counts[l]).color);
         (color.x.0[l], color.y.0[l], color.z.0[l]) = (c[0], c[1], c[2]);
     }
-    color
+    (color, lost)
 }
 
 /// The colours of object `index` at the hits of lanes `m` (directions `d64` from the eye, f32
@@ -746,16 +992,21 @@ fn exact_colors(scene: &LaneScene, index: usize, d64: &[Vec3], t: F8, m: M8) -> 
 
 stage! {
 /// The first-bounce colour of 8 rays from the eye along `d` that can hit only `candidates`.
-fn packet(scene: &LaneScene, candidates: &[u32], d: V8, d64: &[Vec3]) -> ([F8; 3], F8, F8) {
+/// Also the lanes in doubt: near an outline, an edge of a texture cell, a shadow's edge, a
+/// light's horizon or a spotlight's cone, where f32 could decide otherwise than f64.
+fn packet(scene: &LaneScene, candidates: &[u32], d: V8, d64: &[Vec3]) -> ([F8; 3], F8, F8, M8) {
     let o = V8::default();
     let inf = F8::splat(f32::INFINITY);
-    let (t, id) = nearest(scene, candidates, d);
+    let (t, id, mut doubt) = nearest(scene, candidates, d);
     let hit = t.lt(inf);
     let miss = scene.miss;
     let t_hit = t;
     if !hit.any() {
-        return (miss.map(F8::splat), t, id);
+        return (miss.map(F8::splat), t, id, doubt);
     }
+    // The width of the bands around the edges of texture cells and faces, and around
+    // horizons, in their own units: far wider than f32's error there.
+    let edge = F8::splat(1.0 / 1024.0);
     let t = t.and(hit);
     let p = o.along(t, d);
     let ids = id.to_i32();
@@ -782,17 +1033,24 @@ fn packet(scene: &LaneScene, candidates: &[u32], d: V8, d64: &[Vec3]) -> ([F8; 3
             Kind::Quad { n: nn, checker: Some(_), .. } if scene.exact.is_some() && scene.exact_checker => {
                 (V8::splat(nn), exact_colors(scene, c as usize, d64, t, m))
             }
-            Kind::Julia { n: nn, .. } if scene.exact.is_some() => {
+            Kind::Julia { n: nn, .. } if scene.exact.is_some() || scene.exact_julia => {
                 let julia = scene.julia64[c as usize].as_ref().expect("a Julia set");
-                (V8::splat(nn), exact_julia(julia, scene.eye, d64, t, m))
+                let (colors, lost) = exact_julia(julia, scene.eye, d64, t, m);
+                doubt = doubt | lost;
+                (V8::splat(nn), colors)
             }
-            Kind::Quad { a, n: nn, s, t: ta, checker } => {
+            Kind::Quad { a, n: nn, s, t: ta, checker, .. } => {
                 let color = match checker {
                     None => V8::splat(obj.color),
                     Some((scale, colors)) => {
                         let q = p.minus(a);
-                        let u = (q.dot3(s) * scale[0]).floor();
-                        let v = (q.dot3(ta) * scale[1]).floor();
+                        let (uf, vf) = (q.dot3(s) * scale[0], q.dot3(ta) * scale[1]);
+                        let (u, v) = (uf.floor(), vf.floor());
+                        let near_cell_edge = |x: F8, floor: F8| {
+                            let frac = x - floor;
+                            frac.lt(edge) | frac.gt(F8::ONE - edge)
+                        };
+                        doubt = doubt | (m & (near_cell_edge(uf, u) | near_cell_edge(vf, v)));
                         let sum = u + v;
                         let odd = (sum - (sum * 0.5).floor() * 2.0).gt(F8::splat(0.5));
                         V8::splat(colors[1]).or_else(odd, V8::splat(colors[0]))
@@ -800,7 +1058,7 @@ fn packet(scene: &LaneScene, candidates: &[u32], d: V8, d64: &[Vec3]) -> ([F8; 3
                 };
                 (V8::splat(nn), color)
             }
-            Kind::Julia { a, n: nn, s, t: ta } => {
+            Kind::Julia { a, n: nn, s, t: ta, .. } => {
                 let q = p.minus(a);
                 (V8::splat(nn), julia_colors(scene, q.dot3(s), q.dot3(ta), m))
             }
@@ -811,6 +1069,7 @@ fn packet(scene: &LaneScene, candidates: &[u32], d: V8, d64: &[Vec3]) -> ([F8; 3
                 let len = v.dot(v).sqrt();
                 let nn = v.scale(F8::ONE / len);
                 let apex = r.eq(F8::ZERO);
+                doubt = doubt | (m & r.lt(F8::splat(scene.bands.primary)));
                 (V8::splat([0.0, 1.0, 0.0]).or_else(apex, nn), V8::splat(obj.color))
             }
             Kind::Box { min, max } => {
@@ -822,6 +1081,9 @@ fn packet(scene: &LaneScene, candidates: &[u32], d: V8, d64: &[Vec3]) -> ([F8; 3
                 let on_x = ax.ge(ay) & ax.ge(az);
                 let on_y = !on_x & ay.ge(az);
                 let on_z = !on_x & !on_y;
+                // Near an edge or corner the face, and so the normal, could be another.
+                let tie = |u: F8, v: F8, w: F8| (u - v).abs().lt(edge) & u.max(v).ge(w);
+                doubt = doubt | (m & (tie(ax, ay, az) | tie(ax, az, ay) | tie(ay, az, ax)));
                 let sign = |v: F8| F8::ONE.copysign(v);
                 let nn = V8 { x: sign(qx).and(on_x), y: sign(qy).and(on_y), z: sign(qz).and(on_z) };
                 (nn, V8::splat(obj.color))
@@ -840,7 +1102,9 @@ fn packet(scene: &LaneScene, candidates: &[u32], d: V8, d64: &[Vec3]) -> ([F8; 3
         }
     }
     // Light the side the ray sees.
-    let flip = d.dot(n).gt(F8::ZERO);
+    let d_dot_n = d.dot(n);
+    doubt = doubt | (hit & d_dot_n.abs().lt(F8::splat(1.0 / 4096.0)));
+    let flip = d_dot_n.gt(F8::ZERO);
     let n = V8 { x: (-n.x).or_else(flip, n.x), y: (-n.y).or_else(flip, n.y), z: (-n.z).or_else(flip, n.z) };
 
     let amb = scene.ambient;
@@ -848,17 +1112,22 @@ fn packet(scene: &LaneScene, candidates: &[u32], d: V8, d64: &[Vec3]) -> ([F8; 3
     let mut cg = ambient * amb[1] * base.y;
     let mut cb = ambient * amb[2] * base.z;
 
-    // Shadow rays leave from the lit side, offset by the f32 relative spawn offset.
+    // Shadow rays leave from the lit side, offset by the lanes' relative spawn offset.
     let reach = t.max(reach_size).max(p.x.abs().max(p.y.abs()).max(p.z.abs()));
-    let origin = p.along(reach * 1e-4, n);
+    let origin = p.along(reach * scene.bands.offset, n);
+    let horizon = F8::splat(1.0 / 4096.0);
     let first_shin = shin[0];
     let one_shin = shin.iter().all(|&s| s == first_shin);
     for light in &scene.lights {
         let offset = p.from_to(light.position);
         let mut active = hit & n.dot(offset).gt(F8::ZERO);
         let dist = offset.dot(offset).sqrt();
+        // A light on the surface's horizon: whether it lights the point could go either way.
+        doubt = doubt | (hit & n.dot(offset).abs().lt(dist * horizon));
         if let Some((dir, cos)) = light.spot {
-            active = active & (-offset.dot3(dir)).ge(dist * cos);
+            let along = -offset.dot3(dir);
+            doubt = doubt | (hit & (along - dist * cos).abs().lt(dist * horizon));
+            active = active & along.ge(dist * cos);
         }
         if !active.any() {
             continue;
@@ -872,7 +1141,8 @@ fn packet(scene: &LaneScene, candidates: &[u32], d: V8, d64: &[Vec3]) -> ([F8; 3
         // The shadow ray against every object (no light buffer), its receiver skipped where
         // it cannot shadow itself.
         let t_max = dist * (1.0 - 1e-4);
-        let (open, [fr, fg, fb]) = shadow(scene, origin, l, t_max, active, ids, present);
+        let (open, [fr, fg, fb], unsure) = shadow(scene, origin, l, t_max, active, ids, present);
+        doubt = doubt | unsure;
         if !open.any() {
             continue;
         }
@@ -916,6 +1186,7 @@ fn packet(scene: &LaneScene, candidates: &[u32], d: V8, d64: &[Vec3]) -> ([F8; 3
         ],
         t_hit,
         id,
+        doubt,
     )
 }
 }

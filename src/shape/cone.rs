@@ -58,6 +58,15 @@ impl Cone {
 }
 
 impl Shape for Cone {
+    /// Upright cones only: the lanes' cone has its axis along y.
+    fn lane_shape(&self) -> Option<crate::lanes::LaneShape> {
+        self.upright.then_some(crate::lanes::LaneShape::Cone {
+            base: self.base,
+            radius: self.radius,
+            height: self.height,
+        })
+    }
+
     /// The report's quadratic (section 3.1) with α = (R/H)², solved with the stable formula, in
     /// the cone's frame.
     ///

@@ -73,6 +73,14 @@ impl Cuboid {
 }
 
 impl Shape for Cuboid {
+    /// Boxes along the world's axes only: the lanes' box is a slab test.
+    fn lane_shape(&self) -> Option<crate::lanes::LaneShape> {
+        (self.axes == [Vec3::X, Vec3::Y, Vec3::Z]).then_some(crate::lanes::LaneShape::Box {
+            min: self.center - self.half,
+            max: self.center + self.half,
+        })
+    }
+
     /// The slab test (Kay and Kajiya, "Ray Tracing Complex Scenes", SIGGRAPH 1986). A zero
     /// direction component gives ±inf reciprocals, which the min/max handle; `Real::min`/`max`
     /// drop the NaN of 0·inf when the origin lies exactly on a slab plane.

@@ -299,6 +299,18 @@ fn palette(t: Real) -> Color {
 }
 
 impl Shape for JuliaPlane {
+    /// The report's set only (the lanes build their f64 set from the corners, and check that
+    /// it colours as this one does).
+    fn lane_shape(&self) -> Option<crate::lanes::LaneShape> {
+        let report = self.c == (0.32, 0.5) && self.r == 1.3 && self.max_iterations == 100;
+        match self.plane.lane_shape()? {
+            crate::lanes::LaneShape::Quad { corners, .. } if report => {
+                Some(crate::lanes::LaneShape::Julia { corners })
+            }
+            _ => None,
+        }
+    }
+
     fn intersect(&self, ray: &Ray, t_range: Range<Real>) -> Option<Real> {
         self.plane.intersect(ray, t_range)
     }

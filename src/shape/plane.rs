@@ -111,6 +111,14 @@ impl Plane {
 }
 
 impl Shape for Plane {
+    /// Parallelograms only: the lanes' inside test is 0 ≤ s, t ≤ 1.
+    fn lane_shape(&self) -> Option<crate::lanes::LaneShape> {
+        self.parallelogram.then(|| crate::lanes::LaneShape::Quad {
+            corners: self.corners,
+            checker: self.checker.as_ref().map(|c| (c.size, c.colors)),
+        })
+    }
+
     fn intersect(&self, ray: &Ray, t_range: Range<Real>) -> Option<Real> {
         let denom = ray.dir.dot(self.normal);
         // A ray parallel to the plane never meets it (and must not produce NaN or ±inf).

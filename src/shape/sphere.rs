@@ -31,6 +31,13 @@ impl Sphere {
 }
 
 impl Shape for Sphere {
+    fn lane_shape(&self) -> Option<crate::lanes::LaneShape> {
+        Some(crate::lanes::LaneShape::Sphere {
+            center: self.center,
+            radius: self.radius,
+        })
+    }
+
     /// Haines, Günther and Akenine-Möller, "Precision Improvements for Ray/Sphere Intersection"
     /// (Ray Tracing Gems, ch. 7): the discriminant is taken as r² − |f − (f·d)d|², which does not
     /// cancel when the ray starts far away, and the roots come from the stable quadratic.

@@ -248,6 +248,12 @@ pub(super) struct Scratch<'a> {
     member_footprints: Vec<Footprint>,
     found: Vec<Surface>,
     found_detail: Vec<SurfaceDetail>,
+    /// For the lanes: every object's index, the rays' directions, what the lanes gave, and the
+    /// samples the scalar path must trace again.
+    all: Vec<u32>,
+    dirs: Vec<Vec3>,
+    lane_samples: Vec<crate::lanes::LaneSample>,
+    redo: Vec<usize>,
 }
 
 impl<'a, V: Visibility + ?Sized> Tracer<'a, V> {
@@ -269,8 +275,94 @@ impl<'a, V: Visibility + ?Sized> Tracer<'a, V> {
         match (detail, hint) {
             (Detail::Edges, _) => self.batches::<KeepAll>(rays, candidates, hint, how, each),
             (Detail::Colour, Some(_)) => self.batches::<Hinted>(rays, candidates, hint, how, each),
-            (Detail::Colour, None) => self.batches::<Unrecorded>(rays, candidates, hint, how, each),
+            (Detail::Colour, None) => match (self.lanes, spacing) {
+                (Some(lanes), None) => self.lane_batches(lanes, rays, candidates, each),
+                _ => self.batches::<Unrecorded>(rays, candidates, hint, how, each),
+            },
         }
+    }
+
+    /// [`Self::trace_primaries`] with the first bounce in f32 lanes ([`crate::lanes`]): each
+    /// batch's samples that the lanes are sure of and that send no secondary rays are theirs;
+    /// the rest (in doubt, on a mirror or glass, or from another eye) are traced again by
+    /// the scalar path, so that every sample is still the scalar path's but for f32's
+    /// rounding of its shading.
+    fn lane_batches(
+        &mut self,
+        lanes: &'a crate::lanes::LaneScene,
+        rays: impl Iterator<Item = Ray>,
+        candidates: Candidates<'_>,
+        mut each: impl FnMut(PrimarySample),
+    ) {
+        let mut scratch = std::mem::take(&mut self.scratch);
+        if scratch.all.len() != self.scene.objects.len() {
+            scratch.all = (0..self.scene.objects.len() as u32).collect();
+        }
+        let eye = lanes.eye();
+        let mut rays = rays.peekable();
+        let mut samples = [PrimarySample::default(); PIXEL_BATCH];
+        while rays.peek().is_some() {
+            scratch.rays.clear();
+            scratch.rays.extend(rays.by_ref().take(PIXEL_BATCH));
+            let count = scratch.rays.len();
+            scratch.dirs.clear();
+            scratch.dirs.extend(scratch.rays.iter().map(|r| r.dir));
+            scratch.lane_samples.clear();
+            scratch
+                .lane_samples
+                .resize(count, crate::lanes::LaneSample::default());
+            let among = match candidates {
+                Candidates::Any => &scratch.all[..],
+                Candidates::Among(list) => list,
+            };
+            crate::lanes::first_bounce_among(
+                lanes,
+                among,
+                &scratch.dirs,
+                &mut scratch.lane_samples,
+            );
+            // The samples the scalar path must trace, moved to the front of the batch.
+            scratch.redo.clear();
+            let lanes_gave = scratch.rays.iter().zip(&scratch.lane_samples);
+            for (k, ((ray, lane), sample)) in lanes_gave.zip(samples.iter_mut()).enumerate() {
+                let object = usize::try_from(lane.object).ok();
+                if !lane.sure
+                    || ray.origin != eye
+                    || object.is_some_and(|i| lanes.sends_secondary(i))
+                {
+                    scratch.redo.push(k);
+                    continue;
+                }
+                self.counts.primary += 1;
+                let [r, g, b] = lane.color;
+                *sample = PrimarySample {
+                    color: Color::new(r as Real, g as Real, b as Real),
+                    first: FirstHit {
+                        object: object.map_or(0, |i| i as u32 + 1),
+                        ..FirstHit::default()
+                    },
+                    point: object.map_or(Vec3::NAN, |_| ray.at(lane.t as Real)),
+                    cell_radius: Real::NAN,
+                    shadows: ShadowBits::default(),
+                };
+            }
+            if !scratch.redo.is_empty() {
+                for (to, &from) in scratch.redo.iter().enumerate() {
+                    scratch.rays[to] = scratch.rays[from];
+                }
+                scratch.rays.truncate(scratch.redo.len());
+                self.find_hits(&mut scratch, candidates);
+                scratch.diffs.clear();
+                look_up_surfaces(&mut scratch, Detail::Colour);
+                for to in 0..scratch.redo.len() {
+                    samples[scratch.redo[to]] = self.shade_sample::<Unrecorded>(&scratch, to, None);
+                }
+            }
+            for sample in &samples[..count] {
+                each(*sample);
+            }
+        }
+        self.scratch = scratch;
     }
 
     /// [`Self::trace_primaries`] with the shadow rays' bookkeeping `K`.

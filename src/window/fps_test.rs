@@ -8,7 +8,7 @@
 use super::orbit::scripted_orbit;
 use super::preview::{initial_scale, preview_size, render_preview, MAX_PREVIEW_SCALE};
 use crate::metrics::{median, percentile, Digest};
-use crate::render::{RenderError, RenderSettings, Stage};
+use crate::render::{Lanes, RenderError, RenderSettings, Stage};
 use std::sync::atomic::AtomicBool;
 use std::time::Instant;
 
@@ -82,13 +82,14 @@ pub fn fps_test(
     width: u32,
     height: u32,
     frames: u32,
-    scale: Option<u32>,
+    (scale, lanes): (Option<u32>, Lanes),
 ) -> Result<FpsReport, RenderError> {
     let settings = RenderSettings {
         width,
         height,
         n: 1,
         threads: stage.threads(),
+        lanes,
         ..RenderSettings::default()
     };
     if frames == 0 {
@@ -137,14 +138,14 @@ mod tests {
         let scene = Arc::new(default_scene());
         let mut two = Stage::new(scene.clone(), 2).unwrap();
         let mut one = Stage::new(scene, 1).unwrap();
-        let a = fps_test(&mut two, 64, 48, 6, None).unwrap();
-        let b = fps_test(&mut one, 64, 48, 6, None).unwrap();
+        let a = fps_test(&mut two, 64, 48, 6, (None, Lanes::Auto)).unwrap();
+        let b = fps_test(&mut one, 64, 48, 6, (None, Lanes::Auto)).unwrap();
         assert_eq!(
             a.digest, b.digest,
             "same frames for any thread count and run"
         );
         assert_eq!((a.frames, a.scale, a.preview), (6, 1, (64, 48)));
-        let c = fps_test(&mut two, 64, 48, 7, None).unwrap();
+        let c = fps_test(&mut two, 64, 48, 7, (None, Lanes::Auto)).unwrap();
         assert_ne!(
             a.digest, c.digest,
             "a different orbit gives different frames"
@@ -152,7 +153,7 @@ mod tests {
         assert!(a.median_ms > 0.0);
         let line = a.line();
         assert!(line.starts_with("fps-test: 6 frames, median "), "{line}");
-        assert!(fps_test(&mut two, 64, 48, 0, None).is_err());
+        assert!(fps_test(&mut two, 64, 48, 0, (None, Lanes::Auto)).is_err());
         // Every frame casts at least its primary rays, and the figures follow from them.
         assert!(a.rays() >= 6 * 64 * 48, "{}", a.rays());
         assert!(a.mrays_per_second() > 0.0 && a.mrays_per_second().is_finite());
@@ -162,9 +163,9 @@ mod tests {
     #[test]
     fn a_scale_picks_the_preview_size() {
         let mut stage = Stage::new(Arc::new(default_scene()), 2).unwrap();
-        let full = fps_test(&mut stage, 64, 48, 2, Some(1)).unwrap();
+        let full = fps_test(&mut stage, 64, 48, 2, (Some(1), Lanes::Auto)).unwrap();
         assert_eq!((full.scale, full.preview), (1, (64, 48)));
-        let half = fps_test(&mut stage, 64, 48, 2, Some(2)).unwrap();
+        let half = fps_test(&mut stage, 64, 48, 2, (Some(2), Lanes::Auto)).unwrap();
         assert_eq!((half.scale, half.preview), (2, (32, 24)));
         assert!(
             half.rays() < full.rays(),
@@ -172,7 +173,7 @@ mod tests {
             half.rays(),
             full.rays()
         );
-        let coarsest = fps_test(&mut stage, 64, 48, 2, Some(99)).unwrap();
+        let coarsest = fps_test(&mut stage, 64, 48, 2, (Some(99), Lanes::Auto)).unwrap();
         assert_eq!(coarsest.scale, MAX_PREVIEW_SCALE);
     }
 }

@@ -97,6 +97,7 @@ pub fn render_preview(
         threads: settings.threads,
         // Filtered over the preview's own pixels, as the image will be over its samples.
         texture_filter: settings.texture_filter,
+        lanes: settings.lanes,
         // The grid's one sample, the pixel centre, whatever the pattern: a random one would
         // shimmer while the camera moves.
         ..RenderSettings::default()
