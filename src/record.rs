@@ -9,7 +9,7 @@
 
 use crate::math::Real;
 use crate::region::Region;
-use crate::render::RenderSettings;
+use crate::render::{Lanes, RenderSettings};
 use crate::sample::Pattern;
 use crate::texture::TextureFilter;
 use clap::ValueEnum;
@@ -34,6 +34,9 @@ pub struct Record {
     pub pattern: Pattern,
     /// The texture filter.
     pub texture_filter: TextureFilter,
+    /// Whether the first bounce ran in f32 lanes where the scene allows ([`Lanes`]: `auto` and
+    /// `portable` give the same pixels, `off` others within f32's rounding).
+    pub lanes: bool,
     /// The frame of the scene's camera path, if one was rendered.
     pub frame: Option<u32>,
     /// The scene's digest ([`SceneDigest`]).
@@ -63,6 +66,7 @@ impl Record {
             adaptive,
             pattern: settings.pattern,
             texture_filter: settings.texture_filter,
+            lanes: settings.lanes != Lanes::Off,
             frame,
             scene,
         }
@@ -105,6 +109,7 @@ impl Record {
             ("adaptive", or_none(self.adaptive.map(|t| t.to_string()))),
             ("pattern", self.pattern.name().to_string()),
             ("texture-filter", self.texture_filter.name().to_string()),
+            ("lanes", if self.lanes { "on" } else { "off" }.to_string()),
             ("frame", or_none(self.frame.map(|f| f.to_string()))),
             ("scene", format!("{:016x}", self.scene)),
         ]
@@ -161,6 +166,11 @@ impl Record {
         let filter = get("texture-filter")?;
         let texture_filter =
             TextureFilter::from_str(filter, false).map_err(|_| bad("texture-filter", filter))?;
+        let lanes = match get("lanes")? {
+            "on" => true,
+            "off" => false,
+            other => return Err(bad("lanes", other)),
+        };
         let frame = match optional("frame")? {
             None => None,
             Some(v) => Some(v.parse().map_err(|_| bad("frame", v))?),
@@ -175,6 +185,7 @@ impl Record {
             adaptive,
             pattern,
             texture_filter,
+            lanes,
             frame,
             scene,
         })

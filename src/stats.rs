@@ -26,6 +26,11 @@ pub struct RayCounts {
     /// Primary samples whose ray tree reached [`crate::trace::RAY_TREE_BUDGET`] reflected and
     /// refracted rays: their remaining branches were cut.
     pub samples_over_budget: u64,
+    /// Primary samples whose first bounce the f32 lanes gave ([`crate::lanes`]).
+    pub lane_samples: u64,
+    /// Primary samples the lanes traced and the f64 path traced again: the lanes were unsure
+    /// of them, or they hit a mirror or glass, whose secondary rays the lanes do not trace.
+    pub lane_samples_redone: u64,
 }
 
 impl RayCounts {
@@ -46,5 +51,7 @@ impl std::ops::AddAssign for RayCounts {
         self.rays_cut += o.rays_cut;
         self.shadow_rays_reused += o.shadow_rays_reused;
         self.samples_over_budget += o.samples_over_budget;
+        self.lane_samples += o.lane_samples;
+        self.lane_samples_redone += o.lane_samples_redone;
     }
 }

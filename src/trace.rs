@@ -299,15 +299,41 @@ impl<'a, V: Visibility + ?Sized> Tracer<'a, V> {
         spread: Option<&Spread>,
         log: &mut impl ShadowLog,
     ) -> Color {
-        let m = &hit.object.material;
         // Light the side the ray sees: the inside of an open cone, the back of a quad.
         let n = hit.normal_facing(ray.dir);
-
         let mut color = self.direct_light(ray, hit, n, base, log);
         if let Some(fog) = &self.fog {
             color = color.lerp(fog.color, fog.amount_at(path.travelled));
         }
+        self.secondary(ray, hit, base, color, path, spread)
+    }
 
+    /// The colour of a primary sample on `hit` (found in f64) whose own light, fogged, the
+    /// f32 lanes gave as `local`: that plus what its secondary rays bring, as [`Self::shade`]
+    /// adds them.
+    pub(crate) fn beyond_first_bounce(&mut self, ray: &Ray, hit: &Hit<'a>, local: Color) -> Color {
+        let path = match &self.fog {
+            Some(fog) => Path::EYE.along(fog.weighted_length(hit.point - ray.origin)),
+            None => Path::EYE,
+        };
+        let base = hit.object.surface_at(ray, hit.t, hit.point, None).color;
+        self.secondary(ray, hit, base, local, path, None)
+    }
+
+    /// `color`, the light of `hit` itself (whose surface colour is `base`), with what the hit
+    /// transmits and reflects.
+    #[inline]
+    fn secondary(
+        &mut self,
+        ray: &Ray,
+        hit: &Hit<'a>,
+        base: Color,
+        mut color: Color,
+        path: Path,
+        spread: Option<&Spread>,
+    ) -> Color {
+        let m = &hit.object.material;
+        let n = hit.normal_facing(ray.dir);
         if path.depth >= self.scene.max_depth {
             return color;
         }

@@ -262,11 +262,12 @@ fn palette(t: Real) -> [f32; 3] {
 impl LaneScene {
     /// The lane form of `scene` as a camera at `eye` sees it, if every object has a lane
     /// shape ([`crate::shape::Shape::lane_shape`]), no image texture and a whole shininess,
-    /// there are at most 32 of them, and the f64 Julia sets built from the lane shapes colour
+    /// there are at most 32 of them and 32 lights, the scale is one f32 can square and no
+    /// object is below 2⁻²⁰ of it, and the f64 Julia sets built from the lane shapes colour
     /// as the scene's own: else none, and the scalar path traces everything. Cheap (a pass
     /// over the objects and lights): made again for each frame's eye.
     pub fn lower(scene: &Scene, eye: Vec3) -> Option<Self> {
-        if scene.objects.len() > 32 {
+        if scene.objects.len() > 32 || scene.lights.len() > 32 {
             return None;
         }
         let shapes = scene
@@ -275,7 +276,11 @@ impl LaneScene {
             .map(|o| o.shape.lane_shape().filter(|_| !o.is_textured()))
             .collect::<Option<Vec<_>>>()?;
         let mut lanes = Self::seen_from(scene, &shapes, eye).ok()?;
-        if !lanes.julia_sets_agree(scene) {
+        // f32 holds squares of the scale (to 3e38) and its bands, and an object smaller than
+        // 2⁻²⁰ of it would be all doubt: such scenes stay in f64.
+        let scale = lanes.bands.primary as Real * 131_072.0;
+        let small = scene.objects.iter().any(|o| o.size() < scale / 1_048_576.0);
+        if !(1e-10..=1e15).contains(&scale) || small || !lanes.julia_sets_agree(scene) {
             return None;
         }
         lanes.exact_julia = true;
@@ -547,6 +552,8 @@ pub struct LaneSample {
     /// Whether f32 decided as f64 would: no outline, edge, horizon or shadow edge within the
     /// lanes' bands ([`Bands`]). A sample in doubt must be traced again by the scalar path.
     pub sure: bool,
+    /// The shadow rays it cast, one per light that faces the point.
+    pub shadow_rays: u8,
 }
 
 /// Whether this CPU runs the AVX2 build of the kernel.
@@ -651,13 +658,14 @@ fn packets(scene: &LaneScene, candidates: &[u32], dirs: &[Vec3], out: &mut [Lane
             let v = dirs[k + l.min(n - 1)];
             (d.x.0[l], d.y.0[l], d.z.0[l]) = (v.x as f32, v.y as f32, v.z as f32);
         }
-        let ([r, g, b], t, id, doubt) = packet(scene, candidates, d, &dirs[k..k + n]);
+        let ([r, g, b], t, id, doubt, cast) = packet(scene, candidates, d, &dirs[k..k + n]);
         for l in 0..n {
             out[k + l] = LaneSample {
                 color: [r.0[l], g.0[l], b.0[l]],
                 t: t.0[l],
                 object: id.0[l] as i32,
                 sure: doubt.0[l] == 0,
+                shadow_rays: cast[l],
             };
         }
         k += n;
@@ -734,13 +742,16 @@ fn intersect(kind: &Kind, o: V8, d: V8, t_min: F8, t_max: F8, band: F8) -> (F8, 
             let xz2 = d.x * d.x + d.z * d.z;
             let xz = d.x * p.x + d.z * p.z;
             let p2 = p.x * p.x + p.z * p.z;
-            let disc_at = |alpha: F8| {
+            let alpha = F8::splat(alpha);
+            // The cone with its apex `lift` higher along the axis, the same slope.
+            let disc_at = |lift: F8| {
+                let h = h + lift;
                 let qa = xz2 - d.y * d.y * alpha;
                 let qb = (xz + d.y * h * alpha) * 2.0;
                 let qc = p2 - h * h * alpha;
                 (qa, qb, qc, qb * qb - qa * qc * 4.0)
             };
-            let (qa, qb, qc, disc) = disc_at(F8::splat(alpha));
+            let (qa, qb, qc, disc) = disc_at(F8::ZERO);
             let ok = disc.ge(F8::ZERO);
             let q = (qb + disc.sqrt().copysign(qb)) * -0.5;
             let (r0, r1) = (q / qa, qc / q);
@@ -750,15 +761,12 @@ fn intersect(kind: &Kind, o: V8, d: V8, t_min: F8, t_max: F8, band: F8) -> (F8, 
                 let y = y_at(t);
                 y.ge(F8::ZERO) & y.le(F8::splat(height))
             };
-            // The outline: the cone widened and narrowed by the band disagree. Rims: a
-            // root within the band of the base's or the apex's height.
-            let widen = band * (1.0 / height);
-            let (wide, narrow) = (
-                F8::splat(slope) + widen,
-                (F8::splat(slope) - widen).max(F8::ZERO),
-            );
-            let (.., disc_w) = disc_at(wide * wide);
-            let (.., disc_n) = disc_at(narrow * narrow);
+            // The outline: the cone grown and shrunk by the band (its surface moved out and in
+            // by the band, its apex by band / sin of the half-angle) disagree. Rims: a root
+            // within the band of the base's or the apex's height.
+            let lift = band * ((1.0 + slope * slope).sqrt() / slope);
+            let (.., disc_w) = disc_at(lift);
+            let (.., disc_n) = disc_at(-lift);
             let outline = (disc_w.ge(F8::ZERO) ^ disc_n.ge(F8::ZERO))
                 & in_reach(t_near - F8::splat(height), t_near + F8::splat(height));
             let rim = |t: F8| {
@@ -994,7 +1002,8 @@ stage! {
 /// The first-bounce colour of 8 rays from the eye along `d` that can hit only `candidates`.
 /// Also the lanes in doubt: near an outline, an edge of a texture cell, a shadow's edge, a
 /// light's horizon or a spotlight's cone, where f32 could decide otherwise than f64.
-fn packet(scene: &LaneScene, candidates: &[u32], d: V8, d64: &[Vec3]) -> ([F8; 3], F8, F8, M8) {
+/// And how many shadow rays each lane cast.
+fn packet(scene: &LaneScene, candidates: &[u32], d: V8, d64: &[Vec3]) -> ([F8; 3], F8, F8, M8, [u8; 8]) {
     let o = V8::default();
     let inf = F8::splat(f32::INFINITY);
     let (t, id, mut doubt) = nearest(scene, candidates, d);
@@ -1002,7 +1011,7 @@ fn packet(scene: &LaneScene, candidates: &[u32], d: V8, d64: &[Vec3]) -> ([F8; 3
     let miss = scene.miss;
     let t_hit = t;
     if !hit.any() {
-        return (miss.map(F8::splat), t, id, doubt);
+        return (miss.map(F8::splat), t, id, doubt, [0; 8]);
     }
     // The width of the bands around the edges of texture cells and faces, and around
     // horizons, in their own units: far wider than f32's error there.
@@ -1116,6 +1125,7 @@ fn packet(scene: &LaneScene, candidates: &[u32], d: V8, d64: &[Vec3]) -> ([F8; 3
     let reach = t.max(reach_size).max(p.x.abs().max(p.y.abs()).max(p.z.abs()));
     let origin = p.along(reach * scene.bands.offset, n);
     let horizon = F8::splat(1.0 / 4096.0);
+    let mut cast = [0u8; 8];
     let first_shin = shin[0];
     let one_shin = shin.iter().all(|&s| s == first_shin);
     for light in &scene.lights {
@@ -1141,6 +1151,9 @@ fn packet(scene: &LaneScene, candidates: &[u32], d: V8, d64: &[Vec3]) -> ([F8; 3
         // The shadow ray against every object (no light buffer), its receiver skipped where
         // it cannot shadow itself.
         let t_max = dist * (1.0 - 1e-4);
+        for l in 0..8 {
+            cast[l] += u8::from(active.0[l] != 0);
+        }
         let (open, [fr, fg, fb], unsure) = shadow(scene, origin, l, t_max, active, ids, present);
         doubt = doubt | unsure;
         if !open.any() {
@@ -1187,6 +1200,7 @@ fn packet(scene: &LaneScene, candidates: &[u32], d: V8, d64: &[Vec3]) -> ([F8; 3
         t_hit,
         id,
         doubt,
+        cast,
     )
 }
 }

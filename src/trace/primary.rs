@@ -326,17 +326,31 @@ impl<'a, V: Visibility + ?Sized> Tracer<'a, V> {
             let lanes_gave = scratch.rays.iter().zip(&scratch.lane_samples);
             for (k, ((ray, lane), sample)) in lanes_gave.zip(samples.iter_mut()).enumerate() {
                 let object = usize::try_from(lane.object).ok();
-                if !lane.sure
-                    || ray.origin != eye
-                    || object.is_some_and(|i| lanes.sends_secondary(i))
-                {
+                if !lane.sure || ray.origin != eye {
                     scratch.redo.push(k);
                     continue;
                 }
-                self.counts.primary += 1;
                 let [r, g, b] = lane.color;
+                let mut color = Color::new(r as Real, g as Real, b as Real);
+                if let Some(i) = object.filter(|&i| lanes.sends_secondary(i)) {
+                    // A mirror or glass: its secondary rays from its hit found again in f64
+                    // near the lanes' distance (f32's relative error is far below 1e-4; the
+                    // lanes are sure of the object, so this is the f64 path's own hit).
+                    let t32 = lane.t as Real;
+                    let window = (t32 * (1.0 - 1e-4))..(t32 * (1.0 + 1e-4) + 1e-4);
+                    let Some(t) = self.scene.objects[i].shape.intersect(ray, window) else {
+                        scratch.redo.push(k);
+                        continue;
+                    };
+                    let hit = self.scene.hit(ray, t, i);
+                    self.spawned = 0;
+                    color = self.beyond_first_bounce(ray, &hit, color);
+                }
+                self.counts.primary += 1;
+                self.counts.lane_samples += 1;
+                self.counts.shadow += lane.shadow_rays as u64;
                 *sample = PrimarySample {
-                    color: Color::new(r as Real, g as Real, b as Real),
+                    color,
                     first: FirstHit {
                         object: object.map_or(0, |i| i as u32 + 1),
                         ..FirstHit::default()
@@ -346,6 +360,7 @@ impl<'a, V: Visibility + ?Sized> Tracer<'a, V> {
                     shadows: ShadowBits::default(),
                 };
             }
+            self.counts.lane_samples_redone += scratch.redo.len() as u64;
             if !scratch.redo.is_empty() {
                 for (to, &from) in scratch.redo.iter().enumerate() {
                     scratch.rays[to] = scratch.rays[from];
