@@ -240,6 +240,15 @@ impl V8 {
             z: self.z - o[2],
         }
     }
+    /// `e` added to every component.
+    #[inline(always)]
+    pub fn plus(self, e: F8) -> V8 {
+        V8 {
+            x: self.x + e,
+            y: self.y + e,
+            z: self.z + e,
+        }
+    }
     #[inline(always)]
     pub fn scale(self, s: F8) -> V8 {
         V8 {
@@ -271,6 +280,18 @@ impl V8 {
             x: self.x + s * d.x,
             y: self.y + s * d.y,
             z: self.z + s * d.z,
+        }
+    }
+}
+
+impl Neg for V8 {
+    type Output = V8;
+    #[inline(always)]
+    fn neg(self) -> V8 {
+        V8 {
+            x: -self.x,
+            y: -self.y,
+            z: -self.z,
         }
     }
 }

@@ -51,10 +51,12 @@ pub enum LaneShape {
         radius: Real,
         height: Real,
     },
-    /// Axis-aligned box.
+    /// A box with centre, half extents and its own axes, the second the world's y (a box
+    /// turned about y).
     Box {
-        min: Vec3,
-        max: Vec3,
+        center: Vec3,
+        half: Vec3,
+        axes: [Vec3; 3],
     },
 }
 
@@ -101,8 +103,9 @@ pub fn default_scene_shapes() -> Vec<LaneShape> {
             height: 12.,
         },
         LaneShape::Box {
-            min: v(-9., -15., -91.),
-            max: v(-3., -9., -85.),
+            center: v(-6., -12., -88.),
+            half: Vec3::splat(3.),
+            axes: [Vec3::X, Vec3::Y, Vec3::Z],
         },
     ]
 }
@@ -125,10 +128,14 @@ fn bounds_of(shape: &LaneShape) -> Aabb {
             *base + Vec3::new(*radius, 0.0, *radius),
             *base + Vec3::Y * *height,
         ]),
-        LaneShape::Box { min, max } => Aabb {
-            min: *min,
-            max: *max,
-        },
+        LaneShape::Box { center, half, axes } => {
+            // The extent along each world axis: the half extents along the box's axes.
+            let reach = axes[0].abs() * half.x + axes[1].abs() * half.y + axes[2].abs() * half.z;
+            Aabb {
+                min: *center - reach,
+                max: *center + reach,
+            }
+        }
     }
 }
 
@@ -161,9 +168,12 @@ enum Kind {
         height: f32,
         slope: f32,
     },
+    /// Centre, half extents and the box's x and z axes (turned about y).
     Box {
-        min: [f32; 3],
-        max: [f32; 3],
+        c: [f32; 3],
+        half: [f32; 3],
+        u: [f32; 3],
+        w: [f32; 3],
     },
 }
 
@@ -185,6 +195,77 @@ struct LaneObject {
     /// Whether a hit on it sends secondary rays (reflects or transmits, and the scene's depth
     /// allows one): the lanes give only its direct light.
     secondary: bool,
+    /// What a packet of shadow rays can be passed by without testing it.
+    bounds: Bounds,
+}
+
+/// An object's bounding sphere (camera-relative, its radius padded for f32's rounding), and
+/// for a flat one its plane (a point and the unit normal).
+#[derive(Clone, Copy, Debug)]
+struct Bounds {
+    center: [f32; 3],
+    radius: f32,
+    plane: Option<([f32; 3], [f32; 3])>,
+}
+
+/// The ball of a packet's shadow-ray origins: their centroid and the farthest from it.
+struct Ball {
+    center: [f32; 3],
+    radius: f32,
+}
+
+impl Ball {
+    /// The ball of the lanes `open` of `origin`.
+    #[inline(always)]
+    fn of(origin: V8, open: M8) -> Self {
+        let (mut c, mut k) = ([0f32; 3], 0f32);
+        for l in 0..8 {
+            if open.0[l] != 0 {
+                c[0] += origin.x.0[l];
+                c[1] += origin.y.0[l];
+                c[2] += origin.z.0[l];
+                k += 1.0;
+            }
+        }
+        let c = c.map(|v| v / k.max(1.0));
+        let mut r2 = 0f32;
+        for l in 0..8 {
+            if open.0[l] != 0 {
+                let d = [
+                    origin.x.0[l] - c[0],
+                    origin.y.0[l] - c[1],
+                    origin.z.0[l] - c[2],
+                ];
+                r2 = r2.max(d[0] * d[0] + d[1] * d[1] + d[2] * d[2]);
+            }
+        }
+        Self {
+            center: c,
+            radius: r2.sqrt(),
+        }
+    }
+
+    /// Whether every segment from a point of the ball to `light` passes `bounds` by more than
+    /// `band`.
+    #[inline(always)]
+    fn passes(&self, bounds: &Bounds, light: [f32; 3], band: f32) -> bool {
+        let sub = |a: [f32; 3], b: [f32; 3]| [a[0] - b[0], a[1] - b[1], a[2] - b[2]];
+        let dot = |a: [f32; 3], b: [f32; 3]| a[0] * b[0] + a[1] * b[1] + a[2] * b[2];
+        if let Some((a, n)) = bounds.plane {
+            // The ball and the light strictly on one side of the plane.
+            let (side_o, side_l) = (dot(sub(self.center, a), n), dot(sub(light, a), n));
+            if side_o * side_l > 0.0 && side_o.abs() > self.radius + band && side_l.abs() > band {
+                return true;
+            }
+        }
+        // The segment from the ball's centre to the light, and the sphere's distance from it.
+        let v = sub(light, self.center);
+        let w = sub(bounds.center, self.center);
+        let s = (dot(w, v) / dot(v, v).max(f32::MIN_POSITIVE)).clamp(0.0, 1.0);
+        let off = sub(w, [v[0] * s, v[1] * s, v[2] * s]);
+        let reach = bounds.radius + self.radius + band;
+        dot(off, off) > reach * reach
+    }
 }
 
 #[derive(Clone, Copy, Debug)]
@@ -396,10 +477,12 @@ impl LaneScene {
                     },
                     false,
                 ),
-                LaneShape::Box { min, max } => (
+                LaneShape::Box { center, half, axes } => (
                     Kind::Box {
-                        min: rel(*min),
-                        max: rel(*max),
+                        c: rel(*center),
+                        half: f3(*half),
+                        u: f3(axes[0]),
+                        w: f3(axes[2]),
                     },
                     true,
                 ),
@@ -423,6 +506,20 @@ impl LaneScene {
                 size: object.size() as f32,
                 self_safe,
                 secondary: scene.max_depth > 0 && (m.reflectivity > 0.0 || m.transmits()),
+                bounds: {
+                    let b = object.shape.bounds();
+                    let center = 0.5 * (b.min + b.max);
+                    let plane = match kind {
+                        Kind::Quad { a, n, .. } | Kind::Julia { a, n, .. } => Some((a, n)),
+                        _ => None,
+                    };
+                    Bounds {
+                        center: rel(center),
+                        // Padded by 2⁻¹⁶: far beyond f32's rounding of the centre and radius.
+                        radius: (0.5 * (b.max - b.min).length() * (1.0 + 1.0 / 65_536.0)) as f32,
+                        plane,
+                    }
+                },
             });
         }
         let lights = scene
@@ -678,18 +775,13 @@ fn packets(scene: &LaneScene, candidates: &[u32], dirs: &[Vec3], out: &mut [Lane
 /// distance): the ray passes within `band` of the shape's outline, or a root lies within
 /// `band` of either end of the range. The f32 answer of a lane not in doubt is the f64 one,
 /// as long as `band` bounds f32's error and the origin's offset (see [`Bands`]).
+///
+/// Helpers are functions, not closures, which LLVM left uninlined in the AVX2 kernel (a call
+/// per helper per shape: 7% of a frame's instructions).
 #[inline(always)]
 fn intersect(kind: &Kind, o: V8, d: V8, t_min: F8, t_max: F8, band: F8) -> (F8, M8) {
+    let range = Span { t_min, t_max, band };
     let inf = F8::splat(f32::INFINITY);
-    let pick = |t0: F8, t1: F8, ok0: M8, ok1: M8| {
-        let in0 = ok0 & t0.gt(t_min) & t0.lt(t_max);
-        let in1 = ok1 & t1.gt(t_min) & t1.lt(t_max);
-        t0.or_else(in0, t1.or_else(in1, inf))
-    };
-    // A root near an end of the range: a tie with the nearest hit so far, or a contact.
-    let at_end = |t: F8, ok: M8| ok & ((t - t_min).abs().lt(band) | (t - t_max).abs().lt(band));
-    // An outline the ray passes near matters where the shape's roots could fall in range.
-    let in_reach = |lo: F8, hi: F8| hi.gt(t_min - band) & lo.lt(t_max + band);
     match *kind {
         Kind::Sphere { c, r, r2 } => {
             let f = o.minus(c);
@@ -702,10 +794,10 @@ fn intersect(kind: &Kind, o: V8, d: V8, t_min: F8, t_max: F8, band: F8) -> (F8, 
             let (t0, t1) = (cc / q, q);
             let (lo, hi) = (t0.min(t1), t0.max(t1));
             // r² − |perp|² ≈ 2r (r − |perp|): within the band of the outline.
-            let outline =
-                disc.abs().lt(band * (2.0 * r) + band * band) & in_reach(-b - band, -b + band);
-            let doubt = outline | at_end(lo, !miss) | at_end(hi, !miss);
-            (pick(lo, hi, !miss, !miss), doubt)
+            let outline = disc.abs().lt(band * (2.0 * r) + band * band)
+                & range.in_reach(-b - band, -b + band);
+            let doubt = outline | range.at_end(lo, !miss) | range.at_end(hi, !miss);
+            (range.pick(lo, hi, !miss, !miss), doubt)
         }
         Kind::Quad {
             a, n, s, t, len, ..
@@ -721,12 +813,15 @@ fn intersect(kind: &Kind, o: V8, d: V8, t_min: F8, t_max: F8, band: F8) -> (F8, 
             // The band in s and t; a grazing ray's hit moves along the plane by band / |cos|.
             let slant = F8::ONE / denom.abs().max(F8::splat(1.0 / 1024.0));
             let (bs, bt) = (band * slant * len[0], band * slant * len[1]);
-            let near_edge = |u: F8, b: F8| u.abs().lt(b) | (u - F8::ONE).abs().lt(b);
             let around = ps.gt(-bs) & ps.lt(F8::ONE + bs) & pt.gt(-bt) & pt.lt(F8::ONE + bt);
             let grazing = denom.abs().lt(F8::splat(1.0 / 1024.0));
-            let edge =
-                around & (near_edge(ps, bs) | near_edge(pt, bt) | grazing) & in_reach(tt, tt);
-            (pick(tt, inf, ok, M8::NONE), edge | at_end(tt, around))
+            let edge = around
+                & (near_unit_ends(ps, bs) | near_unit_ends(pt, bt) | grazing)
+                & range.in_reach(tt, tt);
+            (
+                range.pick(tt, inf, ok, M8::NONE),
+                edge | range.at_end(tt, around),
+            )
         }
         Kind::Cone {
             base,
@@ -743,72 +838,137 @@ fn intersect(kind: &Kind, o: V8, d: V8, t_min: F8, t_max: F8, band: F8) -> (F8, 
             let xz = d.x * p.x + d.z * p.z;
             let p2 = p.x * p.x + p.z * p.z;
             let alpha = F8::splat(alpha);
-            // The cone with its apex `lift` higher along the axis, the same slope.
-            let disc_at = |lift: F8| {
-                let h = h + lift;
-                let qa = xz2 - d.y * d.y * alpha;
-                let qb = (xz + d.y * h * alpha) * 2.0;
-                let qc = p2 - h * h * alpha;
-                (qa, qb, qc, qb * qb - qa * qc * 4.0)
-            };
-            let (qa, qb, qc, disc) = disc_at(F8::ZERO);
+            let qa = xz2 - d.y * d.y * alpha;
+            // The quadratic's b, c and discriminant for the cone with its apex `lift` higher
+            // along the axis, the same slope.
+            let (qb, qc, disc) = cone_quadratic(qa, xz, p2, d.y, h, alpha);
             let ok = disc.ge(F8::ZERO);
             let q = (qb + disc.sqrt().copysign(qb)) * -0.5;
             let (r0, r1) = (q / qa, qc / q);
             let (lo, hi) = (r0.min(r1) + t_near, r0.max(r1) + t_near);
-            let y_at = |t: F8| o.y + t * d.y - base[1];
-            let y_ok = |t: F8| {
-                let y = y_at(t);
-                y.ge(F8::ZERO) & y.le(F8::splat(height))
-            };
+            let (y_lo, y_hi) = (o.y + lo * d.y - base[1], o.y + hi * d.y - base[1]);
+            let top = F8::splat(height);
+            let (lo_ok, hi_ok) = (
+                ok & y_lo.ge(F8::ZERO) & y_lo.le(top),
+                ok & y_hi.ge(F8::ZERO) & y_hi.le(top),
+            );
             // The outline: the cone grown and shrunk by the band (its surface moved out and in
             // by the band, its apex by band / sin of the half-angle) disagree. Rims: a root
             // within the band of the base's or the apex's height.
             let lift = band * ((1.0 + slope * slope).sqrt() / slope);
-            let (.., disc_w) = disc_at(lift);
-            let (.., disc_n) = disc_at(-lift);
+            let (.., disc_w) = cone_quadratic(qa, xz, p2, d.y, h + lift, alpha);
+            let (.., disc_n) = cone_quadratic(qa, xz, p2, d.y, h - lift, alpha);
             let outline = (disc_w.ge(F8::ZERO) ^ disc_n.ge(F8::ZERO))
-                & in_reach(t_near - F8::splat(height), t_near + F8::splat(height));
-            let rim = |t: F8| {
-                let y = y_at(t);
-                ok & (y.abs().lt(band) | (y - F8::splat(height)).abs().lt(band))
-                    & t.gt(t_min - band)
-                    & t.lt(t_max + band)
-            };
-            let doubt =
-                outline | rim(lo) | rim(hi) | at_end(lo, ok & y_ok(lo)) | at_end(hi, ok & y_ok(hi));
-            (pick(lo, hi, ok & y_ok(lo), ok & y_ok(hi)), doubt)
+                & range.in_reach(t_near - F8::splat(height), t_near + F8::splat(height));
+            let rims = ok
+                & ((near_ends(y_lo, top, band) & range.in_reach(lo, lo))
+                    | (near_ends(y_hi, top, band) & range.in_reach(hi, hi)));
+            let doubt = outline | rims | range.at_end(lo, lo_ok) | range.at_end(hi, hi_ok);
+            (range.pick(lo, hi, lo_ok, hi_ok), doubt)
         }
-        Kind::Box { min, max } => {
+        Kind::Box { c, half, u, w } => {
+            // In the box's own frame (turned about y): the slabs are ±half.
+            let q = o.minus(c);
+            let (ol, dl) = (
+                V8 {
+                    x: q.dot3(u),
+                    y: q.y,
+                    z: q.dot3(w),
+                },
+                V8 {
+                    x: d.dot3(u),
+                    y: d.y,
+                    z: d.dot3(w),
+                },
+            );
             let inv = V8 {
-                x: F8::ONE / d.x,
-                y: F8::ONE / d.y,
-                z: F8::ONE / d.z,
+                x: F8::ONE / dl.x,
+                y: F8::ONE / dl.y,
+                z: F8::ONE / dl.z,
             };
-            let slabs = |lo: V8, hi: V8| {
-                let ta = lo * inv;
-                let tb = hi * inv;
-                let near = ta.x.min(tb.x).max(ta.y.min(tb.y).max(ta.z.min(tb.z)));
-                let far = ta.x.max(tb.x).min(ta.y.max(tb.y).min(ta.z.max(tb.z)));
-                (near, far)
-            };
-            let (lo, hi) = (o.from_to(min), o.from_to(max));
-            let (near, far) = slabs(lo, hi);
+            let h = V8::splat(half);
+            let (lo, hi) = (-h - ol, h - ol);
+            let (near, far) = slabs(lo, hi, inv);
             let ok = near.le(far);
             // The box grown and shrunk by the band: where they disagree, the ray passes near
             // an edge.
-            let by = |v: V8, e: F8| V8 {
-                x: v.x + e,
-                y: v.y + e,
-                z: v.z + e,
-            };
-            let (near_g, far_g) = slabs(by(lo, -band), by(hi, band));
-            let (near_s, far_s) = slabs(by(lo, band), by(hi, -band));
-            let hit_g = near_g.le(far_g) & in_reach(near_g, far_g);
-            let hit_s = near_s.le(far_s) & in_reach(near_s, far_s);
-            let doubt = hit_g.and_not(hit_s) | at_end(near, ok) | at_end(far, ok);
-            (pick(near, far, ok, ok), doubt)
+            let (near_g, far_g) = slabs(lo.plus(-band), hi.plus(band), inv);
+            let (near_s, far_s) = slabs(lo.plus(band), hi.plus(-band), inv);
+            let hit_g = near_g.le(far_g) & range.in_reach(near_g, far_g);
+            let hit_s = near_s.le(far_s) & range.in_reach(near_s, far_s);
+            let doubt = hit_g.and_not(hit_s) | range.at_end(near, ok) | range.at_end(far, ok);
+            (range.pick(near, far, ok, ok), doubt)
         }
+    }
+}
+
+/// Whether the box coordinates `a` and `b` (|q| over the half extents) are the two largest
+/// of three (`c` the third) and within `edge` of each other: an edge, where the face is unsure.
+#[inline(always)]
+fn face_tie(a: F8, b: F8, c: F8, edge: F8) -> M8 {
+    (a - b).abs().lt(edge) & a.max(b).ge(c)
+}
+
+/// Whether `u` lies within `b` of 0 or 1.
+#[inline(always)]
+fn near_unit_ends(u: F8, b: F8) -> M8 {
+    u.abs().lt(b) | (u - F8::ONE).abs().lt(b)
+}
+
+/// Whether `y` lies within `band` of 0 or `top`.
+#[inline(always)]
+fn near_ends(y: F8, top: F8, band: F8) -> M8 {
+    y.abs().lt(band) | (y - top).abs().lt(band)
+}
+
+/// The cone's quadratic in t (about the point where the ray passes the cone's middle) for
+/// the apex `h` above that point: b, c and the discriminant, given a.
+#[inline(always)]
+fn cone_quadratic(qa: F8, xz: F8, p2: F8, dy: F8, h: F8, alpha: F8) -> (F8, F8, F8) {
+    let qb = (xz + dy * h * alpha) * 2.0;
+    let qc = p2 - h * h * alpha;
+    (qb, qc, qb * qb - qa * qc * 4.0)
+}
+
+/// The entry and exit distances of slabs from `lo` to `hi` (offsets from the ray's origin)
+/// for a ray whose direction's inverse is `inv`: Kay and Kajiya's slab test.
+#[inline(always)]
+fn slabs(lo: V8, hi: V8, inv: V8) -> (F8, F8) {
+    let ta = lo * inv;
+    let tb = hi * inv;
+    let near = ta.x.min(tb.x).max(ta.y.min(tb.y).max(ta.z.min(tb.z)));
+    let far = ta.x.max(tb.x).min(ta.y.max(tb.y).min(ta.z.max(tb.z)));
+    (near, far)
+}
+
+/// A ray's range (t_min, t_max) and the band of doubt around it.
+#[derive(Clone, Copy)]
+struct Span {
+    t_min: F8,
+    t_max: F8,
+    band: F8,
+}
+
+impl Span {
+    /// The nearer of two roots in range (if its mask is set), or +inf.
+    #[inline(always)]
+    fn pick(self, t0: F8, t1: F8, ok0: M8, ok1: M8) -> F8 {
+        let in0 = ok0 & t0.gt(self.t_min) & t0.lt(self.t_max);
+        let in1 = ok1 & t1.gt(self.t_min) & t1.lt(self.t_max);
+        t0.or_else(in0, t1.or_else(in1, F8::splat(f32::INFINITY)))
+    }
+
+    /// A root near an end of the range: a tie with the nearest hit so far, or a contact.
+    #[inline(always)]
+    fn at_end(self, t: F8, ok: M8) -> M8 {
+        ok & ((t - self.t_min).abs().lt(self.band) | (t - self.t_max).abs().lt(self.band))
+    }
+
+    /// Whether roots between `lo` and `hi` could fall in range: only then does an outline the
+    /// ray passes near matter.
+    #[inline(always)]
+    fn in_reach(self, lo: F8, hi: F8) -> M8 {
+        hi.gt(self.t_min - self.band) & lo.lt(self.t_max + self.band)
     }
 }
 
@@ -888,11 +1048,21 @@ stage! {
 /// The transmittance of the shadow rays from `origin` along `l` (distance `t_max`) for the
 /// lanes `open`: the lanes still open, their filter, and the lanes in doubt (not surely
 /// blocked, and near an occluder's outline: [`intersect`] with the shadow band).
-fn shadow(scene: &LaneScene, origin: V8, l: V8, t_max: F8, mut open: M8, ids: [i32; 8], present: u32) -> (M8, [F8; 3], M8) {
+///
+/// Objects that cannot meet any of the packet's shadow rays are skipped first, per packet: the
+/// rays run from origins within a ball (the open lanes' centroid and radius) to one light, so
+/// they lie within that ball swept to the light; an object whose bounding sphere stays
+/// outside it by the band, or a flat one with the ball and the light on one side, is passed
+/// by every ray. Most shadow rays of a packet then meet one or two objects' tests, not all.
+fn shadow(scene: &LaneScene, origin: V8, l: V8, (t_max, light): (F8, [f32; 3]), mut open: M8, ids: [i32; 8], present: u32) -> (M8, [F8; 3], M8) {
     let (mut fr, mut fg, mut fb) = (F8::ONE, F8::ONE, F8::ONE);
     let band = F8::splat(scene.bands.shadow);
     let (mut doubt, mut surely_blocked) = (M8::NONE, M8::NONE);
+    let ball = Ball::of(origin, open);
     for (i, obj) in scene.objects.iter().enumerate() {
+        if ball.passes(&obj.bounds, light, scene.bands.shadow) {
+            continue;
+        }
         let mut test = open;
         if obj.self_safe && present & (1 << i.min(31)) != 0 {
             test = test.and_not(M8::of_i32(ids, i as i32));
@@ -1081,20 +1251,27 @@ fn packet(scene: &LaneScene, candidates: &[u32], d: V8, d64: &[Vec3]) -> ([F8; 3
                 doubt = doubt | (m & r.lt(F8::splat(scene.bands.primary)));
                 (V8::splat([0.0, 1.0, 0.0]).or_else(apex, nn), V8::splat(obj.color))
             }
-            Kind::Box { min, max } => {
-                let centre = [0.5 * (min[0] + max[0]), 0.5 * (min[1] + max[1]), 0.5 * (min[2] + max[2])];
-                let half = [0.5 * (max[0] - min[0]), 0.5 * (max[1] - min[1]), 0.5 * (max[2] - min[2])];
+            Kind::Box { c: centre, half, u, w } => {
                 let q = p.minus(centre);
-                let (qx, qy, qz) = (q.x * (1.0 / half[0]), q.y * (1.0 / half[1]), q.z * (1.0 / half[2]));
+                let (qx, qy, qz) = (q.dot3(u) * (1.0 / half[0]), q.y * (1.0 / half[1]), q.dot3(w) * (1.0 / half[2]));
                 let (ax, ay, az) = (qx.abs(), qy.abs(), qz.abs());
                 let on_x = ax.ge(ay) & ax.ge(az);
                 let on_y = !on_x & ay.ge(az);
                 let on_z = !on_x & !on_y;
                 // Near an edge or corner the face, and so the normal, could be another.
-                let tie = |u: F8, v: F8, w: F8| (u - v).abs().lt(edge) & u.max(v).ge(w);
-                doubt = doubt | (m & (tie(ax, ay, az) | tie(ax, az, ay) | tie(ay, az, ax)));
-                let sign = |v: F8| F8::ONE.copysign(v);
-                let nn = V8 { x: sign(qx).and(on_x), y: sign(qy).and(on_y), z: sign(qz).and(on_z) };
+                let ties = face_tie(ax, ay, az, edge) | face_tie(ax, az, ay, edge) | face_tie(ay, az, ax, edge);
+                doubt = doubt | (m & ties);
+                let (nx, ny, nz) = (
+                    F8::ONE.copysign(qx).and(on_x),
+                    F8::ONE.copysign(qy).and(on_y),
+                    F8::ONE.copysign(qz).and(on_z),
+                );
+                // Back from the box's frame: x along u, z along w.
+                let nn = V8 {
+                    x: nx * u[0] + nz * w[0],
+                    y: ny,
+                    z: nx * u[2] + nz * w[2],
+                };
                 (nn, V8::splat(obj.color))
             }
         };
@@ -1154,7 +1331,8 @@ fn packet(scene: &LaneScene, candidates: &[u32], d: V8, d64: &[Vec3]) -> ([F8; 3
         for l in 0..8 {
             cast[l] += u8::from(active.0[l] != 0);
         }
-        let (open, [fr, fg, fb], unsure) = shadow(scene, origin, l, t_max, active, ids, present);
+        let (open, [fr, fg, fb], unsure) =
+            shadow(scene, origin, l, (t_max, light.position), active, ids, present);
         doubt = doubt | unsure;
         if !open.any() {
             continue;

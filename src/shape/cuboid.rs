@@ -73,11 +73,12 @@ impl Cuboid {
 }
 
 impl Shape for Cuboid {
-    /// Boxes along the world's axes only: the lanes' box is a slab test.
+    /// Boxes turned about y only (every box of a scene file): the lanes turn rays about y.
     fn lane_shape(&self) -> Option<crate::lanes::LaneShape> {
-        (self.axes == [Vec3::X, Vec3::Y, Vec3::Z]).then_some(crate::lanes::LaneShape::Box {
-            min: self.center - self.half,
-            max: self.center + self.half,
+        (self.axes[1] == Vec3::Y).then_some(crate::lanes::LaneShape::Box {
+            center: self.center,
+            half: self.half,
+            axes: self.axes,
         })
     }
 
