@@ -208,6 +208,36 @@ struct Bounds {
     plane: Option<([f32; 3], [f32; 3])>,
 }
 
+/// [`Bounds`] of up to eight objects, one a lane (a lane past the last never passes).
+#[derive(Clone, Copy, Debug, Default)]
+struct Bounds8 {
+    center: V8,
+    radius: F8,
+    flat: M8,
+    a: V8,
+    n: V8,
+}
+
+impl Bounds8 {
+    fn of<'b>(group: impl Iterator<Item = &'b Bounds>) -> Self {
+        let mut b = Bounds8 {
+            radius: F8::splat(f32::INFINITY),
+            ..Default::default()
+        };
+        for (l, o) in group.enumerate() {
+            (b.center.x.0[l], b.center.y.0[l], b.center.z.0[l]) =
+                (o.center[0], o.center[1], o.center[2]);
+            b.radius.0[l] = o.radius;
+            if let Some((a, n)) = o.plane {
+                b.flat.0[l] = -1;
+                (b.a.x.0[l], b.a.y.0[l], b.a.z.0[l]) = (a[0], a[1], a[2]);
+                (b.n.x.0[l], b.n.y.0[l], b.n.z.0[l]) = (n[0], n[1], n[2]);
+            }
+        }
+        b
+    }
+}
+
 /// The ball of a packet's shadow-ray origins: their centroid and the farthest from it.
 struct Ball {
     center: [f32; 3],
@@ -245,9 +275,37 @@ impl Ball {
         }
     }
 
+    /// Bit i set: every segment from a point of the ball to `light` passes object i's bounds
+    /// by more than `band` ([`Self::passes`], eight objects at a time).
+    #[inline(always)]
+    fn passed(&self, groups: &[Bounds8], light: [f32; 3], band: f32) -> u32 {
+        let mut bits = 0u32;
+        let (c, l) = (V8::splat(self.center), V8::splat(light));
+        let (r, band) = (F8::splat(self.radius), F8::splat(band));
+        for (g, b) in groups.iter().enumerate() {
+            let (side_o, side_l) = ((c - b.a).dot(b.n), (l - b.a).dot(b.n));
+            let one_side = b.flat
+                & (side_o * side_l).gt(F8::ZERO)
+                & side_o.abs().gt(r + band)
+                & side_l.abs().gt(band);
+            let v = l - c;
+            let w = b.center - c;
+            let s = (w.dot(v) / v.dot(v).max(F8::splat(f32::MIN_POSITIVE)))
+                .max(F8::ZERO)
+                .min(F8::ONE);
+            let off = w - v.scale(s);
+            let reach = b.radius + r + band;
+            let pass = one_side | off.dot(off).gt(reach * reach);
+            for k in 0..8 {
+                bits |= u32::from(pass.0[k] != 0) << (8 * g + k).min(31);
+            }
+        }
+        bits
+    }
+
     /// Whether every segment from a point of the ball to `light` passes `bounds` by more than
     /// `band`.
-    #[inline(always)]
+    #[cfg(test)]
     fn passes(&self, bounds: &Bounds, light: [f32; 3], band: f32) -> bool {
         let sub = |a: [f32; 3], b: [f32; 3]| [a[0] - b[0], a[1] - b[1], a[2] - b[2]];
         let dot = |a: [f32; 3], b: [f32; 3]| a[0] * b[0] + a[1] * b[1] + a[2] * b[2];
@@ -327,6 +385,8 @@ pub struct LaneScene {
     pub exact_checker: bool,
     /// Each object's Julia set in f64 (for exact textures), built from its lane shape.
     julia64: Vec<Option<crate::shape::JuliaPlane>>,
+    /// The objects' bounds eight at a time, for [`Ball::passed`].
+    bounds8: Vec<Bounds8>,
 }
 
 fn f3(v: Vec3) -> [f32; 3] {
@@ -400,6 +460,17 @@ impl LaneScene {
 
     /// [`Self::new`] for a camera at `eye`.
     fn seen_from(scene: &Scene, shapes: &[LaneShape], eye: Vec3) -> Result<Self, String> {
+        let mut lanes = Self::unbounded(scene, shapes, eye)?;
+        lanes.bounds8 = lanes
+            .objects
+            .chunks(8)
+            .map(|group| Bounds8::of(group.iter().map(|o| &o.bounds)))
+            .collect();
+        Ok(lanes)
+    }
+
+    /// [`Self::seen_from`] but for the objects' bounds in lanes.
+    fn unbounded(scene: &Scene, shapes: &[LaneShape], eye: Vec3) -> Result<Self, String> {
         if shapes.len() != scene.objects.len() {
             return Err(format!(
                 "{} shapes for {} objects",
@@ -603,6 +674,7 @@ impl LaneScene {
             exact: None,
             exact_checker: true,
             julia64,
+            bounds8: Vec::new(),
         })
     }
 
@@ -1054,13 +1126,14 @@ stage! {
 /// they lie within that ball swept to the light; an object whose bounding sphere stays
 /// outside it by the band, or a flat one with the ball and the light on one side, is passed
 /// by every ray. Most shadow rays of a packet then meet one or two objects' tests, not all.
-fn shadow(scene: &LaneScene, origin: V8, l: V8, (t_max, light): (F8, [f32; 3]), mut open: M8, ids: [i32; 8], present: u32) -> (M8, [F8; 3], M8) {
+/// `ball` holds the origins of the lanes `open` (of all the packet's hits: one for every light).
+fn shadow(scene: &LaneScene, (origin, ball): (V8, &Ball), l: V8, (t_max, light): (F8, [f32; 3]), mut open: M8, ids: [i32; 8], present: u32) -> (M8, [F8; 3], M8) {
     let (mut fr, mut fg, mut fb) = (F8::ONE, F8::ONE, F8::ONE);
     let band = F8::splat(scene.bands.shadow);
     let (mut doubt, mut surely_blocked) = (M8::NONE, M8::NONE);
-    let ball = Ball::of(origin, open);
+    let passed = ball.passed(&scene.bounds8, light, scene.bands.shadow);
     for (i, obj) in scene.objects.iter().enumerate() {
-        if ball.passes(&obj.bounds, light, scene.bands.shadow) {
+        if passed & (1 << i) != 0 {
             continue;
         }
         let mut test = open;
@@ -1302,7 +1375,8 @@ fn packet(scene: &LaneScene, candidates: &[u32], d: V8, d64: &[Vec3]) -> ([F8; 3
     let reach = t.max(reach_size).max(p.x.abs().max(p.y.abs()).max(p.z.abs()));
     let origin = p.along(reach * scene.bands.offset, n);
     let horizon = F8::splat(1.0 / 4096.0);
-    let mut cast = [0u8; 8];
+    let mut cast = F8::ZERO;
+    let ball = Ball::of(origin, hit);
     let first_shin = shin[0];
     let one_shin = shin.iter().all(|&s| s == first_shin);
     for light in &scene.lights {
@@ -1325,14 +1399,12 @@ fn packet(scene: &LaneScene, candidates: &[u32], d: V8, d64: &[Vec3]) -> ([F8; 3
         if !active.any() {
             continue;
         }
-        // The shadow ray against every object (no light buffer), its receiver skipped where
-        // it cannot shadow itself.
+        // The shadow ray against the objects it may meet ([`shadow`]), its receiver skipped
+        // where it cannot shadow itself.
         let t_max = dist * (1.0 - 1e-4);
-        for l in 0..8 {
-            cast[l] += u8::from(active.0[l] != 0);
-        }
+        cast = cast + F8::ONE.and(active);
         let (open, [fr, fg, fb], unsure) =
-            shadow(scene, origin, l, (t_max, light.position), active, ids, present);
+            shadow(scene, (origin, &ball), l, (t_max, light.position), active, ids, present);
         doubt = doubt | unsure;
         if !open.any() {
             continue;
@@ -1378,7 +1450,7 @@ fn packet(scene: &LaneScene, candidates: &[u32], d: V8, d64: &[Vec3]) -> ([F8; 3
         t_hit,
         id,
         doubt,
-        cast,
+        cast.to_i32().map(|c| c as u8),
     )
 }
 }
@@ -1445,6 +1517,56 @@ mod tests {
             lane.color[1] as Real,
             lane.color[2] as Real,
         )
+    }
+
+    /// The packets' occluder test eight objects at a time says what the one-object test says,
+    /// and never passes an object that one of the packet's shadow rays meets.
+    #[test]
+    fn packets_pass_only_objects_no_shadow_ray_meets() {
+        let scene = default_scene();
+        let lanes = LaneScene::lower(&scene, scene.camera.eye).unwrap();
+        let band = lanes.bands.shadow;
+        let mut hash = 12345u32;
+        let mut next = || {
+            hash = hash.wrapping_mul(747_796_405).wrapping_add(2_891_336_453);
+            (hash >> 8) as f32 / (1u32 << 24) as f32
+        };
+        let (mut passed_some, mut met) = (0, 0);
+        let eye = f3(scene.camera.eye);
+        for _ in 0..2000 {
+            // Origins on or above the floor among the objects, a light above them (eye-relative).
+            let (x, z) = (40.0 * next() - 20.0, -80.0 - 60.0 * next());
+            let spread = 4.0 * next();
+            let origin = V8 {
+                x: F8(std::array::from_fn(|_| x + spread * next() - eye[0])),
+                y: F8(std::array::from_fn(|_| -15.0 + spread * next() - eye[1])),
+                z: F8(std::array::from_fn(|_| z + spread * next() - eye[2])),
+            };
+            let light = [
+                80.0 * next() - 40.0 - eye[0],
+                60.0 * next() - eye[1],
+                -60.0 - 80.0 * next() - eye[2],
+            ];
+            let ball = Ball::of(origin, M8::ALL);
+            let bits = ball.passed(&lanes.bounds8, light, band);
+            for (i, obj) in lanes.objects.iter().enumerate() {
+                let pass = bits & (1 << i) != 0;
+                assert_eq!(pass, ball.passes(&obj.bounds, light, band), "object {i}");
+                passed_some += usize::from(pass);
+                // A passed object meets none of the rays.
+                let to = V8::splat(light) - origin;
+                let dist = to.dot(to).sqrt();
+                let dir = to.scale(F8::ONE / dist);
+                let (t, _) = intersect(&obj.kind, origin, dir, F8::ZERO, dist, F8::ZERO);
+                let hits = t.lt(F8::splat(f32::INFINITY)).any();
+                met += usize::from(hits);
+                assert!(!(pass && hits), "object {i} passed but met");
+            }
+        }
+        assert!(
+            passed_some > 1000 && met > 100,
+            "{passed_some} passed, {met} met"
+        );
     }
 
     /// The lanes against the scalar path: the same objects hit, colours close (f32 and the
