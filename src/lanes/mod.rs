@@ -1,13 +1,24 @@
-//! PROTOTYPE (issue 32's kill criterion): the first bounce of primary rays in 8 × f32 lanes.
+//! The first bounce of primary rays in 8 × f32 lanes, for
+//! [`crate::trace::Tracer::trace_primaries`] (`--lanes`, on by default).
 //!
 //! Camera rays → nearest hit (the run's screen-tile candidates) → normal and surface, lanes
-//! grouped by object (checker, Julia escape time in lanes) → ambient + Phong per light with its
-//! shadow ray (tinted by transparent objects) → fog with the vignette. No secondary rays: what
-//! [`crate::trace::Tracer`] gives with `max_depth` 0. Geometry is camera-relative: the eye is
-//! subtracted in f64 once, then everything is f32.
+//! grouped by object (checker; the Julia set's escape times in f64, from the hit found again in
+//! f64) → ambient + Phong per light with its shadow ray (tinted by transparent objects; a packet
+//! skips the objects none of its rays can meet) → fog with the vignette. Secondary rays are the
+//! scalar path's, from the hit found again in f64. Geometry is camera-relative: the eye is
+//! subtracted in f64 once a frame, then everything is f32, so a scene far from the origin is
+//! the same f32 problem as one near it.
 //!
-//! Shapes are handed in as [`LaneShape`]s, since a `dyn Shape` cannot be taken apart;
-//! [`LaneScene::new`] checks each against the scene's object by its bounds.
+//! Each lane also says whether f32 could have decided otherwise than f64: whether its ray, or
+//! one of its shadow rays, passes within a band of an outline, an edge, a contact or a tie
+//! ([`Bands`]), or its point lies near a texture cell's edge, a box's edge, a light's horizon or
+//! a spotlight's cone. Those samples are traced again in f64, so an image differs from the f64
+//! path's only by f32's rounding of the shading of the rest (docs/accuracy.md, "Lanes").
+//!
+//! A scene has lanes when every object lowers to a [`LaneShape`]
+//! ([`crate::shape::Shape::lane_shape`]; [`LaneScene::lower`] says what else it needs); else the
+//! scalar path traces everything. [`LaneScene::new`] takes shapes given by hand
+//! ([`default_scene_shapes`]), for `examples/lanes.rs`, which measures the kernel alone.
 
 // Lane loops index several per-lane arrays (and lane masks) by the same lane number.
 #![allow(clippy::needless_range_loop)]
