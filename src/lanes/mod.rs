@@ -287,7 +287,7 @@ impl Ball {
     }
 
     /// Bit i set: every segment from a point of the ball to `light` passes object i's bounds
-    /// by more than `band` ([`Self::passes`], eight objects at a time).
+    /// by more than `band` (the test of `passes`, eight objects at a time).
     #[inline(always)]
     fn passed(&self, groups: &[Bounds8], light: [f32; 3], band: f32) -> u32 {
         let mut bits = 0u32;
@@ -345,7 +345,7 @@ struct LaneLight {
     spot: Option<([f32; 3], f32)>,
 }
 
-/// The distances within which the lanes doubt their own answers ([`intersect`]), and the
+/// The distances within which the lanes doubt their own answers (the shape tests), and the
 /// offset of their shadow rays' origins, all from the scene's scale seen from the eye: the
 /// farthest corner of any object's bounds or light. f32's rounding error in a camera-relative
 /// point or direction is a few units of 2⁻²⁴ of that scale; the primary band is 128 times
