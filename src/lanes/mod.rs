@@ -778,19 +778,18 @@ unsafe fn packets_avx2(
 }
 
 /// The first-bounce samples of every ray of `runs` (directions `dirs`, f64, from the eye) into
-/// `out` (by ray index). Converts each run's directions to f32 lanes on the way (part of the
-/// cost measured). Runs the AVX2 build of the kernel where the CPU has it.
+/// `out` (by ray index), run by run through [`first_bounce_among`]: the measure of
+/// `examples/lanes.rs`.
 pub fn first_bounce(scene: &LaneScene, runs: &[Run], dirs: &[Vec3], out: &mut [LaneSample]) {
-    #[cfg(target_arch = "x86_64")]
-    if is_x86_feature_detected!("avx2") && is_x86_feature_detected!("fma") {
-        // SAFETY: the CPU has AVX2 and FMA, checked just above.
-        unsafe { first_bounce_avx2(scene, runs, dirs, out) };
-        return;
+    for run in runs {
+        let range = run.start..run.start + run.len;
+        first_bounce_among(
+            scene,
+            &run.candidates,
+            &dirs[range.clone()],
+            &mut out[range],
+        );
     }
-    #[cfg(feature = "lanes-profile")]
-    panic!("the lanes-profile build needs AVX2 and FMA");
-    #[cfg(not(feature = "lanes-profile"))]
-    first_bounce_in(scene, runs, dirs, out)
 }
 
 /// [`first_bounce`] built for the baseline (x86-64-v2: each 8-lane operation as two SSE ones),
@@ -802,27 +801,15 @@ pub fn first_bounce_baseline(
     dirs: &[Vec3],
     out: &mut [LaneSample],
 ) {
-    first_bounce_in(scene, runs, dirs, out)
-}
-
-#[cfg(target_arch = "x86_64")]
-#[target_feature(enable = "avx2,fma")]
-unsafe fn first_bounce_avx2(
-    scene: &LaneScene,
-    runs: &[Run],
-    dirs: &[Vec3],
-    out: &mut [LaneSample],
-) {
-    first_bounce_in(scene, runs, dirs, out)
-}
-
-stage! {
-fn first_bounce_in(scene: &LaneScene, runs: &[Run], dirs: &[Vec3], out: &mut [LaneSample]) {
     for run in runs {
         let range = run.start..run.start + run.len;
-        packets(scene, &run.candidates, &dirs[range.clone()], &mut out[range]);
+        packets(
+            scene,
+            &run.candidates,
+            &dirs[range.clone()],
+            &mut out[range],
+        );
     }
-}
 }
 
 stage! {
