@@ -108,7 +108,8 @@ pub struct Spacing<'p> {
 /// cells they hit and their hit points, which every sample brings back.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Detail {
-    /// Nothing more: samples that are only summed into pixels.
+    /// Nothing more: samples that are only summed into pixels. Samples the f32 lanes give
+    /// ([`crate::lanes`]) carry their object and point but cell 0: no such sampler reads it.
     Colour,
     /// Also what adaptive sampling judges a square by: each sample's cell radius
     /// ([`crate::shape::Hints::cell_radius`]), the lights that reach its point and what its
